@@ -1,0 +1,99 @@
+"""Counting rules of the evaluation (Table I) and the reference baselines, on a tiny scripted env."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pytest
+import torch
+
+from vlgrasp_agents.baselines import CLIPGroundingPolicy, RandomPolicy, valid_indices
+from vlgrasp_agents.evaluation import EvaluationReport, evaluate, write_json_atomic
+
+
+class ScriptedEnv:
+    """Grasp i picks object i; object 0 is the target; the case name sets how many grasps exist."""
+
+    def __init__(self, max_grasps: int = 8) -> None:
+        self.max_grasps = max_grasps
+        self.unwrapped = self
+
+    def reset(self, seed: int | None = None, options: dict[str, Any] | None = None):
+        self.k = 4
+        self.n = 0
+        self.valid = np.ones(6, dtype=bool)
+        self.valid[self.k :] = False
+        return self._obs(), {}
+
+    def _obs(self) -> dict[str, Any]:
+        crops = np.zeros((self.k, 8, 8, 3), dtype=np.uint8)
+        crops[:, :, :, 0] = np.arange(self.k, dtype=np.uint8)[:, None, None] * 60
+        return {"crops": crops, "instruction": "give me the red one", "box_grasp_map": np.eye(self.k, 6)}
+
+    def action_masks(self) -> np.ndarray:
+        return self.valid.copy()
+
+    def render(self) -> np.ndarray:
+        return np.zeros((4, 4, 3), dtype=np.uint8)
+
+    def step(self, action: int):
+        assert self.valid[action], "policy chose an invalid grasp"
+        self.n += 1
+        self.valid[action] = False
+        success = action == 0
+        truncated = not success and self.n >= self.max_grasps
+        info = {"is_success": success, "num_grasps": self.n, "grasped": f"obj{action}", "targets": ("obj0",)}
+        return self._obs(), 2.0 if success else -1.0, success, truncated, info
+
+
+class RedIsSimilar:
+    """A stand-in encoder: image feature = redness, text feature = 1."""
+
+    dim = 1
+    logit_scale = 1.0
+
+    def encode_images(self, crops: np.ndarray) -> torch.Tensor:
+        return torch.tensor(crops[:, 0, 0, :1], dtype=torch.float32) * -1.0 + 255.0
+
+    def encode_text(self, texts: Sequence[str]) -> torch.Tensor:
+        return torch.ones(len(texts), 1)
+
+    def similarity(self, a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+        return a @ b.T
+
+
+def test_clip_grounding_picks_a_grasp_of_the_most_similar_box() -> None:
+    report = evaluate(ScriptedEnv(), CLIPGroundingPolicy(RedIsSimilar()), ["a", "b"], runs=3, progress=False)
+    assert report.success_rate == 1.0
+    assert report.motion_number == 1.0
+    assert set(report.per_case()) == {"a", "b"}
+
+
+def test_random_policy_counts_motions_over_successes_only() -> None:
+    report = evaluate(ScriptedEnv(max_grasps=2), RandomPolicy(seed=3), ["case"], runs=40, progress=False)
+    successes = [e for e in report.episodes if e.success]
+    assert 0 < len(successes) < 40
+    assert report.motion_number == pytest.approx(np.mean([e.grasps for e in successes]))
+    assert all(e.grasps <= 2 for e in report.episodes)
+
+
+def test_empty_report_is_nan_not_an_error() -> None:
+    assert np.isnan(EvaluationReport().success_rate)
+    assert np.isnan(EvaluationReport().motion_number)
+
+
+def test_valid_indices_refuses_an_empty_mask() -> None:
+    with pytest.raises(ValueError, match="no valid grasp"):
+        valid_indices(np.zeros(3, dtype=bool))
+
+
+def test_write_json_atomic_leaves_the_old_file_when_serialising_fails(tmp_path) -> None:
+    target = tmp_path / "results.json"
+    write_json_atomic(target, {"ok": 1})
+    with pytest.raises(TypeError):
+        write_json_atomic(target, {"bad": object()})
+    assert json.loads(target.read_text()) == {"ok": 1}
+    assert list(tmp_path.iterdir()) == [target]
