@@ -1,0 +1,353 @@
+"""Encoders: the protocol's shapes and conventions, checkpoints, the text model's checksum, the wrappers."""
+
+from __future__ import annotations
+
+import hashlib
+import shutil
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+from gymnasium import spaces
+
+from vlgrasp_agents.encoders import (
+    CheckpointError,
+    EmbeddedEncoder,
+    EmbeddedEncoderConfig,
+    EncodeObservation,
+    ImageTowerConfig,
+    MiniLMTextTower,
+    VecEncodeObservation,
+    VisionLanguageEncoder,
+    WeightsChecksumError,
+    decode_instruction,
+    scaled_cosine_similarity,
+)
+from vlgrasp_agents.encoders.text_tower import MINILM_WEIGHTS, default_model_dir
+
+SMALL = EmbeddedEncoderConfig(
+    dim=32, image=ImageTowerConfig(input_size=32, stem_width=8, widths=(16, 32), out_dim=32)
+)
+
+
+class HashTextBackbone:
+    """A frozen stand-in for MiniLM: a fixed pseudo-random 384-vector per string (fast, deterministic)."""
+
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def __call__(self, texts: Sequence[str]) -> torch.Tensor:
+        self.calls += 1
+        rows = []
+        for text in texts:
+            seed = int.from_bytes(hashlib.sha256(text.encode()).digest()[:4], "little")
+            rows.append(torch.from_numpy(np.random.default_rng(seed).standard_normal(384).astype(np.float32)))
+        return torch.stack(rows) if rows else torch.zeros((0, 384))
+
+
+def small_encoder(seed: int = 0) -> EmbeddedEncoder:
+    torch.manual_seed(seed)
+    return EmbeddedEncoder(SMALL, text_backbone=HashTextBackbone()).eval()
+
+
+def random_crops(n: int, size: int = 64, seed: int = 0) -> np.ndarray:
+    return np.random.default_rng(seed).integers(0, 256, size=(n, size, size, 3), dtype=np.uint8)
+
+
+# -- protocol, shapes, dtypes, determinism ---------------------------------------------------------------
+
+
+def test_embedded_encoder_implements_the_protocol_with_normalised_float32_features() -> None:
+    encoder = small_encoder()
+    assert isinstance(encoder, VisionLanguageEncoder)
+    images = encoder.encode_images(random_crops(5))
+    texts = encoder.encode_text(["give me the banana", "I need a red object"])
+    assert images.shape == (5, 32) and images.dtype == torch.float32
+    assert texts.shape == (2, 32) and texts.dtype == torch.float32
+    assert torch.allclose(images.norm(dim=-1), torch.ones(5), atol=1e-5)
+    assert torch.allclose(texts.norm(dim=-1), torch.ones(2), atol=1e-5)
+    assert not images.requires_grad and not texts.requires_grad
+    logits = encoder.similarity(images, texts)
+    assert logits.shape == (5, 2)
+    assert torch.allclose(logits, encoder.logit_scale * images @ texts.T, atol=1e-5)
+
+
+def test_empty_inputs_give_empty_feature_matrices() -> None:
+    encoder = small_encoder()
+    assert encoder.encode_images(np.zeros((0, 64, 64, 3), np.uint8)).shape == (0, 32)
+    assert encoder.encode_text([]).shape == (0, 32)
+
+
+def test_crops_of_another_size_are_resized_to_the_tower_input() -> None:
+    encoder = small_encoder()
+    assert encoder.encode_images(random_crops(3, size=50)).shape == (3, 32)
+
+
+def test_eval_mode_is_deterministic_and_independent_of_the_batch() -> None:
+    encoder = small_encoder()
+    crops = random_crops(6)
+    first = encoder.encode_images(crops)
+    assert torch.equal(first, encoder.encode_images(crops))
+    assert torch.allclose(first[2:3], encoder.encode_images(crops[2:3]), atol=1e-5)
+    assert torch.equal(first, small_encoder(seed=0).encode_images(crops))
+    assert not torch.allclose(first, small_encoder(seed=1).encode_images(crops))
+
+
+def test_encode_runs_in_eval_mode_and_restores_the_training_mode() -> None:
+    encoder = small_encoder().train()
+    crops = random_crops(1)  # a batch of one would fail in BatchNorm's training mode
+    encoder.encode_images(crops)
+    assert encoder.training and encoder.image_tower.training
+    assert torch.equal(encoder.encode_images(crops), encoder.eval().encode_images(crops))
+
+
+def test_bad_crops_and_texts_are_refused_with_the_reason() -> None:
+    encoder = small_encoder()
+    with pytest.raises(ValueError, match="uint8"):
+        encoder.encode_images(np.zeros((2, 8, 8, 3), np.float32))
+    with pytest.raises(ValueError, match=r"\(N, H, W, 3\)"):
+        encoder.encode_images(np.zeros((8, 8, 3), np.uint8))
+    with pytest.raises(TypeError, match="sequence of strings"):
+        encoder.encode_text("give me the banana")
+    with pytest.raises(TypeError, match=r"texts\[1\]"):
+        encoder.encode_text(["ok", 3])  # type: ignore[list-item]
+
+
+def test_similarity_helper_is_scaled_cosine_and_checks_shapes() -> None:
+    a = torch.tensor([[3.0, 0.0], [0.0, 2.0]])
+    b = torch.tensor([[1.0, 0.0]])
+    assert torch.allclose(scaled_cosine_similarity(a, b, 10.0), torch.tensor([[10.0], [0.0]]))
+    with pytest.raises(ValueError, match="feature sizes differ"):
+        scaled_cosine_similarity(a, torch.ones(1, 3), 1.0)
+
+
+# -- checkpoints -----------------------------------------------------------------------------------------
+
+
+def test_checkpoint_round_trip_gives_identical_features(tmp_path: Path) -> None:
+    encoder = small_encoder(seed=3)
+    path = encoder.save(tmp_path / "enc.pt", metadata={"note": "test"})
+    loaded = EmbeddedEncoder.load(path, text_backbone=HashTextBackbone())
+    crops = random_crops(4)
+    assert torch.equal(encoder.encode_images(crops), loaded.encode_images(crops))
+    assert torch.equal(
+        encoder.encode_text(["grasp a round object"]), loaded.encode_text(["grasp a round object"])
+    )
+    assert loaded.config == SMALL and loaded.metadata["note"] == "test"
+    assert loaded.logit_scale == pytest.approx(encoder.logit_scale)
+
+
+def test_missing_checkpoint_names_the_path(tmp_path: Path) -> None:
+    path = tmp_path / "nowhere" / "enc.pt"
+    with pytest.raises(FileNotFoundError, match=str(path)):
+        EmbeddedEncoder.load(path)
+
+
+def test_corrupt_checkpoint_names_the_path(tmp_path: Path) -> None:
+    path = tmp_path / "broken.pt"
+    path.write_bytes(b"this is not a torch file")
+    with pytest.raises(CheckpointError, match=str(path)):
+        EmbeddedEncoder.load(path)
+    truncated = tmp_path / "truncated.pt"
+    small_encoder().save(truncated)
+    truncated.write_bytes(truncated.read_bytes()[:200])
+    with pytest.raises(CheckpointError, match=str(truncated)):
+        EmbeddedEncoder.load(truncated)
+
+
+def test_checkpoint_with_wrong_fields_names_the_field(tmp_path: Path) -> None:
+    path = tmp_path / "other.pt"
+    torch.save({"format": "something-else", "version": 1, "config": {}, "state_dict": {}}, path)
+    with pytest.raises(CheckpointError, match="'format'"):
+        EmbeddedEncoder.load(path)
+    torch.save({"format": "vlgrasp-embedded-encoder", "version": 1, "state_dict": {}}, path)
+    with pytest.raises(CheckpointError, match="config"):
+        EmbeddedEncoder.load(path)
+    good = small_encoder().save(tmp_path / "good.pt")
+    payload = torch.load(good, weights_only=True)
+    payload["config"]["dim"] = 64
+    payload["config"]["image"]["out_dim"] = 64
+    torch.save(payload, path)
+    with pytest.raises(CheckpointError, match="'state_dict'"):
+        EmbeddedEncoder.load(path, text_backbone=HashTextBackbone())
+
+
+# -- the frozen text model -------------------------------------------------------------------------------
+
+
+def test_text_model_checksum_rejects_a_modified_weights_file(tmp_path: Path) -> None:
+    folder = tmp_path / "minilm"
+    shutil.copytree(default_model_dir(), folder)
+    weights = folder / MINILM_WEIGHTS
+    with weights.open("r+b") as handle:
+        handle.seek(1_000_000)
+        byte = handle.read(1)
+        handle.seek(1_000_000)
+        handle.write(bytes([byte[0] ^ 0xFF]))
+    with pytest.raises(WeightsChecksumError, match=str(weights)):
+        MiniLMTextTower(folder)
+    weights.unlink()
+    with pytest.raises(FileNotFoundError, match=str(weights)):
+        MiniLMTextTower(folder)
+
+
+@pytest.fixture(scope="module")
+def minilm() -> MiniLMTextTower:
+    return MiniLMTextTower()
+
+
+def test_minilm_text_tower_is_frozen_normalised_and_deterministic(minilm: MiniLMTextTower) -> None:
+    texts = ["give me the banana", "Please pass me the banana", "get something to drink"]
+    first = minilm(texts)
+    assert first.shape == (3, 384) and first.dtype == torch.float32
+    assert torch.allclose(first.norm(dim=-1), torch.ones(3), atol=1e-4)
+    assert all(not p.requires_grad for p in minilm.parameters())
+    assert not minilm.train().training
+    minilm._cache.clear()
+    assert torch.allclose(first, minilm(texts), atol=1e-6)
+    # the sentence model puts a template change closer than a keyword change
+    assert float(first[0] @ first[1]) > float(first[0] @ first[2])
+
+
+def test_embedded_encoder_over_minilm_has_the_configured_dim(minilm: MiniLMTextTower) -> None:
+    torch.manual_seed(0)
+    encoder = EmbeddedEncoder(text_backbone=minilm).eval()
+    assert encoder.encode_text(["I want a yellow object"]).shape == (1, encoder.dim)
+    assert encoder.encode_images(random_crops(2)).shape == (2, encoder.dim)
+    assert all(p.requires_grad for p in encoder.text_projection.parameters())
+
+
+# -- EncodeObservation -----------------------------------------------------------------------------------
+
+N_MAX, K_MAX, S, L = 6, 10, 64, 128
+
+
+def padded_space() -> spaces.Dict:
+    return spaces.Dict(
+        {
+            "crops": spaces.Box(0, 255, (N_MAX, S, S, 3), np.uint8),
+            "box_positions": spaces.Box(-np.inf, np.inf, (N_MAX, 3), np.float32),
+            "box_mask": spaces.MultiBinary(N_MAX),
+            "grasps": spaces.Box(-np.inf, np.inf, (K_MAX, 7), np.float32),
+            "grasp_mask": spaces.MultiBinary(K_MAX),
+            "box_grasp_map": spaces.MultiBinary((N_MAX, K_MAX)),
+            "instruction": spaces.Box(0, 255, (L,), np.uint8),
+        }
+    )
+
+
+def padded_obs(rng: np.random.Generator, n_boxes: int, text: str) -> dict[str, np.ndarray]:
+    crops = np.zeros((N_MAX, S, S, 3), np.uint8)
+    crops[:n_boxes] = rng.integers(0, 256, (n_boxes, S, S, 3), dtype=np.uint8)
+    mask = np.zeros(N_MAX, np.int8)
+    mask[:n_boxes] = 1
+    instruction = np.zeros(L, np.uint8)
+    raw = text.encode()
+    instruction[: len(raw)] = np.frombuffer(raw, np.uint8)
+    return {
+        "crops": crops,
+        "box_positions": rng.random((N_MAX, 3)).astype(np.float32) * mask[:, None],
+        "box_mask": mask,
+        "grasps": rng.random((K_MAX, 7)).astype(np.float32),
+        "grasp_mask": np.ones(K_MAX, np.int8),
+        "box_grasp_map": np.zeros((N_MAX, K_MAX), np.int8),
+        "instruction": instruction,
+    }
+
+
+class PaddedEnv(gym.Env[dict[str, np.ndarray], np.int64]):
+    """Emits observations in the FixedSizeObservation layout; the instruction changes every other reset."""
+
+    texts = ("give me the banana", "grasp a red object")
+
+    def __init__(self) -> None:
+        self.observation_space = padded_space()
+        self.action_space = spaces.Discrete(K_MAX)
+        self.resets = 0
+        self.last: dict[str, np.ndarray] = {}
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict]:
+        super().reset(seed=seed)
+        self.last = padded_obs(self.np_random, 1 + self.resets % N_MAX, self.texts[(self.resets // 2) % 2])
+        self.resets += 1
+        return self.last, {}
+
+    def step(self, action: np.int64) -> tuple[Any, float, bool, bool, dict]:
+        self.last = padded_obs(self.np_random, 3, self.texts[0])
+        return self.last, 0.0, True, False, {}
+
+
+def test_decode_instruction_strips_the_zero_padding() -> None:
+    data = np.zeros(16, np.uint8)
+    raw = "café mug".encode()
+    data[: len(raw)] = np.frombuffer(raw, np.uint8)
+    assert decode_instruction(data) == "café mug"
+    assert decode_instruction(np.frombuffer(b"grasp a cup\x00\x00\x00", np.uint8)) == "grasp a cup"
+    assert decode_instruction("already text") == "already text"
+
+
+def test_encode_observation_replaces_crops_and_instruction_and_keeps_the_rest() -> None:
+    encoder = small_encoder()
+    env = EncodeObservation(PaddedEnv(), encoder)
+    space = env.observation_space
+    assert isinstance(space, spaces.Dict)
+    assert set(space.spaces) == {
+        "box_features",
+        "text_feature",
+        "box_positions",
+        "box_mask",
+        "grasps",
+        "grasp_mask",
+        "box_grasp_map",
+    }
+    assert space["box_features"].shape == (N_MAX, 32) and space["text_feature"].shape == (32,)
+    obs, _ = env.reset(seed=0)
+    raw = env.unwrapped.last  # type: ignore[attr-defined]
+    assert space.contains(obs)
+    n = int(raw["box_mask"].sum())
+    expected = encoder.encode_images(raw["crops"][:n]).numpy()
+    np.testing.assert_allclose(obs["box_features"][:n], expected, atol=1e-5)
+    assert not obs["box_features"][n:].any(), "padded boxes must stay zero"
+    np.testing.assert_allclose(
+        obs["text_feature"], encoder.encode_text(["give me the banana"])[0].numpy(), atol=1e-5
+    )
+    for key in ("box_positions", "box_mask", "grasps", "grasp_mask", "box_grasp_map"):
+        np.testing.assert_array_equal(obs[key], raw[key])
+
+
+def test_text_feature_is_computed_once_per_instruction() -> None:
+    encoder = small_encoder()
+    backbone = encoder.text_backbone
+    assert isinstance(backbone, HashTextBackbone)
+    env = EncodeObservation(PaddedEnv(), encoder)
+    for seed in range(6):  # two distinct instructions over six resets
+        env.reset(seed=seed)
+    assert backbone.calls == 2
+
+
+def test_encode_observation_refuses_the_native_layout() -> None:
+    env = PaddedEnv()
+    env.observation_space = spaces.Dict({"crops": spaces.Box(0, 255, (4, 4, 3), np.uint8)})
+    with pytest.raises(ValueError, match="FixedSizeObservation"):
+        EncodeObservation(env, small_encoder())
+
+
+def test_vec_encode_observation_batches_envs_and_encodes_terminal_observations() -> None:
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    encoder = small_encoder()
+    venv = VecEncodeObservation(DummyVecEnv([PaddedEnv, PaddedEnv]), encoder)
+    obs = venv.reset()
+    assert isinstance(obs, dict)
+    assert obs["box_features"].shape == (2, N_MAX, 32) and obs["text_feature"].shape == (2, 32)
+    assert "crops" not in obs and "instruction" not in obs
+    venv.step_async(np.zeros(2, np.int64))
+    obs, _, dones, infos = venv.step_wait()
+    assert dones.all()
+    terminal = infos[0]["terminal_observation"]
+    assert set(terminal) == set(obs) and terminal["box_features"].shape == (N_MAX, 32)
+    assert terminal["box_features"][:3].any() and not terminal["box_features"][3:].any()
