@@ -159,21 +159,26 @@ def point_cloud_from_images(
     workspace: Workspace = DEFAULT_WORKSPACE,
     exclude_bodies: Collection[int] = (),
     table_clearance: float = 0.002,
+    only_bodies: Collection[int] | None = None,
 ) -> PointCloud:
     """Fuse renders into one world cloud of the objects.
 
     Table points are removed: points whose segmentation id is in ``exclude_bodies`` (plane, table, robot) and
     points within ``table_clearance`` of the table top. The proposer then only sees objects and knows the
-    table is the plane z = 0 of the workspace. Points outside the workspace are cropped.
+    table is the plane z = 0 of the workspace. Points outside the workspace are cropped. ``only_bodies``,
+    when given, keeps just the points of those bodies (the env passes its objects, so no robot part leaks in).
     """
     chunks: list[NDArray[np.float64]] = []
     ids: list[NDArray[np.int64]] = []
     excluded = np.fromiter(exclude_bodies, dtype=np.int64) if exclude_bodies else np.zeros(0, np.int64)
+    kept = None if only_bodies is None else np.fromiter(only_bodies, dtype=np.int64)
     for image in images:
         seg = image.segmentation
         mask = seg >= 0
         if excluded.size:
             mask &= ~np.isin(seg, excluded)
+        if kept is not None:
+            mask &= np.isin(seg, kept)
         points, flat = deproject(image.depth, image.camera, mask)
         keep = workspace.contains(points) & (points[:, 2] > workspace.z[0] + table_clearance)
         chunks.append(points[keep])

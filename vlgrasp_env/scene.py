@@ -1,0 +1,292 @@
+"""The table scene: plane + table, objects dropped scattered (stage I) or cluttered (stage II), settling.
+
+Every wait is bounded in simulated steps (never wall-clock), with an early exit once everything is still,
+so a reset can neither hang nor differ between two runs of one seed. Objects that leave the table are
+removed, so the episode logic only ever sees objects in the workspace.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+import pybullet as pb
+from numpy.typing import NDArray
+
+from vlgrasp_env.sim import Sim
+from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
+
+#: Table top at z = 0 (the workspace's floor); the table reaches past the workspace on every side.
+TABLE_HALF_EXTENTS = (0.35, 0.36, 0.025)
+TABLE_CENTRE = (0.5, 0.0, -TABLE_HALF_EXTENTS[2])
+TABLE_RGBA = (0.62, 0.57, 0.50, 1.0)
+FLOOR_Z = -0.6
+#: Stage II drops objects into a square of this half-size (m) so that they touch, pile and occlude.
+CLUTTER_HALF_SIZE = 0.075
+
+
+class SpecLike(Protocol):
+    extents: tuple[float, float, float]
+
+
+class CatalogLike(Protocol):
+    """What the scene needs from an object catalog (``vlgrasp_env.objects.ObjectCatalog`` fits)."""
+
+    def __getitem__(self, name: str) -> SpecLike: ...
+
+    def urdf_path(self, name: str) -> Path: ...
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A drop pose: position (m) and roll, pitch, yaw (rad), as in arrangement files."""
+
+    x: float
+    y: float
+    z: float
+    roll: float = 0.0
+    pitch: float = 0.0
+    yaw: float = 0.0
+
+    @property
+    def position(self) -> tuple[float, float, float]:
+        return (self.x, self.y, self.z)
+
+    @property
+    def quaternion(self) -> tuple[float, float, float, float]:
+        q = pb.getQuaternionFromEuler((self.roll, self.pitch, self.yaw))
+        return (q[0], q[1], q[2], q[3])
+
+    @staticmethod
+    def from_body(body: int, client: int) -> Pose:
+        pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=client)
+        roll, pitch, yaw = pb.getEulerFromQuaternion(orn)
+        return Pose(pos[0], pos[1], pos[2], roll, pitch, yaw)
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    """One object in the scene: its catalog ``name`` (or path), PyBullet ``body`` and sim ``key``."""
+
+    name: str
+    body: int
+    key: str
+
+
+@dataclass(frozen=True)
+class SettleResult:
+    steps: int
+    settled: bool
+
+
+class Scene:
+    """Static plane + table and the objects on it."""
+
+    def __init__(self, sim: Sim, catalog: CatalogLike, workspace: Workspace = DEFAULT_WORKSPACE) -> None:
+        self.sim = sim
+        self.catalog = catalog
+        self.workspace = workspace
+        self.objects: list[SceneObject] = []
+        self._counter = 0
+        self.build_static()
+
+    # -- static world ---------------------------------------------------------------------------------
+    def build_static(self) -> None:
+        c = self.sim.client
+        floor = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c)
+        self.plane = self.sim.add(
+            "plane", pb.createMultiBody(0, floor, -1, (0, 0, FLOOR_Z), physicsClientId=c)
+        )
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS, physicsClientId=c)
+        vis = pb.createVisualShape(
+            pb.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS, rgbaColor=TABLE_RGBA, physicsClientId=c
+        )
+        self.table = self.sim.add("table", pb.createMultiBody(0, col, vis, TABLE_CENTRE, physicsClientId=c))
+        pb.changeDynamics(self.table, -1, lateralFriction=0.8, physicsClientId=c)
+
+    @property
+    def static_bodies(self) -> tuple[int, int]:
+        return (self.plane, self.table)
+
+    # -- objects --------------------------------------------------------------------------------------
+    @property
+    def bodies(self) -> list[int]:
+        return [obj.body for obj in self.objects]
+
+    def by_body(self, body: int) -> SceneObject | None:
+        for obj in self.objects:
+            if obj.body == body:
+                return obj
+        return None
+
+    def add_object(self, name: str, pose: Pose) -> SceneObject:
+        """Load ``name`` (a catalog name, or a URDF path) at ``pose``, without stepping."""
+        path = Path(name) if name.endswith(".urdf") else self.catalog.urdf_path(name)
+        key = f"object{self._counter}"
+        self._counter += 1
+        body = self.sim.load_urdf(key, path, pose.position, pose.quaternion)
+        obj = SceneObject(name=name, body=body, key=key)
+        self.objects.append(obj)
+        return obj
+
+    def remove_object(self, obj: SceneObject) -> None:
+        self.sim.remove(obj.key)
+        self.objects.remove(obj)
+
+    def clear(self) -> None:
+        for obj in list(self.objects):
+            self.remove_object(obj)
+        self._counter = 0
+
+    def poses(self) -> list[tuple[str, Pose]]:
+        return [(obj.name, Pose.from_body(obj.body, self.sim.client)) for obj in self.objects]
+
+    # -- settling -------------------------------------------------------------------------------------
+    def settle(
+        self,
+        max_steps: int = 480,
+        check_every: int = 8,
+        linear_tol: float = 0.01,
+        angular_tol: float = 0.2,
+        bodies: Sequence[int] | None = None,
+    ) -> SettleResult:
+        """Step until every object is still (or ``max_steps``): a bounded wait with an early exit."""
+        watch = list(self.bodies if bodies is None else bodies)
+        steps = 0
+        while steps < max_steps:
+            n = min(check_every, max_steps - steps)
+            self.sim.step(n)
+            steps += n
+            if all(self._still(b, linear_tol, angular_tol) for b in watch):
+                return SettleResult(steps, True)
+        return SettleResult(steps, False)
+
+    def _still(self, body: int, linear_tol: float, angular_tol: float) -> bool:
+        lin, ang = pb.getBaseVelocity(body, physicsClientId=self.sim.client)
+        return math.hypot(*lin) < linear_tol and math.hypot(*ang) < angular_tol
+
+    def off_table(self, obj: SceneObject, margin: float = 0.0) -> bool:
+        """True when the object's base left the workspace's x/y box or fell below the table top."""
+        pos, _ = pb.getBasePositionAndOrientation(obj.body, physicsClientId=self.sim.client)
+        inside = bool(
+            self.workspace.contains(np.array([[pos[0], pos[1], self.workspace.z[1] / 2]]), margin)[0]
+        )
+        return not inside or pos[2] < self.workspace.z[0] - 0.02 or not np.all(np.isfinite(pos))
+
+    def remove_fallen(self) -> list[SceneObject]:
+        """Remove (and return) objects that left the table."""
+        gone = [obj for obj in self.objects if self.off_table(obj)]
+        for obj in gone:
+            self.remove_object(obj)
+        return gone
+
+    # -- dropping -------------------------------------------------------------------------------------
+    def _half_height(self, name: str) -> float:
+        if name.endswith(".urdf"):
+            return 0.05
+        return 0.5 * float(max(self.catalog[name].extents))
+
+    def _radius(self, name: str) -> float:
+        if name.endswith(".urdf"):
+            return 0.05
+        ex = self.catalog[name].extents
+        return 0.5 * float(math.hypot(ex[0], ex[1]))
+
+    def drop_scattered(self, names: Sequence[str], rng: np.random.Generator) -> list[SceneObject]:
+        """Stage I: objects spread over the drop area, apart where possible, then settled."""
+        lo_x, hi_x = (
+            self.workspace.x[0] + self.workspace.drop_margin,
+            self.workspace.x[1] - self.workspace.drop_margin,
+        )
+        lo_y, hi_y = (
+            self.workspace.y[0] + self.workspace.drop_margin,
+            self.workspace.y[1] - self.workspace.drop_margin,
+        )
+        placed: list[tuple[float, float, float]] = []
+        poses = []
+        for name in names:
+            r = self._radius(name)
+            best, best_gap = (0.0, 0.0), -np.inf
+            for _ in range(30):  # rejection sampling: keep the candidate farthest from the others
+                x, y = rng.uniform(lo_x, hi_x), rng.uniform(lo_y, hi_y)
+                gap = min((math.hypot(x - px, y - py) - r - pr for px, py, pr in placed), default=np.inf)
+                if gap > best_gap:
+                    best, best_gap = (x, y), gap
+                if gap > 0.01:
+                    break
+            placed.append((best[0], best[1], r))
+            z = self._half_height(name) + 0.01 + (0.0 if best_gap > 0 else 0.08)
+            poses.append(Pose(best[0], best[1], z, 0.0, 0.0, float(rng.uniform(-math.pi, math.pi))))
+        objs = [self.add_object(name, pose) for name, pose in zip(names, poses, strict=True)]
+        self.settle()
+        return objs
+
+    def drop_cluttered(
+        self,
+        names: Sequence[str],
+        rng: np.random.Generator,
+        half_size: float = CLUTTER_HALF_SIZE,
+        steps_per_object: int = 64,
+    ) -> list[SceneObject]:
+        """Stage II: objects dropped one by one into a small square so they touch, pile and occlude.
+
+        Each object starts just above whatever is already under its drop point (a downward ray), with a
+        random orientation, and gets a short bounded settle before the next one: low drops keep the pile
+        together instead of scattering it.
+        """
+        ws = self.workspace
+        m = ws.drop_margin
+        cx = rng.uniform(ws.x[0] + m + half_size * 0.5, ws.x[1] - m - half_size * 0.5)
+        cy = rng.uniform(ws.y[0] + m + half_size * 0.5, ws.y[1] - m - half_size * 0.5)
+        objs = []
+        for name in names:
+            x, y = cx + rng.uniform(-half_size, half_size), cy + rng.uniform(-half_size, half_size)
+            z = self.surface_height(x, y, self._radius(name)) + self._half_height(name) + 0.005
+            angles = rng.uniform(-math.pi, math.pi, size=3) * np.array([0.5, 0.5, 1.0])
+            obj = self.add_object(name, Pose(float(x), float(y), float(z), *map(float, angles)))
+            objs.append(obj)
+            self.settle(max_steps=steps_per_object, bodies=[obj.body])
+        self.settle(max_steps=480)
+        return objs
+
+    def surface_height(self, x: float, y: float, radius: float = 0.0) -> float:
+        """Highest object surface under a disc of ``radius`` at (x, y) (0 = the table top)."""
+        offsets = [(0.0, 0.0)] + [
+            (radius * math.cos(a), radius * math.sin(a))
+            for a in np.linspace(0, 2 * math.pi, 8, endpoint=False)
+        ]
+        top = self.workspace.z[1] + 0.2
+        starts = [(x + dx, y + dy, top) for dx, dy in offsets]
+        ends = [(x + dx, y + dy, -0.01) for dx, dy in offsets]
+        hits = pb.rayTestBatch(starts, ends, physicsClientId=self.sim.client)
+        heights = [hit[3][2] for hit in hits if hit[0] >= 0 and hit[0] != self.table]
+        return max(heights, default=0.0)
+
+    def place_sequentially(
+        self, items: Sequence[tuple[str, Pose]], settle_steps: int = 240
+    ) -> list[SceneObject]:
+        """Arrangement files: drop objects one by one at their poses, each settled (bounded) first."""
+        objs = []
+        for name, pose in items:
+            obj = self.add_object(name, pose)
+            objs.append(obj)
+            self.settle(max_steps=settle_steps, bodies=[obj.body])
+        self.settle(max_steps=settle_steps)
+        return objs
+
+
+def rest_poses_lowest_first(scene: Scene) -> list[tuple[str, Pose]]:
+    """Current poses sorted by height, the order in which they can be dropped again to rebuild the pile."""
+    return sorted(scene.poses(), key=lambda item: item[1].z)
+
+
+def positions(scene: Scene) -> NDArray[np.float64]:
+    """(N, 3) base positions of the scene's objects, in ``scene.objects`` order."""
+    c = scene.sim.client
+    return np.array(
+        [pb.getBasePositionAndOrientation(b, physicsClientId=c)[0] for b in scene.bodies]
+    ).reshape(-1, 3)

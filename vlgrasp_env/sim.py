@@ -1,0 +1,152 @@
+"""A thin PyBullet wrapper: one client, bodies by name, save/restore, deterministic settings.
+
+Every environment owns one :class:`Sim`; nothing else connects to PyBullet. DIRECT (headless) by default,
+GUI for ``render_mode="human"``. The physics settings are fixed here so every run of a seed is identical.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+import pybullet_data
+
+#: Physics settings every scene uses (see DESIGN.md §8: 50 solver iterations make the gripper reliable).
+TIME_STEP = 1.0 / 240.0
+SOLVER_ITERATIONS = 50
+GRAVITY = -9.81
+
+
+class Sim:
+    """One PyBullet client with named bodies."""
+
+    def __init__(self, gui: bool = False, time_step: float = TIME_STEP) -> None:
+        self.gui = gui
+        self.client: int = pb.connect(pb.GUI if gui else pb.DIRECT)
+        if self.client < 0:
+            raise RuntimeError("could not connect to PyBullet (GUI needs a display)")
+        self.time_step = time_step
+        self._bodies: dict[str, int] = {}
+        self._closed = False
+        pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=self.client)
+        self.configure()
+        if gui:
+            pb.configureDebugVisualizer(pb.COV_ENABLE_GUI, 0, physicsClientId=self.client)
+            pb.resetDebugVisualizerCamera(0.9, 90, -50, [0.5, 0.0, 0.0], physicsClientId=self.client)
+
+    def configure(self) -> None:
+        """Apply the fixed, deterministic physics settings (also after a reset of the world)."""
+        pb.setGravity(0, 0, GRAVITY, physicsClientId=self.client)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=self.time_step,
+            numSolverIterations=SOLVER_ITERATIONS,
+            deterministicOverlappingPairs=1,
+            physicsClientId=self.client,
+        )
+
+    # -- bodies by name -------------------------------------------------------------------------------
+    def add(self, name: str, body: int) -> int:
+        """Register an already created body under ``name`` (unique)."""
+        if name in self._bodies:
+            raise KeyError(f"a body named {name!r} already exists")
+        self._bodies[name] = body
+        return body
+
+    def load_urdf(
+        self,
+        name: str,
+        path: str | Path,
+        position: tuple[float, float, float] | np.ndarray = (0.0, 0.0, 0.0),
+        orientation: tuple[float, float, float, float] | np.ndarray = (0.0, 0.0, 0.0, 1.0),
+        fixed: bool = False,
+        flags: int = 0,
+        global_scaling: float = 1.0,
+    ) -> int:
+        """Load a URDF and register it under ``name``."""
+        body = pb.loadURDF(
+            str(path),
+            basePosition=list(map(float, position)),
+            baseOrientation=list(map(float, orientation)),
+            useFixedBase=fixed,
+            flags=flags,
+            globalScaling=global_scaling,
+            physicsClientId=self.client,
+        )
+        if body < 0:
+            raise RuntimeError(f"PyBullet could not load {path} for body {name!r}")
+        return self.add(name, body)
+
+    def body(self, name: str) -> int:
+        try:
+            return self._bodies[name]
+        except KeyError:
+            raise KeyError(f"no body named {name!r}; bodies: {sorted(self._bodies)}") from None
+
+    def name_of(self, body: int) -> str | None:
+        for name, uid in self._bodies.items():
+            if uid == body:
+                return name
+        return None
+
+    @property
+    def names(self) -> list[str]:
+        return list(self._bodies)
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._bodies
+
+    def remove(self, name: str) -> None:
+        pb.removeBody(self.body(name), physicsClientId=self.client)
+        del self._bodies[name]
+
+    def pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """Base position (3,) and quaternion xyzw (4,) of a named body."""
+        pos, orn = pb.getBasePositionAndOrientation(self.body(name), physicsClientId=self.client)
+        return np.array(pos), np.array(orn)
+
+    # -- time and state -------------------------------------------------------------------------------
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            pb.stepSimulation(physicsClientId=self.client)
+
+    def save(self) -> int:
+        """Snapshot of the whole world (bodies must not be added or removed before :meth:`restore`)."""
+        return int(pb.saveState(physicsClientId=self.client))
+
+    def restore(self, state: int) -> None:
+        pb.restoreState(stateId=state, physicsClientId=self.client)
+
+    def discard(self, state: int) -> None:
+        pb.removeState(state, physicsClientId=self.client)
+
+    def reset_world(self) -> None:
+        """Remove every body and start from an empty world with the same settings."""
+        pb.resetSimulation(physicsClientId=self.client)
+        self._bodies.clear()
+        self.configure()
+
+    @contextmanager
+    def no_rendering(self) -> Iterator[None]:
+        """Pause GUI drawing while many bodies are loaded (a no-op in DIRECT mode)."""
+        if self.gui:
+            pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 0, physicsClientId=self.client)
+        try:
+            yield
+        finally:
+            if self.gui:
+                pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 1, physicsClientId=self.client)
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            try:
+                pb.disconnect(physicsClientId=self.client)
+            except pb.error:
+                pass
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
