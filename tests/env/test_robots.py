@@ -1,0 +1,142 @@
+"""The grasp primitive: lifts simple shapes, rejects bad poses, stays within its step bound."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+import pybullet as p
+import pytest
+
+from vlgrasp_env.robots import FloatingGripper, GraspPrimitive, configure_physics, make_robot
+from vlgrasp_env.robots.primitive import max_grasp_steps
+
+TOP_DOWN = p.getQuaternionFromEuler([np.pi, 0.0, 0.0])
+
+
+@pytest.fixture
+def client() -> Iterator[int]:
+    cid = p.connect(p.DIRECT)
+    configure_physics(cid)
+    plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
+    p.createMultiBody(0.0, plane, physicsClientId=cid)
+    yield cid
+    p.disconnect(cid)
+
+
+@pytest.fixture
+def gripper(client: int) -> FloatingGripper:
+    return FloatingGripper(client)
+
+
+def _drop(client: int, kind: str, mass: float = 0.15) -> tuple[int, float]:
+    """A shape resting at (0.5, 0, ...): body id and the width across the grasp's closing axis."""
+    if kind == "box":
+        shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=(0.02, 0.03, 0.025), physicsClientId=client)
+        height, width = 0.025, 0.04
+    elif kind == "cylinder":
+        shape = p.createCollisionShape(p.GEOM_CYLINDER, radius=0.025, height=0.08, physicsClientId=client)
+        height, width = 0.04, 0.05
+    else:
+        shape = p.createCollisionShape(p.GEOM_SPHERE, radius=0.03, physicsClientId=client)
+        height, width = 0.03, 0.06
+    body = p.createMultiBody(mass, shape, -1, (0.5, 0.0, height + 0.001), physicsClientId=client)
+    p.changeDynamics(body, -1, lateralFriction=0.7, physicsClientId=client)
+    for _ in range(30):
+        p.stepSimulation(physicsClientId=client)
+    return body, width
+
+
+def _position(client: int, body: int) -> np.ndarray:
+    return np.array(p.getBasePositionAndOrientation(body, physicsClientId=client)[0])
+
+
+@pytest.mark.parametrize("kind", ["box", "cylinder", "sphere"])
+def test_floating_gripper_lifts_simple_shapes(client: int, gripper: FloatingGripper, kind: str) -> None:
+    body, width = _drop(client, kind)
+    start = _position(client, body)
+    grasp = start.copy()
+    grasp[2] = max(grasp[2], 0.022)  # pads must clear the table
+    outcome = gripper.execute_grasp(grasp, TOP_DOWN, width, [body])
+    assert outcome.grasped_body == body, outcome
+    assert outcome.reason == "grasped"
+    assert _position(client, body)[2] > start[2] + 0.08
+    assert 0 < outcome.physics_steps <= max_grasp_steps()
+
+
+def test_a_miss_reports_empty_within_the_step_bound(client: int, gripper: FloatingGripper) -> None:
+    body, width = _drop(client, "box")
+    outcome = gripper.execute_grasp((0.65, 0.15, 0.03), TOP_DOWN, width, [body])
+    assert outcome.grasped_body is None
+    assert outcome.reason == "empty"
+    assert outcome.physics_steps <= max_grasp_steps()
+
+
+def test_a_grasp_into_the_table_ends_within_the_step_bound(client: int, gripper: FloatingGripper) -> None:
+    body, _ = _drop(client, "box")
+    outcome = gripper.execute_grasp((0.6, 0.1, -0.03), TOP_DOWN, 0.02, [body])
+    assert outcome.grasped_body is None
+    assert outcome.physics_steps <= max_grasp_steps()
+
+
+@pytest.mark.parametrize(
+    ("position", "quaternion", "width"),
+    [
+        ((0.5, 0.0, np.nan), TOP_DOWN, 0.04),
+        ((0.5, 0.0), TOP_DOWN, 0.04),
+        ((0.5, 0.0, 0.05), (0.0, 0.0, 1.0), 0.04),
+        ((0.5, 0.0, 0.05), (0.0, 0.0, 0.0, 0.0), 0.04),
+        ((0.5, 0.0, 0.05), (np.inf, 0.0, 0.0, 1.0), 0.04),
+        ((0.5, 0.0, 0.05), TOP_DOWN, -0.01),
+        ((0.5, 0.0, 0.05), TOP_DOWN, float("nan")),
+    ],
+)
+def test_invalid_grasp_requests_raise_value_error(
+    gripper: FloatingGripper, position: tuple, quaternion: tuple, width: float
+) -> None:
+    with pytest.raises(ValueError):
+        gripper.execute_grasp(position, quaternion, width, [])
+
+
+def test_parking_does_not_disturb_the_scene(client: int, gripper: FloatingGripper) -> None:
+    body, _ = _drop(client, "box")
+    before = _position(client, body)
+    gripper.reset()
+    for _ in range(60):
+        p.stepSimulation(physicsClientId=client)
+    np.testing.assert_allclose(_position(client, body), before, atol=1e-4)
+    parked = _position(client, gripper.gripper.body)
+    assert parked[2] > 1.5  # far above the table and the cameras
+
+
+def test_a_pregrasp_inside_an_object_is_refused_without_moving_it(
+    client: int, gripper: FloatingGripper
+) -> None:
+    shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=(0.1, 0.1, 0.15), physicsClientId=client)
+    tall = p.createMultiBody(1.0, shape, -1, (0.5, 0.0, 0.15), physicsClientId=client)
+    before = _position(client, tall)
+    outcome = gripper.execute_grasp((0.5, 0.0, 0.1), TOP_DOWN, 0.04, [tall])
+    assert outcome.reason == "collision"
+    assert outcome.physics_steps == 0
+    np.testing.assert_allclose(_position(client, tall), before, atol=1e-9)
+
+
+def test_grasps_are_reproducible(client: int, gripper: FloatingGripper) -> None:
+    body, width = _drop(client, "cylinder")
+    state = p.saveState(physicsClientId=client)
+    first = gripper.execute_grasp(_position(client, body), TOP_DOWN, width, [body])
+    end_first = _position(client, body)
+    gripper.reset()
+    p.restoreState(stateId=state, physicsClientId=client)
+    second = gripper.execute_grasp(_position(client, body), TOP_DOWN, width, [body])
+    assert first == second
+    np.testing.assert_allclose(_position(client, body), end_first, atol=1e-9)
+
+
+def test_make_robot_builds_the_floating_gripper_and_rejects_unknown_kinds(client: int) -> None:
+    robot = make_robot("floating", client)
+    assert isinstance(robot, FloatingGripper)
+    primitive: GraspPrimitive = robot
+    primitive.remove()
+    with pytest.raises(ValueError, match="floating"):
+        make_robot("panda", client)

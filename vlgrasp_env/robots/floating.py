@@ -1,0 +1,66 @@
+"""A free-floating Robotiq 2F-85 carried by a world constraint: the fast default robot."""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as p
+from numpy.typing import NDArray
+
+from vlgrasp_env.robots.primitive import GripperPrimitive
+from vlgrasp_env.robots.robotiq import DRIVER_OPEN, Robotiq2F85
+
+#: Where the gripper waits between grasps: far above and beside the table, outside every camera's view.
+PARK_POSITION = (-1.5, 0.0, 2.5)
+#: Enough to carry the gripper and a held object at 50 m/s^2, too little to crush the scene.
+CONSTRAINT_FORCE = 400.0
+
+
+class FloatingGripper(GripperPrimitive):
+    """The gripper alone, moved by changing a fixed constraint's target each step."""
+
+    def __init__(self, client: int, park_position: tuple[float, float, float] = PARK_POSITION) -> None:
+        super().__init__(client, Robotiq2F85(client, park_position))
+        self.park_position = np.asarray(park_position, dtype=np.float64)
+        self._park_orientation = np.array([0.0, 0.0, 0.0, 1.0])
+        self.constraint = p.createConstraint(
+            self.gripper.body,
+            -1,
+            -1,
+            -1,
+            p.JOINT_FIXED,
+            (0.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0),
+            tuple(self.park_position),
+            physicsClientId=client,
+        )
+        p.changeConstraint(self.constraint, maxForce=CONSTRAINT_FORCE, physicsClientId=client)
+
+    def _robot_bodies(self) -> tuple[int, ...]:
+        return (self.gripper.body,)
+
+    def _teleport(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> bool:
+        c = self.client
+        p.resetBasePositionAndOrientation(
+            self.gripper.body, position.tolist(), orientation.tolist(), physicsClientId=c
+        )
+        p.resetBaseVelocity(self.gripper.body, (0, 0, 0), (0, 0, 0), physicsClientId=c)
+        self._command(position, orientation)
+        return True
+
+    def _command(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> None:
+        p.changeConstraint(
+            self.constraint,
+            jointChildPivot=position.tolist(),
+            jointChildFrameOrientation=orientation.tolist(),
+            maxForce=CONSTRAINT_FORCE,
+            physicsClientId=self.client,
+        )
+
+    def reset(self) -> None:
+        """Open the fingers and teleport to the park pose (no physics step, so nothing is disturbed)."""
+        self._teleport(self.park_position, self._park_orientation)
+        self.gripper.set_opening_angle(DRIVER_OPEN)
+
+    def remove(self) -> None:
+        p.removeConstraint(self.constraint, physicsClientId=self.client)
+        self.gripper.remove()

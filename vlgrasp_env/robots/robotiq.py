@@ -1,0 +1,231 @@
+"""The Robotiq 2F-85 gripper from airo-models, made to grasp reliably in PyBullet.
+
+PyBullet ignores URDF mimic tags, so the six revolute finger joints are coupled here by hand: every step the
+followers track the *measured* angle of their side's outer knuckle (fixed targets or gear constraints let the
+pads tilt). The link masses the URDF leaves out (base, pads) would load as 1 kg each and are reset.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import airo_models
+import numpy as np
+import pybullet as p
+from numpy.typing import NDArray
+
+from vlgrasp_env.robots.quiet import quiet_stdout
+
+#: Driver (``finger_joint``) range in radians: 0 is fully open, 0.8 closed.
+DRIVER_OPEN = 0.0
+DRIVER_CLOSED = 0.8
+#: Closing speed (rad/s): slower costs steps, 10 rad/s flings small objects.
+CLOSE_VELOCITY = 6.0
+#: After contact the driver may close only this fast (the squeeze): at full speed the pads sink into the
+#: object and it creeps out, much slower and the pads let go under the lift (measured: 1 rad/s drops ~6%).
+HOLD_VELOCITY = 2.0
+#: Inner gap between the pads when fully open (m), measured from the model at load time.
+MAX_OPENING = 0.085
+#: Pad box thickness along the closing axis (m), from the URDF.
+PAD_THICKNESS = 0.00635
+#: Pad centre in its finger link's frame, from the URDF's fixed pad joint.
+_PAD_OFFSET = (0.0, -0.0220203446692936, 0.03242)
+#: Followers must track within a fraction of a degree, or the pads tilt; default gains lag by 0.1 rad.
+FOLLOWER_POSITION_GAIN = 1.0
+FOLLOWER_FORCE = 50.0
+BASE_MASS = 0.23
+FINGER_MASS = 0.015
+PAD_FRICTION = 1.0
+#: Without spinning friction a curved object held at one point rotates out of the grasp.
+PAD_SPINNING_FRICTION = 0.01
+
+
+@dataclass(frozen=True)
+class _Joints:
+    driver: int
+    right_outer: int
+    left_inner_knuckle: int
+    left_inner_finger: int
+    right_inner_knuckle: int
+    right_inner_finger: int
+
+    @property
+    def all(self) -> tuple[int, ...]:
+        return (
+            self.driver,
+            self.right_outer,
+            self.left_inner_knuckle,
+            self.left_inner_finger,
+            self.right_inner_knuckle,
+            self.right_inner_finger,
+        )
+
+
+class Robotiq2F85:
+    """One gripper body: load, open to a width, close with coupled fingers, tell which pads touch what."""
+
+    def __init__(self, client: int, position: tuple[float, float, float] = (0.0, 0.0, 2.0)) -> None:
+        self.client = client
+        with quiet_stdout():
+            self.body = p.loadURDF(
+                airo_models.get_urdf_path("robotiq_2f_85"),
+                position,
+                (0.0, 0.0, 0.0, 1.0),
+                flags=p.URDF_MERGE_FIXED_LINKS,
+                physicsClientId=client,
+            )
+        names = {
+            p.getJointInfo(self.body, j, physicsClientId=client)[1].decode(): j
+            for j in range(p.getNumJoints(self.body, physicsClientId=client))
+        }
+        self.joints = _Joints(
+            driver=names["finger_joint"],
+            right_outer=names["right_outer_knuckle_joint"],
+            left_inner_knuckle=names["left_inner_knuckle_joint"],
+            left_inner_finger=names["left_inner_finger_joint"],
+            right_inner_knuckle=names["right_inner_knuckle_joint"],
+            right_inner_finger=names["right_inner_finger_joint"],
+        )
+        #: The links that carry the pads (merged into the inner fingers).
+        self.pad_links = (self.joints.left_inner_finger, self.joints.right_inner_finger)
+        self._set_dynamics()
+        self._angles, self._gaps, self._depths = self._measure_geometry()
+        self.set_opening_angle(DRIVER_OPEN)
+
+    # -- model set-up -------------------------------------------------------------------------------------
+    def _set_dynamics(self) -> None:
+        c = self.client
+        p.changeDynamics(self.body, -1, mass=BASE_MASS, physicsClientId=c)
+        for link in self.pad_links:
+            p.changeDynamics(
+                self.body,
+                link,
+                mass=FINGER_MASS,
+                lateralFriction=PAD_FRICTION,
+                spinningFriction=PAD_SPINNING_FRICTION,
+                physicsClientId=c,
+            )
+        for j in self.joints.all:
+            p.changeDynamics(self.body, j, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+
+    def _joint_targets(self, driver: float, right: float) -> list[float]:
+        """Follower angles for a driver angle per side (signs from the URDF mimic multipliers)."""
+        return [driver, right, driver, -driver, right, -right]
+
+    def _measure_geometry(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Pad gap and pad-centre depth (along the approach axis) against the driver angle, by FK."""
+        c = self.client
+        saved_pos, saved_orn = p.getBasePositionAndOrientation(self.body, physicsClientId=c)
+        p.resetBasePositionAndOrientation(self.body, (0, 0, 0), (0, 0, 0, 1), physicsClientId=c)
+        angles = np.linspace(DRIVER_OPEN, DRIVER_CLOSED, 41)
+        gaps, depths = [], []
+        for a in angles:
+            self._reset_joints(float(a))
+            centres = []
+            for link in self.pad_links:
+                state = p.getLinkState(self.body, link, computeForwardKinematics=True, physicsClientId=c)
+                centre, _ = p.multiplyTransforms(state[4], state[5], _PAD_OFFSET, (0, 0, 0, 1))
+                centres.append(np.array(centre))
+            gaps.append(abs(centres[0][0] - centres[1][0]) - PAD_THICKNESS)
+            depths.append(0.5 * (centres[0][2] + centres[1][2]))
+        p.resetBasePositionAndOrientation(self.body, saved_pos, saved_orn, physicsClientId=c)
+        return angles, np.array(gaps), np.array(depths)
+
+    # -- geometry -------------------------------------------------------------------------------------------
+    @property
+    def max_opening(self) -> float:
+        return float(self._gaps[0])
+
+    def angle_for_gap(self, gap: float) -> float:
+        """Driver angle that leaves ``gap`` metres between the pads (clamped to the stroke)."""
+        gap = float(np.clip(gap, self._gaps[-1], self._gaps[0]))
+        return float(np.interp(gap, self._gaps[::-1], self._angles[::-1]))
+
+    def pad_depth(self, angle: float) -> float:
+        """Distance from the gripper base to the pad centres along the approach axis at ``angle``."""
+        return float(np.interp(angle, self._angles, self._depths))
+
+    # -- joints -----------------------------------------------------------------------------------------
+    def _reset_joints(self, angle: float) -> None:
+        for j, target in zip(self.joints.all, self._joint_targets(angle, angle), strict=True):
+            p.resetJointState(self.body, j, target, 0.0, physicsClientId=self.client)
+
+    def set_opening_angle(self, angle: float) -> None:
+        """Teleport the fingers to ``angle`` and hold them there (only while nothing is between them)."""
+        self._reset_joints(angle)
+        self.drive(angle, velocity=CLOSE_VELOCITY)
+        self.couple()
+
+    def driver_angle(self) -> float:
+        return float(p.getJointState(self.body, self.joints.driver, physicsClientId=self.client)[0])
+
+    def driver_velocity(self) -> float:
+        return float(p.getJointState(self.body, self.joints.driver, physicsClientId=self.client)[1])
+
+    def drive(self, target: float, velocity: float, force: float = 50.0) -> None:
+        """Position-control the driver; ``velocity`` (not ``force``) sets how hard it squeezes."""
+        p.setJointMotorControl2(
+            self.body,
+            self.joints.driver,
+            p.POSITION_CONTROL,
+            targetPosition=target,
+            maxVelocity=velocity,
+            force=force,
+            physicsClientId=self.client,
+        )
+
+    def couple(self) -> None:
+        """Make every other joint track the measured angle it mimics; call once per physics step.
+
+        The right outer knuckle follows the driver, and the right inner joints follow the right outer
+        knuckle (not the driver): each pad then stays parallel to its own side even while it lags.
+        """
+        c = self.client
+        left, left_vel = p.getJointState(self.body, self.joints.driver, physicsClientId=c)[:2]
+        p.setJointMotorControl2(
+            self.body,
+            self.joints.right_outer,
+            p.POSITION_CONTROL,
+            targetPosition=left,
+            targetVelocity=left_vel,
+            force=FOLLOWER_FORCE,
+            positionGain=FOLLOWER_POSITION_GAIN,
+            velocityGain=1.0,
+            physicsClientId=c,
+        )
+        right, right_vel = p.getJointState(self.body, self.joints.right_outer, physicsClientId=c)[:2]
+        followers = [
+            self.joints.left_inner_knuckle,
+            self.joints.left_inner_finger,
+            self.joints.right_inner_knuckle,
+            self.joints.right_inner_finger,
+        ]
+        p.setJointMotorControlArray(
+            self.body,
+            followers,
+            p.POSITION_CONTROL,
+            targetPositions=[left, -left, right, -right],
+            targetVelocities=[left_vel, -left_vel, right_vel, -right_vel],
+            forces=[FOLLOWER_FORCE] * len(followers),
+            positionGains=[FOLLOWER_POSITION_GAIN] * len(followers),
+            velocityGains=[1.0] * len(followers),
+            physicsClientId=c,
+        )
+
+    # -- contacts ---------------------------------------------------------------------------------------
+    def pad_contact_force(self, link: int) -> float:
+        """Total normal force (N) on one pad link from bodies other than the gripper."""
+        points = p.getContactPoints(bodyA=self.body, linkIndexA=link, physicsClientId=self.client)
+        return float(sum(pt[9] for pt in points if pt[2] != self.body))
+
+    def bodies_touching_pads(self) -> dict[int, int]:
+        """Body id -> number of pads (0-2) it touches."""
+        touching: dict[int, int] = {}
+        for link in self.pad_links:
+            points = p.getContactPoints(bodyA=self.body, linkIndexA=link, physicsClientId=self.client)
+            for other in {pt[2] for pt in points if pt[2] != self.body}:
+                touching[other] = touching.get(other, 0) + 1
+        return touching
+
+    def remove(self) -> None:
+        p.removeBody(self.body, physicsClientId=self.client)
