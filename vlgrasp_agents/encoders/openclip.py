@@ -19,6 +19,7 @@ import torch
 from numpy.typing import NDArray
 
 from vlgrasp_agents.encoders.base import check_crops, check_texts, crops_to_float, scaled_cosine_similarity
+from vlgrasp_agents.encoders.checkpoint import CheckpointError
 
 #: CLIP's (OpenAI) pixel statistics, used when the model does not carry its own.
 CLIP_MEAN = (0.48145466, 0.4578275, 0.40821073)
@@ -61,14 +62,20 @@ class OpenCLIPEncoder:
                 "OpenCLIPEncoder needs open_clip_torch (and torchvision): pip install 'vlgrasp[clip]'"
             ) from error
         tag = None if pretrained is None else str(pretrained)
-        if tag is not None and (isinstance(pretrained, Path) or _looks_like_path(tag)):
-            path = Path(tag)
+        from_file = tag is not None and (isinstance(pretrained, Path) or _looks_like_path(tag))
+        if from_file:
+            path = Path(str(tag))
             if not path.is_file():
                 raise FileNotFoundError(f"CLIP checkpoint not found: {path}")
             tag = str(path)
         try:
             self.model = open_clip.create_model(model, pretrained=tag, device=device)
-        except RuntimeError as error:
+        except Exception as error:  # open_clip and torch.load raise many types for a bad file
+            if from_file:
+                raise CheckpointError(
+                    f"{tag}: not a loadable open_clip checkpoint for {model!r} "
+                    f"({type(error).__name__}: {error})"
+                ) from error
             raise RuntimeError(
                 f"could not load open_clip model {model!r} with pretrained={tag!r}: {error}"
             ) from error
