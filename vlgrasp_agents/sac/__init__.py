@@ -1,0 +1,16 @@
+"""Discrete SAC for grasp selection, shaped like Stable-Baselines3's own ``sac`` package."""
+
+from __future__ import annotations
+
+from vlgrasp_agents.sac.policies import DiscreteSACPolicy, MultiInputPolicy, VLGPolicy
+from vlgrasp_agents.sac.prior import BoxSimilarityPrior, EpisodeWindow
+from vlgrasp_agents.sac.sac import DiscreteSAC
+
+__all__ = [
+    "BoxSimilarityPrior",
+    "DiscreteSAC",
+    "DiscreteSACPolicy",
+    "EpisodeWindow",
+    "MultiInputPolicy",
+    "VLGPolicy",
+]
