@@ -1,0 +1,283 @@
+"""Pretraining recipe of the embedded encoder: ``python -m vlgrasp_agents.encoders.pretrain --out PATH``.
+
+1. Render scenes of *seen* objects only (alternating scattered and cluttered, random poses) with the env's
+   box extraction, and cache the crops (``data.generate``); validation scenes use a disjoint seed range.
+2. Pair every crop with every training-template instruction its object satisfies (``texts``).
+3. Train the crop CNN and the text projection over frozen MiniLM features with a two-way contrastive loss
+   that allows several positives: crop -> all texts, and text -> the crops of the batch.
+4. Measure top-1 grounding on the validation scenes and save the checkpoint with the recipe, the data
+   description and the metrics in its metadata.
+
+Everything is seeded; the defaults are the shipped recipe and fit in the 45-minute budget on 2 CPU cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from vlgrasp_agents.encoders.data import CropDataset, SceneCrops, SceneRenderer, generate, scene_plan
+from vlgrasp_agents.encoders.embedded import EmbeddedEncoder, EmbeddedEncoderConfig, shared_text_tower
+from vlgrasp_agents.encoders.grounding import grounding_trials, summarise
+from vlgrasp_agents.encoders.texts import TextBank, build_text_bank, prompts_for
+from vlgrasp_env.language import TRAIN_TEMPLATES
+
+#: Seed ranges: training scenes, validation scenes, and (in the benchmark) evaluation scenes never overlap.
+TRAIN_SEED_START = 0
+VAL_SEED_START = 100_000
+BENCHMARK_SEED_START = 200_000
+
+
+@dataclass(frozen=True)
+class Recipe:
+    """The hyper-parameters; stored in the checkpoint's metadata."""
+
+    train_scenes: int = 480
+    val_scenes: int = 40
+    epochs: int = 30
+    batch_size: int = 128
+    lr: float = 2e-3
+    weight_decay: float = 1e-4
+    seed: int = 0
+    crop_size: int = 64
+    #: Stop training early (between epochs) when this many minutes have passed since the start of training.
+    max_train_minutes: float = 25.0
+
+
+def default_cache(recipe: Recipe) -> Path:
+    """Cache key: catalog generator hash, scene count and crop size (a changed catalog re-renders)."""
+    from vlgrasp_env.objects.catalog import cache_root, generator_hash
+
+    return (
+        cache_root()
+        / "encoder_data"
+        / f"seen_{generator_hash()}_{recipe.train_scenes}_{recipe.crop_size}.npz"
+    )
+
+
+def load_or_render(path: Path, seeds: Sequence[int], crop_size: int, progress: bool) -> CropDataset:
+    if path.is_file():
+        dataset = CropDataset.load(path)
+        if dataset.info.get("num_scenes") == len(seeds) and dataset.info.get("crop_size") == crop_size:
+            return dataset
+    dataset = generate(seeds, split="seen", crop_size=crop_size, progress=progress)
+    dataset.save(path)
+    return dataset
+
+
+def render_scenes(
+    seeds: Sequence[int], split: str, crop_size: int, progress: bool = False
+) -> list[SceneCrops]:
+    """Scenes kept whole (not flattened), for grounding evaluation."""
+    from tqdm import tqdm
+
+    from vlgrasp_env.objects import ObjectCatalog
+
+    catalog = ObjectCatalog.default()
+    with SceneRenderer(catalog, crop_size=crop_size) as renderer:
+        plan = list(scene_plan(seeds, catalog.names(split)))
+        return [
+            renderer.render(seed, names, layout)
+            for seed, names, layout in tqdm(
+                plan, desc=f"{split} eval scenes", unit="scene", disable=not progress
+            )
+        ]
+
+
+# -- augmentation and loss ----------------------------------------------------------------------------------
+
+
+def augment(batch: np.ndarray, rng: np.random.Generator) -> torch.Tensor:
+    """Top-down crops: any 90-degree rotation or mirror is a valid view; plus a few pixels of shift and a
+    mild brightness change (colour words must survive, so hue is never touched)."""
+    n, size = batch.shape[0], batch.shape[1]
+    out = np.empty_like(batch)
+    padded = np.pad(batch, ((0, 0), (4, 4), (4, 4), (0, 0)))
+    shifts = rng.integers(0, 9, size=(n, 2))
+    for i in range(n):
+        crop = padded[i, shifts[i, 0] : shifts[i, 0] + size, shifts[i, 1] : shifts[i, 1] + size]
+        crop = np.rot90(crop, k=int(rng.integers(4)))
+        if rng.random() < 0.5:
+            crop = crop[:, ::-1]
+        out[i] = crop
+    pixels = torch.from_numpy(out).permute(0, 3, 1, 2).float().div_(255.0)
+    gain = torch.from_numpy(rng.uniform(0.85, 1.15, size=(n, 1, 1, 1)).astype(np.float32))
+    return (pixels * gain).clamp_(0.0, 1.0)
+
+
+def multi_positive_loss(logits: torch.Tensor, positives: torch.Tensor) -> torch.Tensor:
+    """Two-way contrastive loss with several positives.
+
+    ``logits`` (B, T) crop-text, ``positives`` (B, T) bool. Crop -> text: the mean log-probability of each
+    crop's positive texts under a softmax over all texts. Text -> crop: for each text with a positive and a
+    negative crop in the batch, the mean log-probability of its positive crops under a softmax over the
+    batch: the benchmark's question (which box?) asked of the batch.
+    """
+    pos = positives.float()
+    log_p_text = logits.log_softmax(dim=1)
+    has_text = pos.sum(dim=1) > 0
+    i2t = -(log_p_text * pos).sum(dim=1)[has_text] / pos.sum(dim=1)[has_text]
+    log_p_crop = logits.log_softmax(dim=0)
+    count = pos.sum(dim=0)
+    useful = (count > 0) & (count < logits.shape[0])
+    t2i = -(log_p_crop * pos).sum(dim=0)[useful] / count[useful]
+    return 0.5 * (i2t.mean() + (t2i.mean() if useful.any() else logits.sum() * 0.0))
+
+
+# -- training ---------------------------------------------------------------------------------------
+
+
+def train(
+    dataset: CropDataset,
+    bank: TextBank,
+    recipe: Recipe,
+    config: EmbeddedEncoderConfig | None = None,
+    progress: bool = True,
+) -> tuple[EmbeddedEncoder, list[dict[str, float]]]:
+    """Train an encoder on ``dataset`` against ``bank``; returns it (eval mode) and per-epoch losses."""
+    from tqdm import tqdm
+
+    torch.manual_seed(recipe.seed)
+    rng = np.random.default_rng(recipe.seed)
+    encoder = EmbeddedEncoder(config or EmbeddedEncoderConfig())
+    embeddings = shared_text_tower()(list(bank.texts))
+    names = sorted(set(dataset.names.tolist()))
+    name_index = {n: i for i, n in enumerate(names)}
+    object_positives = torch.zeros((len(names), len(bank)), dtype=torch.bool)
+    for name, i in name_index.items():
+        object_positives[i, bank.positives(name)] = True
+    crop_objects = np.array([name_index[n] for n in dataset.names.tolist()])
+    parameters = [p for p in encoder.parameters() if p.requires_grad]
+    optimizer = torch.optim.AdamW(parameters, lr=recipe.lr, weight_decay=recipe.weight_decay)
+    steps_per_epoch = max(1, len(dataset) // recipe.batch_size)
+    total = recipe.epochs * steps_per_epoch
+    scheduler = torch.optim.lr_scheduler.LambdaLR(
+        optimizer, lambda s: min(1.0, (s + 1) / 50) * 0.5 * (1 + math.cos(math.pi * min(s, total) / total))
+    )
+    history: list[dict[str, float]] = []
+    start = time.monotonic()
+    bar = tqdm(total=total, desc="pretraining", unit="step", disable=not progress)
+    for epoch in range(recipe.epochs):
+        encoder.train()
+        order = rng.permutation(len(dataset))
+        losses = []
+        for step in range(steps_per_epoch):
+            index = np.sort(order[step * recipe.batch_size : (step + 1) * recipe.batch_size])
+            pixels = augment(dataset.crops[index], rng)
+            image = nn.functional.normalize(encoder.image_features(pixels), dim=-1)
+            text = nn.functional.normalize(encoder.text_features_from_embeddings(embeddings), dim=-1)
+            scale = encoder.log_logit_scale.exp().clamp(max=100.0)
+            loss = multi_positive_loss(scale * image @ text.T, object_positives[crop_objects[index]])
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            scheduler.step()
+            losses.append(float(loss))
+            bar.update(1)
+            bar.set_postfix(epoch=epoch, loss=f"{np.mean(losses[-20:]):.3f}")
+        history.append(
+            {"epoch": epoch, "loss": float(np.mean(losses)), "minutes": (time.monotonic() - start) / 60}
+        )
+        if (time.monotonic() - start) / 60 > recipe.max_train_minutes:
+            break
+    bar.close()
+    encoder.eval()
+    return encoder, history
+
+
+def run(recipe: Recipe, out: Path, data: Path | None = None, progress: bool = True) -> dict[str, Any]:
+    """The whole recipe; returns the summary that is also stored in the checkpoint."""
+    from vlgrasp_env.objects import ObjectCatalog
+
+    t0 = time.monotonic()
+    seeds = list(range(TRAIN_SEED_START, TRAIN_SEED_START + recipe.train_scenes))
+    cache = data or default_cache(recipe)
+    dataset = load_or_render(cache, seeds, recipe.crop_size, progress)
+    t_data = time.monotonic() - t0
+    catalog = ObjectCatalog.default()
+    bank = build_text_bank(catalog, "seen", "train")
+    encoder, history = train(dataset, bank, recipe, progress=progress)
+    t_train = time.monotonic() - t0 - t_data
+    val_seeds = list(range(VAL_SEED_START, VAL_SEED_START + recipe.val_scenes))
+    val_scenes = render_scenes(val_seeds, "seen", recipe.crop_size, progress)
+    prompts = prompts_for(catalog.specs("seen"), TRAIN_TEMPLATES)
+    validation = summarise(grounding_trials(encoder, val_scenes, prompts))
+    summary: dict[str, Any] = {
+        "recipe": asdict(recipe),
+        "data": {**dataset.info, "num_crops": len(dataset), "cache": str(cache)},
+        "texts": len(bank),
+        "history": history,
+        "validation_seen_train_templates": validation,
+        "minutes": {"data": t_data / 60, "train": t_train / 60, "total": (time.monotonic() - t0) / 60},
+        "command": reproducing_command(recipe, out),
+    }
+    encoder.save(out, metadata={"pretraining": summary})
+    return summary
+
+
+def reproducing_command(recipe: Recipe, out: Path) -> str:
+    """The command line that reruns this recipe (only options that differ from the defaults)."""
+    parts = ["python -m vlgrasp_agents.encoders.pretrain", "--out", str(out)]
+    defaults = asdict(Recipe())
+    for key, value in asdict(recipe).items():
+        if value != defaults[key] and key != "crop_size":
+            parts += [f"--{key.replace('_', '-')}", str(value)]
+    return " ".join(parts)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    defaults = Recipe()
+    parser = argparse.ArgumentParser(prog="python -m vlgrasp_agents.encoders.pretrain", description=__doc__)
+    parser.add_argument("--out", type=Path, required=True, help="checkpoint to write (.pt)")
+    parser.add_argument(
+        "--data", type=Path, default=None, help="crop cache (.npz); default under the vlgrasp cache"
+    )
+    parser.add_argument("--train-scenes", type=int, default=defaults.train_scenes)
+    parser.add_argument("--val-scenes", type=int, default=defaults.val_scenes)
+    parser.add_argument("--epochs", type=int, default=defaults.epochs)
+    parser.add_argument("--batch-size", type=int, default=defaults.batch_size)
+    parser.add_argument("--lr", type=float, default=defaults.lr)
+    parser.add_argument("--seed", type=int, default=defaults.seed)
+    parser.add_argument("--max-train-minutes", type=float, default=defaults.max_train_minutes)
+    parser.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    for name in ("train_scenes", "val_scenes", "epochs", "batch_size"):
+        if getattr(args, name) < 1:
+            raise SystemExit(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
+    recipe = Recipe(
+        train_scenes=args.train_scenes,
+        val_scenes=args.val_scenes,
+        epochs=args.epochs,
+        batch_size=args.batch_size,
+        lr=args.lr,
+        seed=args.seed,
+        max_train_minutes=args.max_train_minutes,
+    )
+    summary = run(recipe, args.out, args.data, progress=True)
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        v = summary["validation_seen_train_templates"]
+        print(
+            f"wrote {args.out}: validation top-1 {v['top1']:.3f} over {v['trials']} trials", file=sys.stderr
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
