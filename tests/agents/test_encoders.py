@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import re
 import shutil
 from collections.abc import Sequence
 from pathlib import Path
@@ -27,7 +28,13 @@ from vlgrasp_agents.encoders import (
     decode_instruction,
     scaled_cosine_similarity,
 )
+from vlgrasp_agents.encoders.data import CropDataset, SceneRenderer, choose_objects
+from vlgrasp_agents.encoders.embedded import shared_text_tower
+from vlgrasp_agents.encoders.pretrain import Recipe, augment, multi_positive_loss, train
 from vlgrasp_agents.encoders.text_tower import MINILM_WEIGHTS, default_model_dir
+from vlgrasp_agents.encoders.texts import build_text_bank
+from vlgrasp_env.language import NOVEL_TEMPLATES, TRAIN_TEMPLATES, satisfies
+from vlgrasp_env.objects import ObjectCatalog
 
 SMALL = EmbeddedEncoderConfig(
     dim=32, image=ImageTowerConfig(input_size=32, stem_width=8, widths=(16, 32), out_dim=32)
@@ -143,19 +150,19 @@ def test_checkpoint_round_trip_gives_identical_features(tmp_path: Path) -> None:
 
 def test_missing_checkpoint_names_the_path(tmp_path: Path) -> None:
     path = tmp_path / "nowhere" / "enc.pt"
-    with pytest.raises(FileNotFoundError, match=str(path)):
+    with pytest.raises(FileNotFoundError, match=re.escape(str(path))):
         EmbeddedEncoder.load(path)
 
 
 def test_corrupt_checkpoint_names_the_path(tmp_path: Path) -> None:
     path = tmp_path / "broken.pt"
     path.write_bytes(b"this is not a torch file")
-    with pytest.raises(CheckpointError, match=str(path)):
+    with pytest.raises(CheckpointError, match=re.escape(str(path))):
         EmbeddedEncoder.load(path)
     truncated = tmp_path / "truncated.pt"
     small_encoder().save(truncated)
     truncated.write_bytes(truncated.read_bytes()[:200])
-    with pytest.raises(CheckpointError, match=str(truncated)):
+    with pytest.raises(CheckpointError, match=re.escape(str(truncated))):
         EmbeddedEncoder.load(truncated)
 
 
@@ -188,16 +195,16 @@ def test_text_model_checksum_rejects_a_modified_weights_file(tmp_path: Path) -> 
         byte = handle.read(1)
         handle.seek(1_000_000)
         handle.write(bytes([byte[0] ^ 0xFF]))
-    with pytest.raises(WeightsChecksumError, match=str(weights)):
+    with pytest.raises(WeightsChecksumError, match=re.escape(str(weights))):
         MiniLMTextTower(folder)
     weights.unlink()
-    with pytest.raises(FileNotFoundError, match=str(weights)):
+    with pytest.raises(FileNotFoundError, match=re.escape(str(weights))):
         MiniLMTextTower(folder)
 
 
 @pytest.fixture(scope="module")
 def minilm() -> MiniLMTextTower:
-    return MiniLMTextTower()
+    return shared_text_tower()
 
 
 def test_minilm_text_tower_is_frozen_normalised_and_deterministic(minilm: MiniLMTextTower) -> None:
@@ -351,3 +358,100 @@ def test_vec_encode_observation_batches_envs_and_encodes_terminal_observations()
     terminal = infos[0]["terminal_observation"]
     assert set(terminal) == set(obs) and terminal["box_features"].shape == (N_MAX, 32)
     assert terminal["box_features"][:3].any() and not terminal["box_features"][3:].any()
+
+
+# -- pretraining pieces ----------------------------------------------------------------------------------
+
+
+def test_text_bank_pairs_training_texts_with_exactly_the_objects_that_satisfy_them() -> None:
+    catalog = ObjectCatalog.default()
+    bank = build_text_bank(catalog, "seen", "train")
+    novel_starts = {t.pattern.split("{")[0] for t in NOVEL_TEMPLATES}
+    assert len(bank) == len(set(bank.texts)) > 0
+    assert not any(text.startswith(start) for text in bank.texts for start in novel_starts if start)
+    for prompt in bank.prompts:
+        satisfied = {
+            s.name for s in catalog.specs("seen") if satisfies(s, prompt.keyword, prompt.keyword_type)
+        }
+        assert prompt.targets == satisfied and satisfied
+        i = bank.texts.index(prompt.text)
+        assert prompt.targets <= bank.targets[i]
+        assert all(i in bank.positives(name) for name in prompt.targets)
+    assert {p.keyword_type for p in bank.prompts} == {"label", "general_label", "color_shape", "function"}
+    assert len(TRAIN_TEMPLATES) == 5
+
+
+def test_multi_positive_loss_rewards_scoring_all_positives_above_negatives() -> None:
+    positives = torch.tensor([[1, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 0]], dtype=torch.bool)
+    aligned = torch.where(positives, 5.0, -5.0)
+    wrong = -aligned
+    assert multi_positive_loss(aligned, positives) < multi_positive_loss(wrong, positives)
+    logits = torch.zeros(3, 4, requires_grad=True)
+    loss = multi_positive_loss(logits, positives)
+    loss.backward()
+    assert torch.isfinite(loss) and logits.grad is not None and torch.isfinite(logits.grad).all()
+
+
+def test_augment_keeps_shape_range_and_is_seeded() -> None:
+    crops = random_crops(5)
+    a = augment(crops, np.random.default_rng(0))
+    b = augment(crops, np.random.default_rng(0))
+    assert a.shape == (5, 3, 64, 64) and a.dtype == torch.float32
+    assert float(a.min()) >= 0.0 and float(a.max()) <= 1.0
+    assert torch.equal(a, b)
+
+
+def test_choose_objects_uses_the_pool_without_repeats_while_it_lasts() -> None:
+    pool = [f"o{i}" for i in range(10)]
+    picked = choose_objects(np.random.default_rng(0), pool, 8)
+    assert len(picked) == len(set(picked)) == 8 and set(picked) <= set(pool)
+    many = choose_objects(np.random.default_rng(0), pool[:3], 8)
+    assert len(many) == 8 and set(many) == set(pool[:3])
+
+
+def test_crop_dataset_round_trip_and_errors(tmp_path: Path) -> None:
+    dataset = CropDataset(
+        crops=random_crops(3),
+        names=np.array(["banana", "red_mug", "banana"]),
+        scene_ids=np.array([0, 0, 1]),
+        layouts=np.array(["scattered", "scattered", "cluttered"]),
+        info={"split": "seen", "num_scenes": 2},
+    )
+    loaded = CropDataset.load(dataset.save(tmp_path / "d.npz"))
+    np.testing.assert_array_equal(loaded.crops, dataset.crops)
+    assert loaded.names.tolist() == dataset.names.tolist() and loaded.info == dataset.info
+    with pytest.raises(FileNotFoundError, match=re.escape("absent.npz")):
+        CropDataset.load(tmp_path / "absent.npz")
+    (tmp_path / "bad.npz").write_bytes(b"garbage")
+    with pytest.raises(ValueError, match=re.escape("bad.npz")):
+        CropDataset.load(tmp_path / "bad.npz")
+
+
+def test_scene_renderer_cuts_named_seen_crops_like_the_env() -> None:
+    catalog = ObjectCatalog.default()
+    names = choose_objects(np.random.default_rng(0), catalog.names("seen"), 4)
+    with SceneRenderer(catalog) as renderer:
+        scene = renderer.render(0, names, "scattered")
+        again = renderer.render(0, names, "scattered")
+    assert scene.crops.dtype == np.uint8 and scene.crops.shape[1:] == (64, 64, 3)
+    assert len(scene.names) == len(scene.crops) >= 2
+    assert set(scene.names) <= set(names)
+    assert scene.crops.reshape(len(scene.crops), -1).std(axis=1).min() > 0  # real pixels, not padding
+    np.testing.assert_array_equal(scene.crops, again.crops)  # same seed, same scene
+
+
+def test_training_lowers_the_loss_on_colour_coded_crops(minilm: MiniLMTextTower) -> None:
+    catalog = ObjectCatalog.default()
+    bank = build_text_bank(catalog, "seen", "train")
+    names = catalog.names("seen")
+    rng = np.random.default_rng(0)
+    colours = rng.integers(0, 256, size=(len(names), 3))
+    labels = np.arange(64) % len(names)
+    crops = np.repeat(np.repeat(colours[labels][:, None, None, :], 32, 1), 32, 2).astype(np.uint8)
+    dataset = CropDataset(
+        crops, np.array([names[i] for i in labels]), np.zeros(64, np.int64), np.array(["scattered"] * 64), {}
+    )
+    recipe = Recipe(epochs=6, batch_size=32, lr=3e-3)
+    encoder, history = train(dataset, bank, recipe, config=SMALL, progress=False)
+    assert len(history) == 6 and not encoder.training
+    assert history[-1]["loss"] < history[0]["loss"]

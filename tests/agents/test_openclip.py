@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -75,12 +76,12 @@ def test_paper_preprocessing_is_a_32px_crop_centred_on_black(checkpoint: Path) -
 
 def test_missing_checkpoint_names_the_path(tmp_path: Path) -> None:
     path = tmp_path / "absent.pt"
-    with pytest.raises(FileNotFoundError, match=str(path)):
+    with pytest.raises(FileNotFoundError, match=re.escape(str(path))):
         OpenCLIPEncoder(MODEL, pretrained=path)
 
 
 def test_corrupt_checkpoint_is_refused(tmp_path: Path) -> None:
     path = tmp_path / "broken.pt"
     path.write_bytes(b"not a checkpoint")
-    with pytest.raises(CheckpointError, match=str(path)):
+    with pytest.raises(CheckpointError, match=re.escape(str(path))):
         OpenCLIPEncoder(MODEL, pretrained=path)
