@@ -228,6 +228,18 @@ def test_embedded_encoder_over_minilm_has_the_configured_dim(minilm: MiniLMTextT
     assert all(p.requires_grad for p in encoder.text_projection.parameters())
 
 
+def test_checkpoint_holds_only_the_trainable_parts(minilm: MiniLMTextTower, tmp_path: Path) -> None:
+    encoder = EmbeddedEncoder(SMALL, text_backbone=minilm)
+    encoder.encode_text(["give me the banana"])
+    keys = list(encoder.state_dict())
+    assert keys and all(
+        k.split(".")[0] in {"image_tower", "text_projection", "log_logit_scale"} for k in keys
+    )
+    path = encoder.save(tmp_path / "small.pt")
+    assert path.stat().st_size < 1_000_000
+    assert all(not p.requires_grad for p in minilm.parameters())
+
+
 # -- EncodeObservation -----------------------------------------------------------------------------------
 
 N_MAX, K_MAX, S, L = 6, 10, 64, 128

@@ -111,16 +111,18 @@ class EmbeddedEncoder(nn.Module):
         else:
             self.text_projection = nn.Linear(self.config.text_in_dim, self.config.dim)
         self.log_logit_scale = nn.Parameter(torch.tensor(math.log(self.config.init_logit_scale)))
-        # Not a registered submodule: the frozen text model is not part of our checkpoint.
-        self._text_backbone = text_backbone
+        # Held in a list so that nn.Module does not register it: the frozen text model is not part of our
+        # state_dict or checkpoint (it is pinned by its SHA-256 instead).
+        self._text_holder: list[TextBackbone | None] = [text_backbone]
         self.metadata: dict[str, Any] = dict(metadata or {})
 
     # -- the frozen text model, loaded on first use ---------------------------------------------------
     @property
     def text_backbone(self) -> TextBackbone:
-        if self._text_backbone is None:
-            self._text_backbone = shared_text_tower()
-        return self._text_backbone
+        backbone = self._text_holder[0]
+        if backbone is None:
+            backbone = self._text_holder[0] = shared_text_tower()
+        return backbone
 
     # -- protocol ---------------------------------------------------------------------------------------
     @property
