@@ -6,6 +6,9 @@ GUI for ``render_mode="human"``. The physics settings are fixed here so every ru
 
 from __future__ import annotations
 
+import os
+import sys
+import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -20,10 +23,23 @@ SOLVER_ITERATIONS = 50
 GRAVITY = -9.81
 
 
+def display_available() -> bool:
+    """Whether a GUI window can open (PyBullet's GUI needs an X server on Linux)."""
+    if sys.platform.startswith("linux"):
+        return bool(os.environ.get("DISPLAY"))
+    return True
+
+
 class Sim:
     """One PyBullet client with named bodies."""
 
     def __init__(self, gui: bool = False, time_step: float = TIME_STEP) -> None:
+        if gui and not display_available():
+            # PyBullet's GUI ends the whole process when there is no X server; run headless instead.
+            warnings.warn(
+                "no display found: the PyBullet GUI is replaced by headless DIRECT mode", stacklevel=2
+            )
+            gui = False
         self.gui = gui
         self.client: int = pb.connect(pb.GUI if gui else pb.DIRECT)
         if self.client < 0:

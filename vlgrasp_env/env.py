@@ -1,0 +1,452 @@
+"""``VLGraspClutterEnv``: language-conditioned target grasping in clutter (DESIGN.md §3).
+
+One episode: an instruction names a keyword; the targets are the scene's objects that satisfy it. Each
+step the agent picks one of K proposed grasps; the robot executes it; the grasped object (if any) is
+removed. Stage I: 8 scattered objects, at most 5 grasps, +2 target / -1 otherwise. Stage II (and the test
+arrangements): 15 cluttered objects, at most 8 grasps, +2 target, -dist/dist_max for another object,
+-1 for a failed grasp.
+
+Observation spaces. The native observation has a variable number of boxes N and grasps K. It uses
+``gymnasium.spaces.Sequence(..., stack=True)`` for every per-box and per-grasp array: a stacked Sequence is
+a valid Gymnasium space whose members are numpy arrays with a free leading dimension, which is exactly
+(N, S, S, 3), (N, 3) and (K, 7). The (N, K) box-grasp map is a stacked Sequence of stacked Sequences of
+``Discrete(2)`` (rows of length K). ``instruction`` is a ``Text`` space whose charset holds letters,
+digits, space and punctuation. Box spaces with maximum sizes were rejected: they would force padding into
+the native observation, which is the wrapper's job (:class:`vlgrasp_env.wrappers.FixedSizeObservation`).
+
+The action space is ``Discrete(K_max)`` (``K_max`` = the proposer's ``max_grasps``); indices >= K are
+padding, masked by :meth:`VLGraspClutterEnv.action_masks`, and raise ``ValueError`` when stepped. Its
+``sample()`` draws among the valid grasps of the current observation, as a masked sampler would.
+"""
+
+from __future__ import annotations
+
+import string
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, SupportsFloat
+
+import cv2
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.error import ResetNeeded
+from numpy.typing import NDArray
+
+from vlgrasp_env import camera as cam
+from vlgrasp_env.grasping.base import GraspProposer, GraspSet
+from vlgrasp_env.perception import CROP_SOURCES, Detections, box_grasp_map, detect
+from vlgrasp_env.scene import Pose, Scene, SceneObject
+from vlgrasp_env.sim import Sim
+from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
+
+#: Characters an instruction may hold (the Text space's charset).
+INSTRUCTION_CHARSET = string.ascii_letters + string.digits + " " + string.punctuation
+INSTRUCTION_MAX_LENGTH = 128
+STAGE_OBJECTS = {1: 8, 2: 15}
+STAGE_MAX_GRASPS = {1: 5, 2: 8}
+#: Reset redraws a random scene (bounded) when no target survived the drop or nothing can be grasped.
+MAX_DROP_TRIES = 4
+SETTLE_AFTER_GRASP = 240
+
+
+class GraspIndexSpace(spaces.Discrete):
+    """``Discrete(K_max)`` whose unmasked ``sample()`` stays among the current valid grasps."""
+
+    def __init__(self, n: int, seed: int | np.random.Generator | None = None) -> None:
+        super().__init__(n, seed=seed)
+        self.valid_count: int | None = None
+
+    def sample(self, mask: Any = None, probability: Any = None) -> np.int64:
+        if mask is None and probability is None and self.valid_count:
+            mask = np.zeros(int(self.n), dtype=np.int8)
+            mask[: self.valid_count] = 1
+        return super().sample(mask=mask, probability=probability)
+
+
+@dataclass
+class _Episode:
+    stage: int
+    max_grasps: int
+    instruction: str
+    keyword: str | None
+    keyword_type: str | None
+    target_bodies: set[int]
+    num_grasps: int = 0
+    done: bool = False
+
+
+class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
+    """Gymnasium env: pick the instructed object from clutter with one of K proposed grasps."""
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}  # noqa: RUF012 (gymnasium API)
+
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        robot: str = "floating",
+        proposer: GraspProposer | None = None,
+        catalog: Any = None,
+        split: str = "seen",
+        templates: str = "train",
+        crop_size: int = 64,
+        crop_source: str = "boxes",
+        stage: int = 1,
+        num_objects: int | None = None,
+        workspace: Workspace = DEFAULT_WORKSPACE,
+        top_view_size: int = 224,
+        cloud_views: int = 2,
+        grid: int = 3,
+        sampler: Any = None,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']} or None"
+            )
+        if crop_source not in CROP_SOURCES:
+            raise ValueError(f"crop_source {crop_source!r} is not one of {', '.join(CROP_SOURCES)}")
+        if stage not in STAGE_OBJECTS:
+            raise ValueError(f"stage {stage!r} is not one of {sorted(STAGE_OBJECTS)}")
+        if split not in ("seen", "unseen"):
+            raise ValueError(f"split {split!r} is not one of 'seen', 'unseen'")
+        if crop_size < 8:
+            raise ValueError(f"crop_size must be >= 8 pixels, got {crop_size}")
+        self.render_mode = render_mode
+        self.robot_kind = robot
+        self.split = split
+        self.crop_size = int(crop_size)
+        self.crop_source = crop_source
+        self.default_stage = stage
+        self.default_num_objects = num_objects
+        self.workspace = workspace
+        self.grid = grid
+        if catalog is None:
+            from vlgrasp_env.objects import ObjectCatalog
+
+            catalog = ObjectCatalog.default()
+        self.catalog = catalog
+        if sampler is None:
+            from vlgrasp_env.language import InstructionSampler
+
+            sampler = InstructionSampler(catalog, split=split, templates=templates)
+        self.sampler = sampler
+        if proposer is None:
+            from vlgrasp_env.grasping import AntipodalGraspProposer  # type: ignore[attr-defined,unused-ignore]
+
+            proposer = AntipodalGraspProposer()
+        self.proposer: GraspProposer = proposer
+        self.max_grasp_candidates = int(proposer.max_grasps)
+
+        self.top_camera = cam.top_down_camera(workspace, size=top_view_size)
+        self.cloud_cameras = [self.top_camera, *cam.oblique_cameras(workspace)[:cloud_views]]
+        self.frame_camera = cam.third_person_camera()
+
+        s = self.crop_size
+        self.observation_space = spaces.Dict(
+            {
+                "crops": spaces.Sequence(spaces.Box(0, 255, (s, s, 3), np.uint8), stack=True),
+                "box_positions": spaces.Sequence(spaces.Box(-np.inf, np.inf, (3,), np.float32), stack=True),
+                "instruction": spaces.Text(
+                    max_length=INSTRUCTION_MAX_LENGTH, min_length=1, charset=INSTRUCTION_CHARSET
+                ),
+                "grasps": spaces.Sequence(spaces.Box(-np.inf, np.inf, (7,), np.float32), stack=True),
+                "box_grasp_map": spaces.Sequence(spaces.Sequence(spaces.Discrete(2), stack=True), stack=True),
+            }
+        )
+        self.action_space: GraspIndexSpace = GraspIndexSpace(self.max_grasp_candidates)
+
+        self.sim = Sim(gui=render_mode == "human")
+        self.scene: Scene | None = None
+        self.robot: Any = None
+        self._episode: _Episode | None = None
+        self._grasps = GraspSet()
+        self._detections: Detections | None = None
+        self._last_info: dict[str, Any] = {}
+
+    # -- world ----------------------------------------------------------------------------------------
+    def _build_world(self) -> Scene:
+        """A fresh PyBullet world each reset: same body ids and contact order for the same seed."""
+        from vlgrasp_env.robots import make_robot
+
+        self.sim.reset_world()
+        with self.sim.no_rendering():
+            scene = Scene(self.sim, self.catalog, self.workspace)
+            self.robot = make_robot(self.robot_kind, self.sim.client)
+            self.robot.reset()
+        self.scene = scene
+        return scene
+
+    # -- reset ----------------------------------------------------------------------------------------
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = set(options) - {"stage", "num_objects", "test_case", "instruction"}
+        if unknown:
+            raise ValueError(
+                f"unknown reset options {sorted(unknown)}; valid: stage, num_objects, test_case, instruction"
+            )
+        rng = self.np_random
+        test_case = options.get("test_case")
+        if test_case is not None:
+            self._reset_test_case(test_case, options.get("instruction"))
+        else:
+            stage = int(options.get("stage", self.default_stage))
+            if stage not in STAGE_OBJECTS:
+                raise ValueError(f"options['stage'] = {stage!r} is not one of {sorted(STAGE_OBJECTS)}")
+            n = options.get("num_objects", self.default_num_objects)
+            n = STAGE_OBJECTS[stage] if n is None else n
+            if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 1 <= int(n) <= 40:
+                raise ValueError(f"options['num_objects'] = {n!r} is outside the valid range [1, 40]")
+            for _ in range(MAX_DROP_TRIES):
+                self._reset_random(stage, int(n), rng, options.get("instruction"))
+                self._observe()
+                if self._targets_present() and len(self._grasps) > 0:
+                    break
+            return self._finish_reset()
+        self._observe()
+        return self._finish_reset()
+
+    def _finish_reset(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        obs = self._observation()
+        info = self._info(grasped=None, reward_reason="reset")
+        return obs, info
+
+    def _reset_random(self, stage: int, n: int, rng: np.random.Generator, instruction: Any) -> None:
+        from vlgrasp_env.language import Instruction, satisfies
+
+        inst = instruction if isinstance(instruction, Instruction) else self.sampler.sample(rng)
+        if instruction is not None and not isinstance(instruction, Instruction):
+            raise ValueError(
+                "options['instruction'] without a test case must be a vlgrasp_env.language.Instruction "
+                "(its keyword defines the targets); a plain string needs options['test_case']"
+            )
+        targets = (
+            list(inst.targets)[: max(1, n)] or self.sampler.matching(inst.keyword, inst.keyword_type)[:1]
+        )
+        pool = [
+            name
+            for name in self.catalog.names(split=self.split)
+            if not satisfies(self.catalog[name], inst.keyword, inst.keyword_type)
+        ]
+        k = n - len(targets)
+        if k > 0 and not pool:
+            raise ValueError(f"the {self.split} split has no distractor for keyword {inst.keyword!r}")
+        picks: Sequence[int] = rng.choice(len(pool), size=k, replace=k > len(pool)).tolist() if k > 0 else []
+        names = targets + [pool[int(i)] for i in picks]
+        order = rng.permutation(len(names))
+        names = [names[int(i)] for i in order]
+        scene = self._build_world()
+        with self.sim.no_rendering():
+            if stage == 1:
+                scene.drop_scattered(names, rng)
+            else:
+                scene.drop_cluttered(names, rng)
+            scene.remove_fallen()
+        target_bodies = {obj.body for obj in scene.objects if self._is_target_name(obj.name, inst)}
+        self._episode = _Episode(
+            stage, STAGE_MAX_GRASPS[stage], inst.text, inst.keyword, inst.keyword_type, target_bodies
+        )
+
+    def _is_target_name(self, name: str, inst: Any) -> bool:
+        from vlgrasp_env.language import satisfies
+
+        return name in self.catalog and satisfies(self.catalog[name], inst.keyword, inst.keyword_type)
+
+    def _reset_test_case(self, test_case: Any, instruction: Any) -> None:
+        from vlgrasp_env.testcases import TestCase, load_test_case
+
+        case = test_case if isinstance(test_case, TestCase) else load_test_case(test_case, self.catalog)
+        scene = self._build_world()
+        with self.sim.no_rendering():
+            objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
+        target_bodies = {objs[i].body for i in case.targets}
+        scene.remove_fallen()
+        text = case.instruction if instruction is None else str(instruction)
+        keyword, keyword_type = case.keyword(self.catalog)
+        self._episode = _Episode(2, STAGE_MAX_GRASPS[2], text, keyword, keyword_type, target_bodies)
+
+    # -- observing ------------------------------------------------------------------------------------
+    def _targets_present(self) -> bool:
+        assert self.scene is not None and self._episode is not None
+        return bool(self._episode.target_bodies & set(self.scene.bodies))
+
+    def _observe(self) -> None:
+        assert self.scene is not None
+        bodies = self.scene.bodies
+        top = cam.render(self.top_camera, self.sim.client)
+        others = [cam.render(c, self.sim.client, rgb=False) for c in self.cloud_cameras[1:]]
+        cloud = cam.point_cloud_from_images([top, *others], self.workspace, only_bodies=bodies)
+        grasps = self.proposer.propose(cloud, self.workspace, self.np_random) if len(cloud) else GraspSet()
+        if len(grasps) > self.max_grasp_candidates:
+            grasps = grasps.subset(slice(0, self.max_grasp_candidates))
+        self._grasps = grasps
+        self._top_image = top
+        self._detections = detect(top, bodies, self.crop_size, self.crop_source, grid=self.grid)
+        self._map = box_grasp_map(self._detections, grasps.positions, top)
+        self.action_space.valid_count = len(grasps)
+
+    def _observation(self) -> dict[str, Any]:
+        assert self._detections is not None and self._episode is not None
+        det = self._detections
+        return {
+            "crops": det.crops.copy(),
+            "box_positions": det.positions.astype(np.float32, copy=True),
+            "instruction": self._episode.instruction,
+            "grasps": self._grasps.poses.astype(np.float32, copy=True),
+            "box_grasp_map": self._map.astype(np.int8, copy=True),
+        }
+
+    def action_masks(self) -> NDArray[np.bool_]:
+        """(K_max,) bool: True for the grasps of the current observation (sb3-contrib's convention)."""
+        mask = np.zeros(self.max_grasp_candidates, dtype=bool)
+        mask[: len(self._grasps)] = True
+        return mask
+
+    def _info(self, grasped: str | None, reward_reason: str, physics_steps: int = 0) -> dict[str, Any]:
+        assert self._episode is not None and self.scene is not None
+        ep = self._episode
+        names = sorted(obj.name for obj in self.scene.objects if obj.body in ep.target_bodies)
+        info = {
+            "is_success": bool(grasped is not None and reward_reason == "target"),
+            "grasped": grasped,
+            "targets": names,
+            "num_grasps": ep.num_grasps,
+            "stage": ep.stage,
+            "keyword": ep.keyword,
+            "keyword_type": ep.keyword_type,
+            "instruction": ep.instruction,
+            "action_mask": self.action_masks(),
+            "num_objects": len(self.scene.objects),
+            "num_boxes": len(self._detections) if self._detections is not None else 0,
+            "num_candidates": len(self._grasps),
+            "outcome": reward_reason,
+            "physics_steps": physics_steps,
+        }
+        self._last_info = info
+        return info
+
+    # -- stepping -------------------------------------------------------------------------------------
+    def _check_action(self, action: Any) -> int:
+        k = len(self._grasps)
+        valid = f"valid actions are the integers 0..{k - 1} (K = {k} grasps this step)" if k else "no grasp"
+        arr = np.asarray(action)
+        if arr.shape not in ((), (1,)) or arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
+            raise ValueError(f"action {action!r} is not an integer; {valid}")
+        index = int(arr.reshape(()))
+        if not 0 <= index < k:
+            pad = (
+                " (a padded index, masked out by action_masks())"
+                if k <= index < self.max_grasp_candidates
+                else ""
+            )
+            raise ValueError(f"action {index} is out of range{pad}; {valid}")
+        return index
+
+    def step(self, action: Any) -> tuple[dict[str, Any], SupportsFloat, bool, bool, dict[str, Any]]:
+        ep = self._episode
+        if ep is None or self.scene is None:
+            raise ResetNeeded("call reset() before step()")
+        if ep.done:
+            raise ResetNeeded("the episode has ended (terminated or truncated); call reset() before step()")
+        index = self._check_action(action)
+        scene = self.scene
+        g = self._grasps
+        before = {
+            obj.body: np.array(Pose.from_body(obj.body, self.sim.client).position) for obj in scene.objects
+        }
+        outcome = self.robot.execute_grasp(
+            g.positions[index], g.quaternions[index], float(g.widths[index]), scene.bodies
+        )
+        grasped_obj: SceneObject | None = None
+        if outcome.grasped_body is not None:
+            grasped_obj = scene.by_body(outcome.grasped_body)
+        ep.num_grasps += 1
+        reward, reason = self._reward(grasped_obj, before)
+        if grasped_obj is not None:
+            scene.remove_object(grasped_obj)
+        self.robot.reset()
+        scene.settle(max_steps=SETTLE_AFTER_GRASP)
+        scene.remove_fallen()
+        self._observe()
+        terminated = reason == "target"
+        truncated = not terminated and (
+            ep.num_grasps >= ep.max_grasps or not self._targets_present() or len(self._grasps) == 0
+        )
+        ep.done = terminated or truncated
+        info = self._info(grasped_obj.name if grasped_obj else None, reason, int(outcome.physics_steps))
+        return self._observation(), float(reward), bool(terminated), bool(truncated), info
+
+    def _reward(
+        self, grasped: SceneObject | None, before: dict[int, NDArray[np.float64]]
+    ) -> tuple[float, str]:
+        assert self._episode is not None
+        ep = self._episode
+        if grasped is None:
+            return -1.0, "failed"
+        if grasped.body in ep.target_bodies:
+            return 2.0, "target"
+        if ep.stage == 1:
+            return -1.0, "other"
+        targets = [before[b] for b in ep.target_bodies if b in before and b != grasped.body]
+        if not targets:
+            return -1.0, "other"
+        dist = min(float(np.linalg.norm(before[grasped.body] - t)) for t in targets)
+        return -dist / self.workspace.diagonal, "other"
+
+    # -- rendering and closing ------------------------------------------------------------------------
+    def render(self) -> NDArray[np.uint8] | None:
+        if self.render_mode != "rgb_array":
+            return None
+        if self.scene is None:
+            return np.zeros((self.frame_camera.height, self.frame_camera.width, 3), dtype=np.uint8)
+        frame = cam.render(self.frame_camera, self.sim.client).rgb.copy()
+        text = self._episode.instruction if self._episode is not None else ""
+        return write_caption(frame, text)
+
+    def close(self) -> None:
+        if not self.sim.closed:
+            self.sim.close()
+        super().close()
+
+    # -- helpers for scripted policies and benchmarks -------------------------------------------------
+    @property
+    def grasp_set(self) -> GraspSet:
+        """The current K grasp candidates with widths and scores (the observation has the 7-vectors)."""
+        return self._grasps
+
+    @property
+    def target_bodies(self) -> set[int]:
+        return set(self._episode.target_bodies) if self._episode is not None else set()
+
+    @property
+    def box_bodies(self) -> NDArray[np.int64]:
+        """Body id behind each observed box (-1 for image/grid crops); for oracles and diagnostics."""
+        return self._detections.body_ids.copy() if self._detections is not None else np.zeros(0, np.int64)
+
+
+def write_caption(frame: NDArray[np.uint8], text: str) -> NDArray[np.uint8]:
+    """Write ``text`` on a dark band at the top of ``frame`` (in place) and return it."""
+    h, w = frame.shape[:2]
+    band = max(18, h // 12)
+    frame[:band] = (frame[:band] * 0.35).astype(np.uint8)
+    scale = 0.45 * w / 320
+    lines = _wrap(text, max(10, int(w / (9 * scale))))
+    for i, line in enumerate(lines[:2]):
+        y = int(band * (0.7 if len(lines) == 1 else 0.45 + 0.45 * i))
+        cv2.putText(frame, line, (6, y), cv2.FONT_HERSHEY_SIMPLEX, scale, (255, 255, 255), 1, cv2.LINE_AA)
+    return frame
+
+
+def _wrap(text: str, width: int) -> Sequence[str]:
+    words, lines, line = text.split(), [], ""
+    for word in words:
+        if line and len(line) + 1 + len(word) > width:
+            lines.append(line)
+            line = word
+        else:
+            line = f"{line} {word}".strip()
+    if line:
+        lines.append(line)
+    return lines or [""]

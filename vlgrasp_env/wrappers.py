@@ -1,0 +1,125 @@
+"""``FixedSizeObservation``: pads the variable-size native observation to fixed Box/MultiBinary spaces.
+
+Stable-Baselines3 (and most RL code) needs fixed shapes; this wrapper gives the shared layout:
+``crops`` (N_max, S, S, 3) uint8, ``box_positions`` (N_max, 3) float32, ``box_mask`` (N_max,),
+``grasps`` (K_max, 7) float32, ``grasp_mask`` (K_max,), ``box_grasp_map`` (N_max, K_max) and
+``instruction`` (128,) uint8 = the UTF-8 bytes of the text, zero padded. Padding is zeros; masks are 1
+for real entries. Boxes beyond ``max_boxes`` and grasps beyond ``max_grasps`` are cut (grasps come best
+first, so the cut keeps the best). The action is an index into the first ``max_grasps`` grasps.
+"""
+
+from __future__ import annotations
+
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from numpy.typing import NDArray
+
+from vlgrasp_env.env import GraspIndexSpace
+
+INSTRUCTION_BYTES = 128
+
+
+def encode_instruction(text: str, length: int = INSTRUCTION_BYTES) -> NDArray[np.uint8]:
+    """UTF-8 bytes of ``text``, cut to ``length`` (never inside a character) and zero padded."""
+    data = text.encode("utf-8")[:length]
+    while data:
+        try:
+            data.decode("utf-8")
+            break
+        except UnicodeDecodeError:
+            data = data[:-1]
+    out = np.zeros(length, dtype=np.uint8)
+    out[: len(data)] = np.frombuffer(data, dtype=np.uint8)
+    return out
+
+
+def decode_instruction(values: NDArray[np.integer]) -> str:
+    """Inverse of :func:`encode_instruction` (trailing zeros dropped)."""
+    raw = bytes(np.asarray(values, dtype=np.uint8).tolist()).rstrip(b"\x00")
+    return raw.decode("utf-8", errors="replace")
+
+
+class FixedSizeObservation(gym.Wrapper[dict[str, Any], np.int64, dict[str, Any], Any]):
+    """Pad/cut boxes to ``max_boxes`` and grasps to ``max_grasps``, with masks (see the module docstring)."""
+
+    def __init__(self, env: gym.Env[Any, Any], max_boxes: int = 20, max_grasps: int = 100) -> None:
+        super().__init__(env)
+        if max_boxes < 1 or max_grasps < 1:
+            raise ValueError(f"max_boxes and max_grasps must be >= 1, got {max_boxes}, {max_grasps}")
+        crop_space = env.observation_space["crops"].feature_space  # type: ignore[index]
+        self.crop_shape = tuple(int(v) for v in crop_space.shape)
+        self.max_boxes = int(max_boxes)
+        self.max_grasps = int(max_grasps)
+        n, k = self.max_boxes, self.max_grasps
+        self.observation_space = spaces.Dict(
+            {
+                "crops": spaces.Box(0, 255, (n, *self.crop_shape), np.uint8),
+                "box_positions": spaces.Box(-np.inf, np.inf, (n, 3), np.float32),
+                "box_mask": spaces.MultiBinary(n),
+                "grasps": spaces.Box(-np.inf, np.inf, (k, 7), np.float32),
+                "grasp_mask": spaces.MultiBinary(k),
+                "box_grasp_map": spaces.MultiBinary([n, k]),
+                "instruction": spaces.Box(0, 255, (INSTRUCTION_BYTES,), np.uint8),
+            }
+        )
+        self._index_space = GraspIndexSpace(k)
+        self.action_space = self._index_space
+        self._valid = 0
+
+    def pad(self, obs: dict[str, Any]) -> dict[str, Any]:
+        """The fixed-size form of one native observation."""
+        n_max, k_max = self.max_boxes, self.max_grasps
+        crops = np.asarray(obs["crops"], dtype=np.uint8).reshape(-1, *self.crop_shape)
+        grasps = np.asarray(obs["grasps"], dtype=np.float32).reshape(-1, 7)
+        n, k = min(len(crops), n_max), min(len(grasps), k_max)
+        bgm = np.asarray(obs["box_grasp_map"], dtype=np.int8).reshape(len(crops), len(grasps))
+        out: dict[str, Any] = {
+            "crops": np.zeros((n_max, *self.crop_shape), dtype=np.uint8),
+            "box_positions": np.zeros((n_max, 3), dtype=np.float32),
+            "box_mask": np.zeros(n_max, dtype=np.int8),
+            "grasps": np.zeros((k_max, 7), dtype=np.float32),
+            "grasp_mask": np.zeros(k_max, dtype=np.int8),
+            "box_grasp_map": np.zeros((n_max, k_max), dtype=np.int8),
+            "instruction": encode_instruction(str(obs["instruction"])),
+        }
+        out["crops"][:n] = crops[:n]
+        out["box_positions"][:n] = np.asarray(obs["box_positions"], dtype=np.float32).reshape(-1, 3)[:n]
+        out["box_mask"][:n] = 1
+        out["grasps"][:k] = grasps[:k]
+        out["grasp_mask"][:k] = 1
+        out["box_grasp_map"][:n, :k] = bgm[:n, :k]
+        self._valid = k
+        self._index_space.valid_count = k
+        return out
+
+    def action_masks(self) -> NDArray[np.bool_]:
+        """(max_grasps,) bool, True for real grasps (sb3-contrib's MaskablePPO reads this)."""
+        mask = np.zeros(self.max_grasps, dtype=bool)
+        mask[: self._valid] = True
+        return mask
+
+    def _info(self, info: dict[str, Any]) -> dict[str, Any]:
+        info = dict(info)
+        info["action_mask"] = self.action_masks()
+        return info
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
+        obs, info = self.env.reset(seed=seed, options=options)
+        return self.pad(obs), self._info(info)
+
+    def step(self, action: Any) -> tuple[dict[str, Any], SupportsFloat, bool, bool, dict[str, Any]]:
+        arr = np.asarray(action)
+        if arr.shape in ((), (1,)) and np.issubdtype(arr.dtype, np.integer) and arr.dtype != np.bool_:
+            index = int(arr.reshape(()))
+            if self._valid <= index < self.max_grasps:
+                raise ValueError(
+                    f"action {index} is a padded index (masked out by action_masks()); valid actions are "
+                    f"the integers 0..{self._valid - 1}"
+                )
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        return self.pad(obs), reward, terminated, truncated, self._info(info)
