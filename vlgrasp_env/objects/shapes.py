@@ -105,24 +105,25 @@ def _solid(name: str, mesh: trimesh.Trimesh, rgba: Color, collide: bool) -> Part
     return Part(name, mesh, rgba, hulls)
 
 
-def box(
-    name: str, extents: Sequence[float], rgba: Color, at: Sequence[float] = (0, 0, 0), collide: bool = True
-) -> Part:
+def box(name: str, extents: ArrayLike, rgba: Color, at: ArrayLike = (0, 0, 0), collide: bool = True) -> Part:
     """Axis-aligned box centred at ``at``."""
-    mesh = trimesh.creation.box(extents=list(extents), transform=translation(*at))
+    mesh = trimesh.creation.box(
+        extents=np.asarray(extents, dtype=np.float64),
+        transform=translation(*np.asarray(at, dtype=np.float64)),
+    )
     return _solid(name, mesh, rgba, collide)
 
 
 def rounded_box(
     name: str,
-    extents: Sequence[float],
+    extents: ArrayLike,
     radius: float,
     rgba: Color,
-    at: Sequence[float] = (0, 0, 0),
+    at: ArrayLike = (0, 0, 0),
     collide: bool = True,
 ) -> Part:
     """Box with rounded vertical edges (a convex hull of four vertical cylinders): phones, remotes, soap."""
-    ex, ey, ez = extents
+    ex, ey, ez = (float(v) for v in np.asarray(extents, dtype=np.float64))
     r = min(radius, ex / 2 - 1e-4, ey / 2 - 1e-4)
     pts = []
     for sx in (-1, 1):
@@ -154,9 +155,9 @@ def cylinder(
 
 def ellipsoid(
     name: str,
-    radii: Sequence[float],
+    radii: ArrayLike,
     rgba: Color,
-    at: Sequence[float] = (0, 0, 0),
+    at: ArrayLike = (0, 0, 0),
     transform: FloatArray | None = None,
     collide: bool = True,
     subdivisions: int = 3,

@@ -3,8 +3,10 @@
 Layout of one object folder: ``<name>.urdf``, ``visual_<i>_<part>.obj`` (one per part, each with its own URDF
 material so an object can have several colours) and ``collision.obj`` (one ``o`` group per convex piece,
 which PyBullet loads as a compound of convex hulls). The link frame is the centre of the axis-aligned
-bounding box of the visual meshes, so a drop pose means the same for every object; the inertial frame sits
-at the centre of mass of the collision pieces with the object's catalogued mass.
+bounding box of the visual meshes, so a drop pose means the same for every object. The inertial frame sits
+there too: PyBullet reports a body's pose as its inertial frame's, so this keeps the poses of
+``getBasePositionAndOrientation`` and ``loadURDF`` interchangeable (an arrangement saved from a settled scene
+reloads in place), at the price of placing the centre of mass at the box centre, not the true centroid.
 """
 
 from __future__ import annotations
@@ -144,7 +146,8 @@ def write_object(directory: Path, name: str, parts: Sequence[Part], dyn: Dynamic
         return urdf
     parts_c, _ = centred(parts)
     hulls = collision_hulls(parts_c)
-    com, inertia = mass_properties(hulls, dyn.mass)
+    _, inertia = mass_properties(hulls, dyn.mass)
+    com = np.zeros(3)
     directory.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{name}-", dir=directory))
     try:
