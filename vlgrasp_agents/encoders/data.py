@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -139,11 +140,12 @@ class SceneRenderer:
             raise ValueError(f"layout {layout!r} is not one of {LAYOUTS}")
         rng = np.random.default_rng(seed)
         self.scene.clear()
-        if layout == "scattered":
-            self.scene.drop_scattered(list(names), rng)
-        else:
-            self.scene.drop_cluttered(list(names), rng)
-        self.scene.remove_fallen()
+        with self.sim.no_rendering():  # as the env drops them
+            if layout == "scattered":
+                self.scene.drop_scattered(list(names), rng)
+            else:
+                self.scene.drop_cluttered(list(names), rng)
+            self.scene.remove_fallen()
         image = render(self.camera, self.sim.client)
         detections = detect(image, self.scene.bodies, crop_size=self.crop_size)
         by_body = {obj.body: obj.name for obj in self.scene.objects}
@@ -193,6 +195,7 @@ def generate(
     if not pool:
         raise ValueError(f"the catalog has no objects in split {split!r}")
     scenes: list[SceneCrops] = []
+    start = time.monotonic()
     with SceneRenderer(catalog, crop_size=crop_size) as renderer:
         plan = list(scene_plan(seeds, pool))
         for seed, names, layout in tqdm(
@@ -206,5 +209,6 @@ def generate(
         "num_scenes": len(seeds),
         "catalog": getattr(catalog, "source", "custom"),
         "objects": sorted(pool),
+        "render_minutes": (time.monotonic() - start) / 60,
     }
     return CropDataset.from_scenes(scenes, info)

@@ -21,8 +21,8 @@ class ImageTowerConfig:
     """Architecture of :class:`CropCNN`; stored in every checkpoint so it can be rebuilt exactly."""
 
     input_size: int = 64
-    stem_width: int = 32
-    widths: tuple[int, ...] = field(default=(64, 128, 256))
+    stem_width: int = 24
+    widths: tuple[int, ...] = field(default=(48, 96, 192))
     out_dim: int = 512
 
     def to_dict(self) -> dict[str, object]:
@@ -35,7 +35,7 @@ class ImageTowerConfig:
         widths = data.get("widths", cls.widths)
         return cls(
             input_size=int(data.get("input_size", 64)),  # type: ignore[call-overload]
-            stem_width=int(data.get("stem_width", 32)),  # type: ignore[call-overload]
+            stem_width=int(data.get("stem_width", 24)),  # type: ignore[call-overload]
             widths=tuple(int(w) for w in widths),  # type: ignore[attr-defined]
             out_dim=int(data.get("out_dim", 512)),  # type: ignore[call-overload]
         )

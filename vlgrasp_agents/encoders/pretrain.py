@@ -43,7 +43,7 @@ BENCHMARK_SEED_START = 200_000
 class Recipe:
     """The hyper-parameters; stored in the checkpoint's metadata."""
 
-    train_scenes: int = 480
+    train_scenes: int = 600
     val_scenes: int = 40
     epochs: int = 30
     batch_size: int = 128
