@@ -467,3 +467,22 @@ def test_training_lowers_the_loss_on_colour_coded_crops(minilm: MiniLMTextTower)
     encoder, history = train(dataset, bank, recipe, config=SMALL, progress=False)
     assert len(history) == 6 and not encoder.training
     assert history[-1]["loss"] < history[0]["loss"]
+
+
+@pytest.mark.slow  # building the env costs seconds; the padded-layout tests above run by default
+def test_encode_observation_composes_with_the_real_fixed_size_wrapper() -> None:
+    import vlgrasp_env
+    from vlgrasp_env.wrappers import FixedSizeObservation, encode_instruction
+
+    base = FixedSizeObservation(gym.make(vlgrasp_env.ENV_IDS[0], num_objects=3), max_boxes=20, max_grasps=100)
+    env = EncodeObservation(base, small_encoder())
+    try:
+        obs, _ = env.reset(seed=0)
+        assert env.observation_space.contains(obs)
+        assert obs["box_features"].shape == (20, 32) and obs["text_feature"].shape == (32,)
+        n = int(obs["box_mask"].sum())
+        assert n > 0 and np.abs(obs["box_features"][:n]).sum(axis=1).min() > 0
+        assert not obs["box_features"][n:].any()
+        assert decode_instruction(encode_instruction("grasp a red object")) == "grasp a red object"
+    finally:
+        env.close()
