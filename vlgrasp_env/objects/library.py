@@ -137,9 +137,9 @@ _add("blue_mug", S, "blue mug|mug|cup", "cup|container", "blue", "", HOLD, 0.3, 
 _add("yellow_mug", S, "yellow mug|mug|cup", "cup|container", "yellow", "", HOLD, 0.3, 0.8, "mug",
      concave=True, body="yellow")
 _add("paper_cup", S, "paper cup|cup", "cup|container", "white", "", HOLD, 0.03, 0.7, "cup", concave=True,
-     body="white", rim="tan")
+     body="white", rim="tan", top_r=0.037, bottom_r=0.027, h=0.09)
 _add("green_cup", S, "green cup|plastic cup|cup", "cup|container", "green", "", HOLD, 0.05, 0.7, "cup",
-     concave=True, body="green", top_r=0.038, bottom_r=0.03, h=0.11)
+     concave=True, body="green", top_r=0.036, bottom_r=0.029, h=0.11)
 _add("jam_jar", S, "jam jar|jar", "container|food", "red", "cylindrical", HOLD, 0.35, 0.7, "jar", rolls=True,
      glass="dark_red", lid="gold")
 _add("lunch_box", S, "lunch box|food box", "container", "blue", "", HOLD, 0.25, 0.7, "lunch_box",
@@ -177,7 +177,7 @@ _add("toy_airplane", S, "toy airplane|airplane", "toy", "white|blue", "", PLAY, 
 _add("rubber_duck", S, "rubber duck|duck", "toy", "yellow", "", PLAY, 0.04, 0.8, "rubber_duck")
 _add("puzzle_cube", S, "puzzle cube|rubik's cube", "toy", "", "cubic", PLAY, 0.09, 0.7, "rubik_cube")
 _add("dice", S, "dice|die", "toy", "white", "cubic", PLAY, 0.03, 0.6, "dice", body="white", pips="black")
-_add("spinning_top", S, "spinning top|top", "toy", "red", "round", PLAY, 0.04, 0.7, "spinning_top",
+_add("spinning_top", S, "spinning top", "toy", "red", "round", PLAY, 0.04, 0.7, "spinning_top",
      body="red", stripe="yellow")
 _add("yo_yo", S, "yo-yo", "toy", "green", "round", PLAY, 0.05, 0.7, "yo_yo", col="green")
 # ---- tools and kitchen utensils --------------------------------------------------------------------------
@@ -204,7 +204,7 @@ _add("fork", S, "fork", "utensil", "", "long", "", 0.04, 0.6, "fork", col="silve
 _add("blue_pen", S, "blue pen|pen", "stationery", "blue", "long", WRITE, 0.02, 0.7, "pen", rolls=True,
      body="blue", cap="white", radius=0.0055)
 _add("pencil", S, "pencil", "stationery", "yellow", "long", WRITE, 0.02, 0.7, "pencil", wood="yellow")
-_add("eraser", S, "eraser|rubber", "stationery", "pink", "", "", 0.02, 0.9, "eraser", body="pink",
+_add("eraser", S, "eraser", "stationery", "pink", "", "", 0.02, 0.9, "eraser", body="pink",
      sleeve="blue")
 _add("glue_stick", S, "glue stick|glue", "stationery", "purple", "cylindrical", STICK, 0.03, 0.7,
      "glue_stick", rolls=True, body="purple", cap="white")
@@ -236,7 +236,7 @@ _add("yellow_bowl", U, "yellow bowl|bowl", "container", "yellow", "round", HOLD,
 _add("blue_bowl", U, "blue bowl|bowl", "container", "blue", "round", HOLD, 0.2, 0.7, "bowl", concave=True,
      body="blue")
 _add("yellow_cup", U, "yellow cup|cup", "cup|container", "yellow", "", HOLD, 0.05, 0.7, "cup", concave=True,
-     body="yellow", top_r=0.04, bottom_r=0.032, h=0.1)
+     body="yellow", top_r=0.037, bottom_r=0.03, h=0.1)
 _add("soap_dish", U, "soap dish", "container", "white", "", HOLD, 0.08, 0.7, "dish", concave=True,
      body="white")
 _add("remote_controller", U, "remote controller|remote", "device", "black", "long", "", 0.12, 0.7, "remote",
@@ -347,4 +347,9 @@ def procedural_catalog() -> ObjectCatalog:
     return ObjectCatalog(specs, build_urdf, source="procedural")
 
 
-__all__ = ["DEFS", "ObjectDef", "asset_dir", "build_urdf", "parts", "procedural_catalog"]
+def procedural_names() -> list[str]:
+    """Sorted names of the procedural objects (no geometry is built)."""
+    return sorted(_DEFS_BY_NAME)
+
+
+__all__ = ["DEFS", "ObjectDef", "asset_dir", "build_urdf", "parts", "procedural_catalog", "procedural_names"]

@@ -967,16 +967,21 @@ def remote(body: str, buttons: str) -> list[Part]:
 
 
 def computer_mouse(body: str, buttons: str) -> list[Part]:
-    """A computer mouse: a rounded dome with a scroll wheel."""
+    """A computer mouse: a flat-bottomed dome with a button seam and a scroll wheel."""
+    shell = sh.ellipsoid("shell", (0.058, 0.032, 0.036), color(body), at=(0, 0, 0.0))
+    v = shell.mesh.vertices.copy()
+    v[:, 2] = np.maximum(v[:, 2], 0.0)
+    shell.mesh.vertices = v
+    shell.hulls = [v.copy()]
     return [
-        sh.ellipsoid("shell", (0.058, 0.032, 0.02), color(body), at=(0, 0, 0.0)),
-        sh.box("base", (0.1, 0.06, 0.004), color(body), at=(0, 0, 0.002)),
+        shell,
+        sh.box("seam", (0.03, 0.0015, 0.03), color(buttons), at=(0.04, 0, 0.02), collide=False),
         sh.cylinder(
             "wheel",
-            0.006,
-            0.004,
+            0.0065,
+            0.005,
             color(buttons),
-            sh.compose(sh.translation(0.026, -0.002, 0.016), sh.rotation((1, 0, 0), -PI / 2)),
+            sh.compose(sh.translation(0.028, -0.0025, 0.03), sh.rotation((1, 0, 0), -PI / 2)),
             12,
             False,
         ),
