@@ -230,27 +230,34 @@ class Scene:
         names: Sequence[str],
         rng: np.random.Generator,
         half_size: float = CLUTTER_HALF_SIZE,
-        steps_per_object: int = 64,
+        wave: int = 5,
+        steps_per_wave: int = 72,
+        final_steps: int = 240,
     ) -> list[SceneObject]:
-        """Stage II: objects dropped one by one into a small square so they touch, pile and occlude.
+        """Stage II: objects dropped in waves into a small square so they touch, pile and occlude.
 
-        Each object starts just above whatever is already under its drop point (a downward ray), with a
-        random orientation, and gets a short bounded settle before the next one: low drops keep the pile
-        together instead of scattering it.
+        Each object starts just above whatever is already under it (a downward ray test, plus the objects
+        of its own wave), with a random orientation; a short bounded settle follows each wave. Low drops
+        keep the pile together instead of scattering it, and waves keep the physics steps few.
         """
         ws = self.workspace
-        m = ws.drop_margin
-        cx = rng.uniform(ws.x[0] + m + half_size * 0.5, ws.x[1] - m - half_size * 0.5)
-        cy = rng.uniform(ws.y[0] + m + half_size * 0.5, ws.y[1] - m - half_size * 0.5)
-        objs = []
-        for name in names:
-            x, y = cx + rng.uniform(-half_size, half_size), cy + rng.uniform(-half_size, half_size)
-            z = self.surface_height(x, y, self._radius(name)) + self._half_height(name) + 0.005
-            angles = rng.uniform(-math.pi, math.pi, size=3) * np.array([0.5, 0.5, 1.0])
-            obj = self.add_object(name, Pose(float(x), float(y), float(z), *map(float, angles)))
-            objs.append(obj)
-            self.settle(max_steps=steps_per_object, bodies=[obj.body])
-        self.settle(max_steps=480)
+        slack = max(0.0, 0.5 * (ws.x[1] - ws.x[0]) - ws.drop_margin - half_size)
+        slack_y = max(0.0, 0.5 * (ws.y[1] - ws.y[0]) - ws.drop_margin - half_size)
+        cx = float(np.mean(ws.x)) + rng.uniform(-slack, slack)
+        cy = float(np.mean(ws.y)) + rng.uniform(-slack_y, slack_y)
+        objs: list[SceneObject] = []
+        for start in range(0, len(names), max(1, wave)):
+            columns: list[tuple[float, float, float, float]] = []  # this wave: x, y, radius, top z
+            for name in names[start : start + max(1, wave)]:
+                x, y = cx + rng.uniform(-half_size, half_size), cy + rng.uniform(-half_size, half_size)
+                r, h = self._radius(name), self._half_height(name)
+                below = [top for px, py, pr, top in columns if math.hypot(x - px, y - py) < r + pr]
+                z = max([self.surface_height(x, y, r), *below]) + h + 0.005
+                columns.append((x, y, r, z + h))
+                angles = rng.uniform(-math.pi, math.pi, size=3) * np.array([0.5, 0.5, 1.0])
+                objs.append(self.add_object(name, Pose(float(x), float(y), float(z), *map(float, angles))))
+            self.settle(max_steps=steps_per_wave)
+        self.settle(max_steps=final_steps)
         return objs
 
     def surface_height(self, x: float, y: float, radius: float = 0.0) -> float:

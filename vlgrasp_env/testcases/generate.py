@@ -1,0 +1,230 @@
+"""Build the shipped test arrangements: ``python -m vlgrasp_env.testcases.generate [--split seen|unseen]``.
+
+Like the paper's test cases: 15 objects (all of the split's objects when it has fewer) in adversarial
+clutter, the target(s) dropped first at the middle of the pile so the others land on and around them.
+A candidate arrangement is kept only when every object stayed in the workspace, every target is still
+visible from the top camera (a box of at least 15 x 15 pixels) and each target is *packed* (touching at
+least two other objects) or *occluded* (at most 85% of its unoccluded pixels visible). Nothing here runs a
+grasp, so the cases are not chosen for being easy for any policy.
+
+The instruction mix follows the paper: seen = round x2, eat, container, cup x2, fruit, drink, a named
+object x2; unseen = clean, container, round, cup and a named object, with unseen objects only. Settled
+poses are saved lowest first, so dropping them in file order rebuilds the pile.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pybullet as pb
+from tqdm import tqdm
+
+from vlgrasp_env import camera as cam
+from vlgrasp_env.perception import MIN_BOX, boxes_from_segmentation
+from vlgrasp_env.scene import Pose, Scene
+from vlgrasp_env.sim import Sim
+from vlgrasp_env.testcases import HERE, TestCase, make_test_case, parse_keyword, save_test_case
+from vlgrasp_env.workspace import DEFAULT_WORKSPACE
+
+NUM_OBJECTS = 15
+MAX_TRIES = 40
+OCCLUDED_FRACTION = 0.85
+PACKED_CONTACTS = 2
+
+
+@dataclass(frozen=True)
+class CaseSpec:
+    """One planned case: a keyword (and its type) and the template to write it with."""
+
+    keyword: str
+    keyword_type: str
+    template: str
+    slug: str
+    targets: int = 1
+
+
+SEEN: tuple[CaseSpec, ...] = (
+    CaseSpec("round", "color_shape", "grasp a {keyword} object", "round_a"),
+    CaseSpec("round", "color_shape", "I want a {keyword} object", "round_b"),
+    CaseSpec("eat", "function", "get something to {keyword}", "eat", 2),
+    CaseSpec("container", "general_label", "give me the {keyword}", "container", 2),
+    CaseSpec("cup", "label", "I need a {keyword}", "cup_a"),
+    CaseSpec("cup", "label", "give me the {keyword}", "cup_b"),
+    CaseSpec("fruit", "general_label", "I need a {keyword}", "fruit", 2),
+    CaseSpec("drink", "function", "get something to {keyword}", "drink", 2),
+    CaseSpec("banana", "label", "give me the {keyword}", "banana"),
+    CaseSpec("power drill", "label", "I need a {keyword}", "power_drill"),
+)
+UNSEEN: tuple[CaseSpec, ...] = (
+    CaseSpec("clean", "function", "get something to {keyword}", "clean", 2),
+    CaseSpec("container", "general_label", "give me the {keyword}", "container", 2),
+    CaseSpec("round", "color_shape", "grasp a {keyword} object", "round"),
+    CaseSpec("cup", "label", "I need a {keyword}", "cup"),
+    CaseSpec("hammer", "label", "give me the {keyword}", "hammer"),
+)
+PLANS = {"seen": SEEN, "unseen": UNSEEN}
+
+
+def _text(spec: CaseSpec) -> str:
+    from vlgrasp_env.language import Template
+
+    return Template(spec.template, (spec.keyword_type,)).format(spec.keyword)
+
+
+def _visible_pixels(scene: Scene, camera: cam.Camera, body: int) -> int:
+    return int((cam.render(camera, scene.sim.client, rgb=False).segmentation == body).sum())
+
+
+def _alone_pixels(scene: Scene, camera: cam.Camera, body: int) -> int:
+    """Pixels the body would cover with every other object hidden (moved far below the floor)."""
+    c = scene.sim.client
+    state = scene.sim.save()
+    for other in scene.bodies:
+        if other != body:
+            pb.resetBasePositionAndOrientation(other, (0, 0, -5 - other), (0, 0, 0, 1), physicsClientId=c)
+    pixels = _visible_pixels(scene, camera, body)
+    scene.sim.restore(state)
+    scene.sim.discard(state)
+    return pixels
+
+
+def adversarial(scene: Scene, targets: Sequence[int], camera: cam.Camera) -> tuple[bool, str]:
+    """Whether every target is visible and packed or occluded (see the module docstring)."""
+    seg = cam.render(camera, scene.sim.client, rgb=False).segmentation
+    _, visible = boxes_from_segmentation(seg, targets, MIN_BOX)
+    if len(visible) != len(targets):
+        return False, "a target is hidden or too small"
+    notes = []
+    for body in targets:
+        contacts = {
+            c[2]
+            for c in pb.getContactPoints(bodyA=body, physicsClientId=scene.sim.client)
+            if c[2] in scene.bodies
+        }
+        fraction = int((seg == body).sum()) / max(1, _alone_pixels(scene, camera, body))
+        packed, occluded = len(contacts) >= PACKED_CONTACTS, fraction <= OCCLUDED_FRACTION
+        if not (packed or occluded):
+            return False, "a target is neither packed nor occluded"
+        notes.append(f"contacts={len(contacts)} visible={fraction:.2f}")
+    return True, "; ".join(notes)
+
+
+def _settled_items(scene: Scene, target_keys: set[str]) -> tuple[list[tuple[str, Pose]], list[bool]]:
+    """The scene's poses lowest first, and which of them are targets."""
+    ordered = sorted(scene.objects, key=lambda o: Pose.from_body(o.body, scene.sim.client).z)
+    items = [(o.name, Pose.from_body(o.body, scene.sim.client)) for o in ordered]
+    return items, [o.key in target_keys for o in ordered]
+
+
+def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generator) -> tuple[TestCase, str]:
+    """Drop candidates until one is adversarial; returns the case and a note on why it qualifies."""
+    from vlgrasp_env.language import satisfies
+
+    names = catalog.names(split=split)
+    matching = [n for n in names if satisfies(catalog[n], spec.keyword, spec.keyword_type)]
+    pool = [n for n in names if n not in matching]
+    if not matching:
+        raise ValueError(f"no {split} object satisfies {spec.keyword_type} {spec.keyword!r}")
+    camera = cam.top_down_camera(DEFAULT_WORKSPACE)
+    sim = Sim()
+    try:
+        for attempt in range(MAX_TRIES):
+            sim.reset_world()
+            scene = Scene(sim, catalog)
+            k = min(spec.targets, len(matching))
+            targets = [matching[int(i)] for i in rng.choice(len(matching), size=k, replace=False)]
+            n_other = min(NUM_OBJECTS, len(names)) - k
+            others = [pool[int(i)] for i in rng.choice(len(pool), size=n_other, replace=n_other > len(pool))]
+            objs = scene.drop_cluttered(targets + others, rng, half_size=0.06 + 0.005 * (attempt % 4))
+            if scene.remove_fallen():
+                continue
+            target_names = {o.key: o.name for o in objs[:k]}
+            keys = set(target_names)
+            items, flags = _settled_items(scene, keys)
+            # Drop the saved poses again until they reproduce themselves (the env loads them that way).
+            for _ in range(3):
+                sim.reset_world()
+                scene = Scene(sim, catalog)
+                loaded = scene.place_sequentially(items)
+                moved = max(
+                    float(
+                        np.linalg.norm(
+                            np.subtract(Pose.from_body(o.body, sim.client).position, pose.position)
+                        )
+                    )
+                    for o, (_, pose) in zip(loaded, items, strict=True)
+                )
+                keys = {o.key for o, flag in zip(loaded, flags, strict=True) if flag}
+                items, flags = _settled_items(scene, keys)
+                if moved < 0.01:
+                    break
+            if scene.remove_fallen() or moved >= 0.01:
+                continue
+            target_bodies = [o.body for o in scene.objects if o.key in keys]
+            ok, note = adversarial(scene, target_bodies, camera)
+            if not ok:
+                continue
+            target_idx = [i for i, flag in enumerate(flags) if flag]
+            all_targets = [
+                i
+                for i, (name, _) in enumerate(items)
+                if satisfies(catalog[name], spec.keyword, spec.keyword_type)
+            ]
+            if sorted(target_idx) != all_targets:
+                raise RuntimeError(f"{spec.slug}: a distractor satisfies {spec.keyword!r}")
+            case = make_test_case(_text(spec), target_idx, items, name=spec.slug)
+            return case, f"attempt {attempt + 1}: {note}"
+        raise RuntimeError(f"no adversarial arrangement for {spec.slug} in {MAX_TRIES} tries")
+    finally:
+        sim.close()
+
+
+def check_reload(case: TestCase, catalog: Any) -> float:
+    """Drop the saved case again; returns the largest object displacement from the saved poses (m)."""
+    sim = Sim()
+    try:
+        scene = Scene(sim, catalog)
+        objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
+        moved = [
+            np.linalg.norm(np.subtract(Pose.from_body(obj.body, sim.client).position, o.pose.position))
+            for obj, o in zip(objs, case.objects, strict=True)
+        ]
+        return float(max(moved))
+    finally:
+        sim.close()
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--split", choices=["seen", "unseen", "all"], default="all")
+    parser.add_argument("--seed", type=int, default=2023)
+    parser.add_argument("--out", type=Path, default=HERE, help="folder holding seen/ and unseen/")
+    args = parser.parse_args(argv)
+    from vlgrasp_env.objects import ObjectCatalog
+
+    catalog = ObjectCatalog.default()
+    splits = ["seen", "unseen"] if args.split == "all" else [args.split]
+    for split in splits:
+        rng = np.random.default_rng([args.seed, ("seen", "unseen").index(split)])
+        plans = PLANS[split]
+        for i, spec in enumerate(tqdm(plans, desc=f"{split} cases")):
+            case, note = build_case(spec, split, catalog, rng)
+            keyword = parse_keyword(case.instruction, catalog)
+            if keyword != (spec.keyword, spec.keyword_type):
+                raise RuntimeError(f"{spec.slug}: the instruction parses as {keyword}, planned {spec}")
+            path = save_test_case(case, args.out / split / f"{i:02d}_{spec.slug}.txt")
+            moved = check_reload(case, catalog)
+            tqdm.write(
+                f"{path.name}: {case.instruction!r}, {len(case.objects)} objects, {note}, "
+                f"reload moves {moved:.3f} m"
+            )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
