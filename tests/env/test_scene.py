@@ -90,8 +90,8 @@ def test_cluttered_drop_piles_objects_close_together(scene: Scene, box_catalog: 
     scene.remove_fallen()
     pos = np.array([p.position for _, p in scene.poses()])
     assert len(pos) >= 12
-    spread = pos[:, :2].max(axis=0) - pos[:, :2].min(axis=0)
-    assert np.all(spread < 0.36), spread
+    dist = np.linalg.norm(pos[:, :2] - np.median(pos[:, :2], axis=0), axis=1)
+    assert np.mean(dist < 0.12) >= 0.8, dist  # most of them stay in one pile
     # piled: touching pairs exist
     client = scene.sim.client
     touching = sum(
