@@ -51,6 +51,9 @@ class Recipe:
     weight_decay: float = 1e-4
     seed: int = 0
     crop_size: int = 64
+    #: Torch threads while training: on a shared 2-core machine one thread is faster (no waiting on a busy
+    #: second core) and the run is reproducible bit for bit.
+    threads: int = 1
     #: Stop training early (between epochs) when this many minutes have passed since the start of training.
     max_train_minutes: float = 25.0
 
@@ -146,9 +149,24 @@ def train(
     progress: bool = True,
 ) -> tuple[EmbeddedEncoder, list[dict[str, float]]]:
     """Train an encoder on ``dataset`` against ``bank``; returns it (eval mode) and per-epoch losses."""
+    threads = torch.get_num_threads()
+    try:
+        return _train(dataset, bank, recipe, config, progress)
+    finally:
+        torch.set_num_threads(threads)
+
+
+def _train(
+    dataset: CropDataset,
+    bank: TextBank,
+    recipe: Recipe,
+    config: EmbeddedEncoderConfig | None,
+    progress: bool,
+) -> tuple[EmbeddedEncoder, list[dict[str, float]]]:
     from tqdm import tqdm
 
     torch.manual_seed(recipe.seed)
+    torch.set_num_threads(recipe.threads)
     rng = np.random.default_rng(recipe.seed)
     encoder = EmbeddedEncoder(config or EmbeddedEncoderConfig())
     embeddings = shared_text_tower()(list(bank.texts))
@@ -249,6 +267,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--batch-size", type=int, default=defaults.batch_size)
     parser.add_argument("--lr", type=float, default=defaults.lr)
     parser.add_argument("--seed", type=int, default=defaults.seed)
+    parser.add_argument("--threads", type=int, default=defaults.threads, help="torch threads for training")
     parser.add_argument("--max-train-minutes", type=float, default=defaults.max_train_minutes)
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     return parser
@@ -256,7 +275,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    for name in ("train_scenes", "val_scenes", "epochs", "batch_size"):
+    for name in ("train_scenes", "val_scenes", "epochs", "batch_size", "threads"):
         if getattr(args, name) < 1:
             raise SystemExit(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
     recipe = Recipe(
@@ -266,6 +285,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         batch_size=args.batch_size,
         lr=args.lr,
         seed=args.seed,
+        threads=args.threads,
         max_train_minutes=args.max_train_minutes,
     )
     summary = run(recipe, args.out, args.data, progress=True)
