@@ -1,0 +1,229 @@
+"""Grasp-candidate quality: each object alone, and cluttered scenes, executed in simulation.
+
+    python -m benchmarks.grasp_quality --json [--quick]
+
+Singles: every seen and unseen catalog object alone in ``--poses`` random drop poses; the cloud comes from
+the env's cameras (``vlgrasp_env.camera``), the candidates from the default proposer, and each of the top
+10 is executed from the same saved state with the floating grasp primitive. Clutter: ``--scenes`` scenes of
+15 objects dropped into the stage-II pile; coverage is the fraction of visible objects (at least 15 x 15
+pixels in the top view, the env's box rule) with at least one candidate, a candidate belonging to the object
+whose cloud points are nearest its centre. Every proposal is timed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+from tqdm import tqdm
+
+from vlgrasp_env import camera as cam
+from vlgrasp_env.grasping import AntipodalGraspProposer, GraspSet, PointCloud
+from vlgrasp_env.objects import ObjectCatalog
+from vlgrasp_env.robots import FloatingGripper
+from vlgrasp_env.scene import Scene
+from vlgrasp_env.sim import Sim
+from vlgrasp_env.workspace import DEFAULT_WORKSPACE
+
+RESULTS = Path(__file__).parent / "results"
+TOP_K = 10
+MIN_VISIBLE_PIXELS = 15 * 15
+CLUTTER_OBJECTS = 15
+TARGETS = {
+    "top1_success": 0.85,
+    "top10_mean_success": 0.70,
+    "clutter_coverage": 0.90,
+    "median_proposal_ms": 150,
+}
+
+
+@dataclass
+class Tally:
+    top1: list[bool] = field(default_factory=list)
+    top10: list[float] = field(default_factory=list)
+    proposal_ms: list[float] = field(default_factory=list)
+    no_candidates: list[str] = field(default_factory=list)
+    per_object: dict[str, list[bool]] = field(default_factory=dict)
+
+
+class Bench:
+    """One simulator with a scene, the env's cameras, the proposer and the floating gripper."""
+
+    def __init__(self, catalog: ObjectCatalog, seed: int) -> None:
+        self.sim = Sim()
+        self.scene = Scene(self.sim, catalog)
+        self.robot = FloatingGripper(self.sim.client)
+        self.robot.reset()
+        self.cameras = [cam.top_down_camera(DEFAULT_WORKSPACE), *cam.oblique_cameras(DEFAULT_WORKSPACE)]
+        self.proposer = AntipodalGraspProposer(seed=seed)
+        self.rng = np.random.default_rng(seed)
+
+    def observe(self) -> tuple[PointCloud, cam.CameraImage]:
+        images = [cam.render(c, self.sim.client, rgb=False) for c in self.cameras]
+        cloud = cam.point_cloud_from_images(images, DEFAULT_WORKSPACE, only_bodies=self.scene.bodies)
+        return cloud, images[0]
+
+    def propose(self, cloud: PointCloud, tally: Tally) -> GraspSet:
+        start = time.perf_counter()
+        grasps = self.proposer.propose(cloud, DEFAULT_WORKSPACE, self.rng)
+        tally.proposal_ms.append(1000.0 * (time.perf_counter() - start))
+        return grasps
+
+    def attempt(self, grasps: GraspSet, k: int, state: int) -> int | None:
+        """Execute grasp k from the saved state; the body it lifted (or None)."""
+        pb.restoreState(stateId=state, physicsClientId=self.sim.client)
+        outcome = self.robot.execute_grasp(
+            grasps.positions[k], grasps.quaternions[k], float(grasps.widths[k]), self.scene.bodies
+        )
+        self.robot.reset()
+        return outcome.grasped_body
+
+
+def run_singles(bench: Bench, names: Sequence[str], poses: int, tally: Tally, progress: bool) -> None:
+    jobs = [(name, i) for name in names for i in range(poses)]
+    for name, _ in tqdm(jobs, desc="single objects", unit="pose", disable=not progress):
+        bench.scene.clear()
+        (obj,) = bench.scene.drop_scattered([name], bench.rng)
+        bench.scene.remove_fallen()
+        if not bench.scene.objects:
+            continue
+        cloud, _ = bench.observe()
+        grasps = bench.propose(cloud, tally)
+        if len(grasps) == 0:
+            tally.top1.append(False)
+            tally.top10.append(0.0)
+            tally.no_candidates.append(name)
+            tally.per_object.setdefault(name, []).append(False)
+            continue
+        state = pb.saveState(physicsClientId=bench.sim.client)
+        hits = [bench.attempt(grasps, k, state) == obj.body for k in range(min(TOP_K, len(grasps)))]
+        pb.restoreState(stateId=state, physicsClientId=bench.sim.client)
+        pb.removeState(state, physicsClientId=bench.sim.client)
+        tally.top1.append(hits[0])
+        tally.top10.append(float(np.mean(hits + [False] * (TOP_K - len(hits)))))
+        tally.per_object.setdefault(name, []).append(hits[0])
+
+
+def grasp_owners(cloud: PointCloud, grasps: GraspSet) -> np.ndarray:
+    """The object id of the cloud point nearest each grasp centre."""
+    if len(grasps) == 0 or cloud.object_ids is None or len(cloud) == 0:
+        return np.zeros(0, dtype=np.int64)
+    from scipy.spatial import cKDTree
+
+    _, idx = cKDTree(cloud.points).query(grasps.positions)
+    return np.asarray(cloud.object_ids)[idx]
+
+
+def run_clutter(
+    bench: Bench, names: Sequence[str], scenes: int, tally: Tally, progress: bool
+) -> tuple[list[float], list[bool]]:
+    coverage: list[float] = []
+    top1: list[bool] = []
+    for _ in tqdm(range(scenes), desc="clutter scenes", unit="scene", disable=not progress):
+        bench.scene.clear()
+        chosen = list(bench.rng.choice(names, size=CLUTTER_OBJECTS, replace=len(names) < CLUTTER_OBJECTS))
+        bench.scene.drop_cluttered(chosen, bench.rng)
+        bench.scene.remove_fallen()
+        cloud, top = bench.observe()
+        grasps = bench.propose(cloud, tally)
+        ids, counts = np.unique(top.segmentation, return_counts=True)
+        visible = {
+            int(i)
+            for i, n in zip(ids, counts, strict=True)
+            if i in bench.scene.bodies and n >= MIN_VISIBLE_PIXELS
+        }
+        owners = set(grasp_owners(cloud, grasps).tolist())
+        if visible:
+            coverage.append(len(visible & owners) / len(visible))
+        if len(grasps):
+            state = pb.saveState(physicsClientId=bench.sim.client)
+            top1.append(bench.attempt(grasps, 0, state) is not None)
+            pb.restoreState(stateId=state, physicsClientId=bench.sim.client)
+            pb.removeState(state, physicsClientId=bench.sim.client)
+        else:
+            top1.append(False)
+    return coverage, top1
+
+
+def write_result(name: str, result: dict) -> Path:
+    """Write ``results/<name>.json`` atomically (temp file, then rename)."""
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    path = RESULTS / f"{name}.json"
+    fd, tmp = tempfile.mkstemp(dir=RESULTS, prefix=f".{name}.", suffix=".tmp")
+    with os.fdopen(fd, "w") as f:
+        json.dump(result, f, indent=2, sort_keys=True)
+        f.write("\n")
+    os.replace(tmp, path)
+    return path
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--quick", action="store_true", help="a subset that runs in under a minute")
+    parser.add_argument("--poses", type=int, default=3, help="random poses per object (default 3)")
+    parser.add_argument("--scenes", type=int, default=20, help="cluttered scenes (default 20)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--name", default=None, help="result file name (default grasp_quality[_quick])")
+    args = parser.parse_args(argv)
+    if args.poses < 1 or args.scenes < 0:
+        parser.error("--poses must be >= 1 and --scenes >= 0")
+
+    catalog = ObjectCatalog.default()
+    names = catalog.names("seen") + catalog.names("unseen")
+    poses, scenes = args.poses, args.scenes
+    if args.quick:
+        names = list(np.random.default_rng(args.seed).choice(names, size=min(12, len(names)), replace=False))
+        poses, scenes = 1, 3
+    progress = not args.json or sys.stderr.isatty()
+    bench = Bench(catalog, args.seed)
+    tally = Tally()
+    start = time.perf_counter()
+    run_singles(bench, names, poses, tally, progress)
+    single_ms = list(tally.proposal_ms)
+    coverage, clutter_top1 = run_clutter(bench, catalog.names("seen"), scenes, tally, progress)
+    clutter_ms = tally.proposal_ms[len(single_ms) :]
+    result = {
+        "benchmark": "grasp_quality",
+        "quick": bool(args.quick),
+        "seed": args.seed,
+        "objects": len(names),
+        "poses_per_object": poses,
+        "single_trials": len(tally.top1),
+        "top1_success": float(np.mean(tally.top1)) if tally.top1 else None,
+        "top10_mean_success": float(np.mean(tally.top10)) if tally.top10 else None,
+        "clutter_scenes": scenes,
+        "clutter_coverage": float(np.mean(coverage)) if coverage else None,
+        "clutter_top1_success": float(np.mean(clutter_top1)) if clutter_top1 else None,
+        "median_proposal_ms": float(np.median(tally.proposal_ms)) if tally.proposal_ms else None,
+        "median_proposal_ms_single": float(np.median(single_ms)) if single_ms else None,
+        "median_proposal_ms_clutter": float(np.median(clutter_ms)) if clutter_ms else None,
+        "no_candidate_objects": sorted(set(tally.no_candidates)),
+        "failed_top1_objects": sorted(n for n, hits in tally.per_object.items() if not all(hits)),
+        "max_grasps": bench.proposer.max_grasps,
+        "targets": TARGETS,
+        "wall_s": round(time.perf_counter() - start, 1),
+    }
+    path = write_result(args.name or ("grasp_quality_quick" if args.quick else "grasp_quality"), result)
+    if args.json:
+        print(json.dumps(result, sort_keys=True))
+    else:
+        for key, value in result.items():
+            print(f"{key:28s} {value}")
+        print(f"written to {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

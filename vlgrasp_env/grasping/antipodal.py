@@ -1,0 +1,353 @@
+"""The analytic antipodal grasp proposer: the default, CPU-only, deterministic stand-in for a grasp network.
+
+Pipeline per cloud: clean (NaNs, outside the workspace, table) -> voxel downsample + normals (open3d),
+oriented outwards -> sample contact points spread over space -> for each, the nearest partner across the
+object whose normal lies in the friction cone -> frames whose approach is as close to straight down as the
+closing axis allows (then tilted alternatives, scored lower: the paper's angle-to-gravity preference) ->
+reject frames where the gripper's hulls hit the cloud (at the grasp and along the approach) or the table
+-> score -> non-maximum suppression and a round-robin over connected clusters so every visible object is
+represented before any gets a second helping.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
+
+from vlgrasp_env.grasping.base import GraspSet, PointCloud
+from vlgrasp_env.grasping.cloud import clean_points, downsample_with_normals, orient_outwards
+from vlgrasp_env.grasping.gripper_geometry import GripperGeometry, robotiq_geometry
+from vlgrasp_env.robots.primitive import OPEN_MARGIN, PREGRASP_DISTANCE
+from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
+
+#: Tilts (degrees) of the approach away from the most downward direction the closing axis allows.
+TILTS_DEG = (0.0, 30.0, -30.0, 60.0, -60.0)
+#: Half-width of the pads across the closing axis (m): the slab the fingers sweep.
+PAD_HALF_WIDTH = 0.011
+PAD_HALF_LENGTH = 0.01875
+#: Pad centres go this far below the local top along the approach (then the palm clears tall objects).
+GRASP_DEPTH_BELOW_TOP = 0.016
+#: The fingertips stay this far above the table.
+MIN_PAD_CLEARANCE = 0.0025
+#: Antipodal quality assumed for a contact side no camera saw (a vertical wall is the common case).
+UNSEEN_SIDE_QUALITY = 0.85
+#: Candidates evaluated together (bounds the memory of the batched transforms).
+CHUNK = 64
+#: Bins along the closing axis, and the widest gap (in bins) still counted as the same object.
+BIN = 0.002
+GAP_BINS = 3
+
+
+class AntipodalGraspProposer:
+    """Antipodal grasps for a parallel-jaw Robotiq 2F-85 from a scene point cloud (see module docstring)."""
+
+    def __init__(
+        self,
+        max_grasps: int = 100,
+        seed: int = 0,
+        *,
+        voxel_size: float = 0.005,
+        normal_radius: float = 0.013,
+        num_samples: int = 200,
+        friction_coefficient: float = 0.4,
+        line_tolerance: float = 0.004,
+        min_width: float = 0.004,
+        table_clearance: float = 0.003,
+        suppression_radius: float = 0.012,
+        geometry: GripperGeometry | None = None,
+    ) -> None:
+        if max_grasps < 0:
+            raise ValueError(f"max_grasps must be >= 0, got {max_grasps}")
+        if voxel_size <= 0 or normal_radius <= 0:
+            raise ValueError("voxel_size and normal_radius must be positive (metres)")
+        if friction_coefficient <= 0:
+            raise ValueError(f"friction_coefficient must be positive, got {friction_coefficient}")
+        self.max_grasps = int(max_grasps)
+        self.seed = int(seed)
+        self.voxel_size = voxel_size
+        self.normal_radius = normal_radius
+        self.num_samples = num_samples
+        self.cos_cone = math.cos(math.atan(friction_coefficient))
+        self.line_tolerance = line_tolerance
+        self.min_width = min_width
+        self.table_clearance = table_clearance
+        self.suppression_radius = suppression_radius
+        self.geometry = geometry or robotiq_geometry(sweep=PREGRASP_DISTANCE)
+        #: Widest object the fingers can pass around with the executor's clearance on each side.
+        self.max_width = self.geometry.max_opening - 0.004
+
+    # ------------------------------------------------------------------------------------------------
+    def propose(
+        self,
+        cloud: PointCloud,
+        workspace: Workspace = DEFAULT_WORKSPACE,
+        rng: np.random.Generator | None = None,
+    ) -> GraspSet:
+        """At most ``max_grasps`` candidates, best first; empty (not an error) when nothing is graspable."""
+        rng = np.random.default_rng(self.seed) if rng is None else rng
+        clean = clean_points(cloud, workspace, table_clearance=0.0005)
+        if len(clean) < 10 or self.max_grasps == 0:
+            return GraspSet()
+        points, normals = downsample_with_normals(clean, self.voxel_size, self.normal_radius)
+        if cloud.normals is None:
+            normals = orient_outwards(points, normals, clean.viewpoints)
+        tree = cKDTree(points)
+        table_z = workspace.z[0]
+        cands = self._candidates(points, normals, tree, rng, table_z)
+        if not cands:
+            return GraspSet()
+        pos = np.array([c[0] for c in cands])
+        rot = np.array([c[1] for c in cands])
+        width = np.array([c[2] for c in cands])
+        score = np.array([c[3] for c in cands])
+        inside = workspace.contains(pos)
+        pos, rot, width, score = pos[inside], rot[inside], width[inside], score[inside]
+        if len(pos) == 0:
+            return GraspSet()
+        order = self._diverse_order(pos, rot, score, points, tree)
+        order = order[: self.max_grasps]
+        quats = Rotation.from_matrix(rot[order]).as_quat()  # (x, y, z, w)
+        return GraspSet(pos[order], quats, width[order], score[order])
+
+    # ------------------------------------------------------------------------------------------------
+    def _sample_order(self, points: NDArray[np.float64], rng: np.random.Generator) -> NDArray[np.intp]:
+        """Point indices, one random point per 1.5 cm cell first: small objects get sampled too."""
+        cells = np.floor(points / 0.015).astype(np.int64)
+        _, cell_id = np.unique(cells, axis=0, return_inverse=True)
+        cell_id = cell_id.reshape(-1)
+        perm = rng.permutation(len(points))
+        by_cell = perm[np.argsort(cell_id[perm], kind="stable")]
+        sorted_cells = cell_id[by_cell]
+        starts = np.r_[0, np.flatnonzero(np.diff(sorted_cells)) + 1]
+        rank = np.arange(len(by_cell)) - np.repeat(starts, np.diff(np.r_[starts, len(by_cell)]))
+        tie = rng.random(len(by_cell))
+        return by_cell[np.lexsort((tie, rank))]
+
+    def _contact_axes(
+        self,
+        points: NDArray[np.float64],
+        normals: NDArray[np.float64],
+        tree: cKDTree,
+        samples: NDArray[np.intp],
+    ) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+        """Closing directions per sampled contact: into the surface, and across the local footprint.
+
+        Returns (contact index, horizontal unit axis) pairs; a contact gets both directions unless they
+        agree within 25 degrees.
+        """
+        n = normals[samples]
+        horizontal = np.c_[n[:, :2], np.zeros(len(samples))]
+        h_norm = np.linalg.norm(horizontal, axis=1)
+        _, foot = tree.query(points[samples], k=24, distance_upper_bound=0.02)
+        valid = foot < len(points)
+        xy = np.where(valid[..., None], points[np.minimum(foot, len(points) - 1), :2], 0.0)
+        count = np.maximum(valid.sum(axis=1), 1)[:, None]
+        centred = np.where(valid[..., None], xy - xy.sum(axis=1)[:, None] / count[:, None], 0.0)
+        _, vecs = np.linalg.eigh(np.einsum("ski,skj->sij", centred, centred) + 1e-12 * np.eye(2))
+        minor = np.c_[vecs[:, :, 0], np.zeros(len(samples))]  # narrowest direction of the footprint
+        into = -horizontal / np.maximum(h_norm, 1e-12)[:, None]
+        has_into = h_norm > 0.5
+        distinct = ~has_into | (np.abs(np.einsum("ij,ij->i", minor, into)) < math.cos(math.radians(25.0)))
+        contacts = np.r_[samples[has_into], samples[distinct]]
+        axes = np.r_[into[has_into], minor[distinct]]
+        return contacts, axes
+
+    def _candidates(
+        self,
+        points: NDArray[np.float64],
+        normals: NDArray[np.float64],
+        tree: cKDTree,
+        rng: np.random.Generator,
+        table_z: float,
+    ) -> list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]]:
+        samples = self._sample_order(points, rng)[: self.num_samples]
+        contacts, axes = self._contact_axes(points, normals, tree, samples)
+        pts32, nrm32 = points.astype(np.float32), normals.astype(np.float32)
+        down = np.array([0.0, 0.0, -1.0])
+        approach = down - (axes @ down)[:, None] * axes
+        out: list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]] = []
+        for start in range(0, len(contacts), CHUNK):
+            todo = np.arange(start, min(start + CHUNK, len(contacts)))
+            for tilt in TILTS_DEG:
+                if todo.size == 0:
+                    break
+                frames = _frames(axes[todo], approach[todo], math.radians(tilt))
+                rot = frames.astype(np.float32)
+                local = np.matmul(pts32[None], rot) - np.matmul(
+                    points[contacts[todo]].astype(np.float32)[:, None, :], rot
+                )
+                centre, width, quality, ok = self._fit(points[contacts[todo]], frames, local, nrm32, table_z)
+                free = np.zeros(len(todo), dtype=bool)
+                free[ok] = self._collision_free(
+                    local[ok], points[contacts[todo[ok]]], centre[ok], frames[ok], width[ok], table_z
+                )
+                tilt_cos = -frames[:, 2, 2]  # cosine of the approach's angle to gravity
+                for k in np.flatnonzero(free):
+                    score = float(quality[k] ** 2 * (0.55 + 0.45 * tilt_cos[k]))
+                    out.append((centre[k], frames[k], float(width[k]), score))
+                # only grasps that fit but collide are retried with a tilted approach
+                todo = todo[ok & ~free]
+        return out
+
+    def _fit(
+        self,
+        contact: NDArray[np.float64],
+        frame: NDArray[np.float64],
+        local: NDArray[np.float32],
+        normals: NDArray[np.float32],
+        table_z: float,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+        """Place the pads on the material around each contact along its frame's closing axis (batched).
+
+        ``local`` holds every cloud point in each candidate's frame at its contact (C, N, 3). The grasp
+        depth puts the pad centres a little below the local top (as seen along the approach), never so low
+        that the fingertips touch the table. The material between the pads is the run of occupied 2 mm
+        bins along the closing axis that contains the contact, cut at the first gap (a neighbour). Its two
+        ends are the antipodal contacts: an observed normal there must lie in the friction cone, an
+        unobserved side (the cameras cannot see every face) gets a neutral quality.
+        Returns centres (C, 3), widths, qualities and a validity mask.
+        """
+        c = len(contact)
+        u, v, w = local[..., 0], local[..., 1], local[..., 2]
+        lane = (np.abs(v) < PAD_HALF_WIDTH) & (np.abs(u) < self.max_width)
+        column = lane & (np.abs(u) < 0.01)
+        top = np.where(column, w, np.inf).min(axis=1).astype(np.float64)
+        depth = np.where(np.isfinite(top), top + GRASP_DEPTH_BELOW_TOP, 0.0)
+        centre = contact + frame[:, :, 2] * depth[:, None]
+        fzz = frame[:, 2, 2]
+        lowest = table_z + MIN_PAD_CLEARANCE + PAD_HALF_LENGTH * np.abs(fzz)
+        low = centre[:, 2] < lowest
+        ok = ~(low & (fzz > -0.3))
+        depth = depth + np.where(low & ok, (lowest - centre[:, 2]) / np.minimum(fzz, -0.3), 0.0)
+        centre = contact + frame[:, :, 2] * depth[:, None]
+        slab = lane & (np.abs(w - depth[:, None].astype(np.float32)) < PAD_HALF_LENGTH)
+        ok &= slab.sum(axis=1) >= 3
+        # occupancy of 2 mm bins along the closing axis, runs bridged over gaps of up to GAP_BINS
+        nbins = math.ceil(2 * self.max_width / BIN)
+        rows, cols = np.nonzero(slab)
+        bins = np.clip(((u[rows, cols] + self.max_width) / BIN).astype(np.int64), 0, nbins - 1)
+        occ = np.zeros((c, nbins), dtype=bool)
+        occ[rows, bins] = True
+        csum = np.concatenate([np.zeros((c, 1), np.int64), np.cumsum(occ, axis=1)], axis=1)
+        idx = np.arange(nbins)
+        left = csum[:, idx] - csum[:, np.maximum(idx - GAP_BINS, 0)] > 0
+        right = csum[:, np.minimum(idx + 1 + GAP_BINS, nbins)] - csum[:, idx + 1] > 0
+        conn = occ | (left & right)
+        starts = conn & ~np.concatenate([np.zeros((c, 1), bool), conn[:, :-1]], axis=1)
+        label = np.where(conn, np.cumsum(starts, axis=1), 0)
+        b0 = int(self.max_width / BIN)
+        dist = np.where(occ, np.abs(idx - b0), nbins + 1)
+        target = label[np.arange(c), np.argmin(dist, axis=1)]
+        member = (label == target[:, None]) & (target[:, None] > 0)
+        ok &= member.any(axis=1)
+        lo_bin = np.where(member, idx, nbins).min(axis=1)
+        hi_bin = np.where(member, idx, -1).max(axis=1)
+        lo = lo_bin * BIN - self.max_width
+        hi = (hi_bin + 1) * BIN - self.max_width
+        width = np.where(ok, hi - lo, 0.0) + 0.5 * self.voxel_size  # the solid reaches past the samples
+        ok &= (width <= self.max_width) & (width >= self.min_width)
+        centre = centre + frame[:, :, 0] * np.where(ok, 0.5 * (lo + hi), 0.0)[:, None]
+        quality = np.ones(c)
+        for end, outward in ((lo, -1.0), (hi, 1.0)):
+            near_end = slab & (np.abs(u - end[:, None].astype(np.float32)) < BIN + 0.5 * self.voxel_size)
+            r, k = np.nonzero(near_end)
+            seen = np.zeros(c, dtype=bool)
+            best = np.full(c, -np.inf)
+            if r.size:
+                n_local = np.einsum("pj,pjm->pm", normals[k], frame[r].astype(np.float32))
+                # the pads slide along the approach, so on a convex side they touch where the surface
+                # is parallel to the approach: judge the normal's component across the approach only
+                across = np.hypot(n_local[:, 0], n_local[:, 1])
+                side = across > 0.3
+                seen[r[side]] = True
+                np.maximum.at(best, r[side], n_local[side, 0] * outward / across[side])
+            ok &= ~seen | (best >= self.cos_cone)
+            quality = np.minimum(quality, np.where(seen, best, UNSEEN_SIDE_QUALITY))
+        return centre, width, quality, ok
+
+    def _collision_free(
+        self,
+        local: NDArray[np.float32],
+        contact: NDArray[np.float64],
+        centre: NDArray[np.float64],
+        frame: NDArray[np.float64],
+        width: NDArray[np.float64],
+        table_z: float,
+    ) -> NDArray[np.bool_]:
+        """Per candidate: the open gripper misses the cloud at the grasp and on the approach, and the table.
+
+        ``local`` is the cloud in each candidate's frame at its contact; the base frame differs by a shift.
+        """
+        geo = self.geometry
+        free = np.ones(len(centre), dtype=bool)
+        if len(centre) == 0:
+            return free
+        opening = np.minimum(width + 2.0 * OPEN_MARGIN, geo.max_opening)
+        index = np.array([geo.index_for_gap(float(g)) for g in opening])
+        depth = np.interp(np.array([geo.angle_for_gap(float(g)) for g in width]), geo.angles, geo.depths)
+        base = centre - frame[:, :, 2] * depth[:, None]
+        for k in np.unique(index):
+            sel = np.flatnonzero(index == k)
+            corners_z = np.einsum("vj,cj->cv", geo.corners[k], frame[sel, 2, :]) + base[sel, 2:3]
+            free[sel] &= corners_z.min(axis=1) >= table_z + self.table_clearance - 0.002
+        shift = np.einsum("cj,cjm->cm", base - contact, frame).astype(np.float32)
+        sel = np.flatnonzero(free)
+        if sel.size:
+            free[sel] = ~geo.sweep_hits_batch(index[sel], local[sel] - shift[sel, None, :])
+        return free
+
+    def _diverse_order(
+        self,
+        pos: NDArray[np.float64],
+        rot: NDArray[np.float64],
+        score: NDArray[np.float64],
+        points: NDArray[np.float64],
+        tree: cKDTree,
+    ) -> NDArray[np.intp]:
+        """Best first after suppressing near-duplicates, interleaving the clusters of the cloud."""
+        by_score = np.argsort(-score, kind="stable")
+        kept: list[int] = []
+        for k in by_score:
+            close = [
+                j
+                for j in kept
+                if np.linalg.norm(pos[j] - pos[k]) < self.suppression_radius
+                and abs(float(rot[j][:, 0] @ rot[k][:, 0])) > math.cos(math.radians(20.0))
+            ]
+            if not close:
+                kept.append(int(k))
+        kept_arr = np.array(kept, dtype=np.intp)
+        cluster = _clusters(points, tree, 2.0 * self.voxel_size)
+        _, nearest = tree.query(pos[kept_arr])
+        labels = cluster[nearest]
+        rank = np.zeros(len(kept_arr), dtype=np.int64)
+        seen: dict[int, int] = {}
+        for n, label in enumerate(labels):
+            rank[n] = seen.get(int(label), 0)
+            seen[int(label)] = rank[n] + 1
+        # kept_arr is already best-first, so a stable sort by rank interleaves the clusters by score
+        return kept_arr[np.argsort(rank, kind="stable")]
+
+
+def _frames(axes: NDArray[np.float64], approach: NDArray[np.float64], tilt: float) -> NDArray[np.float64]:
+    """Rotations (C, 3, 3) with columns (closing x, y = z cross x, approach z), approach turned by tilt."""
+    approach = approach / np.linalg.norm(approach, axis=1, keepdims=True)
+    side = np.cross(approach, axes)
+    z = math.cos(tilt) * approach + math.sin(tilt) * side
+    y = np.cross(z, axes)
+    return np.stack([axes, y, z], axis=2)
+
+
+def _clusters(points: NDArray[np.float64], tree: cKDTree, radius: float) -> NDArray[np.intp]:
+    """Connected-component label per point (points closer than ``radius`` are connected)."""
+    pairs = tree.query_pairs(radius, output_type="ndarray")
+    n = len(points)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, labels = connected_components(graph, directed=False)
+    return np.asarray(labels, dtype=np.intp)
