@@ -4,6 +4,7 @@
     python -m vlgrasp_env.objects sheet --out docs/objects.png  render every object with its name
     python -m vlgrasp_env.objects build [--json]                timed fresh build, determinism, load times
     python -m vlgrasp_env.objects check [--json]                drop every object; vessels hold a ball
+    python -m vlgrasp_env.objects table                         the catalog as a Markdown table
 
 Each command can take ``--labels FILE --folder DIR`` to work on an external catalog instead.
 """
@@ -130,6 +131,20 @@ def check_report(catalog: ObjectCatalog, seeds: Sequence[int] = (0,)) -> dict[st
     }
 
 
+def markdown_table(catalog: ObjectCatalog) -> str:
+    """One row per object: split, attributes, mass and size, for docs/objects.md."""
+    rows = [
+        "| name | split | labels | general labels | colours | shapes | functions | mass (kg) | size (cm) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for s in catalog.specs():
+        size = " x ".join(f"{100 * e:.1f}" for e in s.extents)
+        cells = [s.name, s.split, ", ".join(s.labels), ", ".join(s.general_labels), ", ".join(s.colors),
+                 ", ".join(s.shapes), ", ".join(s.functions), f"{s.mass:.3f}", size]  # fmt: skip
+        rows.append("| " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
 def _print(result: dict[str, Any], as_json: bool) -> None:
     if as_json:
         print(json.dumps(result, sort_keys=True))
@@ -146,6 +161,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         ("sheet", "render the contact sheet"),
         ("build", "timed fresh build (procedural catalog)"),
         ("check", "drop test and ball-in-vessel test"),
+        ("table", "the catalog as a Markdown table"),
     ):
         p = sub.add_parser(name, help=helptext)
         p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -171,6 +187,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         out = write_sheet(catalog, args.out, progress=not args.json, tile=args.tile, columns=args.columns)
         _print({"sheet": str(out), "objects": len(catalog)}, args.json)
+    elif args.command == "table":
+        print(markdown_table(catalog))
     elif args.command == "check":
         result = check_report(catalog, seeds=range(args.seeds))
         _print(result, args.json)

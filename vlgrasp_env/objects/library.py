@@ -212,7 +212,7 @@ _add("stapler", S, "stapler", "stationery", "black", "", "", 0.25, 0.7, "stapler
 _add("phone", S, "phone|smartphone", "device", "black", "", "call someone", 0.18, 0.6, "phone",
      body="dark_grey", screen="navy")
 _add("computer_mouse", S, "computer mouse|mouse", "device", "", "", "", 0.09, 0.7, "computer_mouse",
-     body="light_grey", buttons="dark_grey")
+     rolls=True, body="light_grey", buttons="dark_grey")
 # ---- unseen: new categories and new instances ------------------------------------------------------------
 _add("black_marker", U, "black marker|marker", "stationery", "black", "long", WRITE, 0.02, 0.7, "pen",
      rolls=True, body="black", cap="black", radius=0.0075, length=0.13)
@@ -250,7 +250,7 @@ _add("mustard_bottle", U, "mustard bottle|mustard", "food", "yellow", "", "", 0.
 _add("sugar_box", U, "sugar box|sugar", "food", "white|blue", "", EAT, 0.4, 0.7, "printed_box", extents=(0.09,
      0.045, 0.16), body="white", stripe="blue")
 _add("pink_tea_box", U, "pink tea box|tea box", "food|drink", "pink", "", DRINK, 0.1, 0.7, "printed_box",
-     extents=(0.13, 0.065, 0.075), body="pink", stripe="white", top="dark_red")
+     extents=(0.13, 0.065, 0.075), body="pink", stripe="white")
 # fmt: on
 
 

@@ -73,7 +73,7 @@ def can(body: str, band: str) -> list[Part]:
     r, h = 0.033, 0.122
     parts = [
         sh.cylinder("body", r, h - 0.016, color(body), sh.translation(0, 0, 0.008)),
-        sh.cylinder("band", r + 0.0005, 0.03, color(band), sh.translation(0, 0, 0.05), collide=False),
+        sh.cylinder("band", r + 0.001, 0.03, color(band), sh.translation(0, 0, 0.05), collide=False),
         sh.revolved(
             "base", [[0.0, 0.0], [r - 0.006, 0.0], [r, 0.008], [0.0, 0.008]], color("silver"), sections=32
         ),
@@ -241,7 +241,7 @@ def bottle(
     if label:
         parts.append(
             sh.cylinder(
-                "label", radius + 0.0006, 0.3 * h, color(label), sh.translation(0, 0, 0.2 * h), 32, False
+                "label", radius + 0.001, 0.3 * h, color(label), sh.translation(0, 0, 0.2 * h), 32, False
             )
         )
     return parts
@@ -274,13 +274,17 @@ def printed_box(
     parts = [
         sh.box("box", extents, color(body), at=(0, 0, ez / 2)),
         sh.box(
-            "stripe", (ex * 0.8, ey + 0.001, ez * 0.25), color(stripe), at=(0, 0, ez * 0.55), collide=False
+            "stripe", (ex * 0.8, ey + 0.003, ez * 0.25), color(stripe), at=(0, 0, ez * 0.55), collide=False
         ),
     ]
     if top:
         parts.append(
             sh.box(
-                "top", (ex + 0.001, ey + 0.001, ez * 0.12), color(top), at=(0, 0, ez * 0.94), collide=False
+                "top",
+                (ex + 0.003, ey + 0.003, ez * 0.12 + 0.003),
+                color(top),
+                at=(0, 0, ez * 0.94 + 0.0015),
+                collide=False,
             )
         )
     return parts
@@ -299,7 +303,7 @@ def carton(body: str, accent: str) -> list[Part]:
     ridge = sh.box("ridge", (0.006, w, 0.012), color(body), at=(0, 0, h + 0.028))
     return [
         sh.box("box", (w, w, h), color(body), at=(0, 0, h / 2)),
-        sh.box("band", (w + 0.001, w + 0.001, 0.04), color(accent), at=(0, 0, 0.06), collide=False),
+        sh.box("band", (w + 0.003, w + 0.003, 0.04), color(accent), at=(0, 0, 0.06), collide=False),
         roof,
         ridge,
     ]
@@ -311,7 +315,7 @@ def juice_box(body: str, accent: str) -> list[Part]:
     return [
         sh.box("box", (ex, ey, ez), color(body), at=(0, 0, ez / 2)),
         sh.box(
-            "panel", (ex * 0.7, ey + 0.001, ez * 0.45), color(accent), at=(0, 0, ez * 0.45), collide=False
+            "panel", (ex * 0.7, ey + 0.003, ez * 0.45), color(accent), at=(0, 0, ez * 0.45), collide=False
         ),
         sh.cylinder("straw", 0.003, 0.04, color("white"), sh.translation(0.018, 0, ez), 8, False),
     ]
@@ -402,7 +406,7 @@ def jar(glass: str, lid: str) -> list[Part]:
     return [
         sh.revolved("body", profile, color(glass)),
         sh.cylinder("lid", r - 0.001, 0.016, color(lid), sh.translation(0, 0, h - 0.012)),
-        sh.cylinder("label", r + 0.0006, 0.035, color("white"), sh.translation(0, 0, 0.02), collide=False),
+        sh.cylinder("label", r + 0.001, 0.035, color("white"), sh.translation(0, 0, 0.02), collide=False),
     ]
 
 
@@ -775,35 +779,18 @@ def scissors(handles: str) -> list[Part]:
 
 
 def power_drill(body: str, accent: str) -> list[Part]:
-    """A cordless drill lying on its side: a body with a chuck and bit, a pistol grip and a battery."""
-    z = 0.026
-    lay = sh.compose(sh.translation(0, 0, z), sh.rotation((1, 0, 0), PI / 2))  # grip along -y, lying flat
+    """A cordless drill standing on its battery: a barrel body with a chuck and bit on a pistol grip."""
+    top = 0.148  # height of the barrel axis
     parts = [
-        sh.rounded_box("body", (0.13, 0.052, 0.052), 0.02, color(body), at=(0.0, 0, 0)),
-        sh.rounded_box("grip", (0.038, 0.046, 0.09), 0.014, color(accent), at=(-0.03, 0, -0.07)),
-        sh.rounded_box("battery", (0.075, 0.056, 0.03), 0.006, color(accent), at=(-0.025, 0, -0.128)),
+        sh.rounded_box("battery", (0.08, 0.058, 0.032), 0.008, color(accent), at=(-0.02, 0, 0.016)),
+        sh.rounded_box("grip", (0.036, 0.042, 0.095), 0.014, color(body), at=(-0.03, 0, 0.078)),
+        _along_x("barrel", 0.027, -0.07, 0.05, body, top, sections=20),
+        _along_x("motor_cap", 0.024, -0.078, -0.07, accent, top, sections=20),
+        _along_x("chuck", 0.014, 0.05, 0.08, "dark_grey", top, sections=16),
+        _along_x("bit", 0.003, 0.08, 0.11, "silver", top, sections=8),
+        sh.box("trigger", (0.012, 0.012, 0.02), color(accent), at=(-0.008, 0, 0.112)),
     ]
-    parts.append(
-        sh.cylinder(
-            "chuck",
-            0.014,
-            0.03,
-            color("dark_grey"),
-            sh.compose(sh.translation(0.065, 0, 0), sh.rotation((0, 1, 0), PI / 2)),
-            16,
-        )
-    )
-    parts.append(
-        sh.cylinder(
-            "bit",
-            0.003,
-            0.03,
-            color("silver"),
-            sh.compose(sh.translation(0.095, 0, 0), sh.rotation((0, 1, 0), PI / 2)),
-            8,
-        )
-    )
-    return [p.transformed(lay) for p in parts]
+    return parts
 
 
 def tape_roll(col: str, core: str) -> list[Part]:
@@ -911,7 +898,7 @@ def eraser(body: str, sleeve: str) -> list[Part]:
     """A block eraser with a paper sleeve."""
     return [
         sh.rounded_box("rubber", (0.06, 0.022, 0.012), 0.003, color(body), at=(0, 0, 0.006)),
-        sh.box("sleeve", (0.035, 0.0225, 0.0125), color(sleeve), at=(-0.008, 0, 0.006), collide=False),
+        sh.box("sleeve", (0.035, 0.025, 0.015), color(sleeve), at=(-0.008, 0, 0.006), collide=False),
     ]
 
 
@@ -920,7 +907,7 @@ def glue_stick(body: str, cap: str) -> list[Part]:
     return [
         sh.cylinder("body", 0.012, 0.07, color(body), sections=24),
         sh.cylinder("cap", 0.0125, 0.025, color(cap), sh.translation(0, 0, 0.07), 24),
-        sh.cylinder("label", 0.0126, 0.03, color("white"), sh.translation(0, 0, 0.02), 24, False),
+        sh.cylinder("label", 0.0135, 0.03, color("white"), sh.translation(0, 0, 0.02), 24, False),
     ]
 
 
@@ -968,7 +955,7 @@ def remote(body: str, buttons: str) -> list[Part]:
 
 def computer_mouse(body: str, buttons: str) -> list[Part]:
     """A computer mouse: a flat-bottomed dome with a button seam and a scroll wheel."""
-    shell = sh.ellipsoid("shell", (0.058, 0.032, 0.036), color(body), at=(0, 0, 0.0))
+    shell = sh.ellipsoid("shell", (0.058, 0.032, 0.032), color(body), at=(0, 0, 0.0))
     v = shell.mesh.vertices.copy()
     v[:, 2] = np.maximum(v[:, 2], 0.0)
     shell.mesh.vertices = v
@@ -1017,7 +1004,7 @@ def bleach_bottle(body: str, cap: str) -> list[Part]:
     return [
         sh.revolved("body", profile, color(body), transform=squash),
         sh.cylinder("cap", 0.015, 0.022, color(cap), sh.translation(0, 0, 0.168), 20),
-        sh.box("label", (0.06, 0.056, 0.06), color("light_blue"), at=(0, 0, 0.07), collide=False),
+        sh.box("label", (0.06, 0.058, 0.06), color("light_blue"), at=(0, 0, 0.07), collide=False),
     ]
 
 
