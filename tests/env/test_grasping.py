@@ -1,0 +1,183 @@
+"""Grasp candidates: frame properties, workspace bounds, empty/NaN clouds, determinism, box assignment."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+import pytest
+from scipy.spatial.transform import Rotation
+
+from vlgrasp_env import camera as cam
+from vlgrasp_env.grasping import (
+    AntipodalGraspProposer,
+    GraspProposer,
+    GraspSet,
+    PointCloud,
+    assign_grasps_to_boxes,
+)
+from vlgrasp_env.robots import FloatingGripper, configure_physics
+from vlgrasp_env.workspace import DEFAULT_WORKSPACE
+
+
+@dataclass
+class World:
+    client: int
+    bodies: list[int]
+    cloud: PointCloud
+
+
+@pytest.fixture(scope="module")
+def world() -> Iterator[World]:
+    """A table with a box, a cylinder and a sphere, seen by the env's cameras."""
+    c = p.connect(p.DIRECT)
+    configure_physics(c)
+    table = p.createCollisionShape(p.GEOM_BOX, halfExtents=(0.35, 0.36, 0.025), physicsClientId=c)
+    p.createMultiBody(0, table, -1, (0.5, 0.0, -0.025), physicsClientId=c)
+    shapes = [
+        (p.GEOM_BOX, {"halfExtents": (0.02, 0.035, 0.025)}, (0.42, -0.1, 0.025)),
+        (p.GEOM_CYLINDER, {"radius": 0.025, "height": 0.08}, (0.55, 0.05, 0.04)),
+        (p.GEOM_SPHERE, {"radius": 0.03}, (0.62, -0.12, 0.03)),
+    ]
+    bodies = []
+    for geom, kwargs, pos in shapes:
+        col = p.createCollisionShape(geom, physicsClientId=c, **kwargs)
+        vis = p.createVisualShape(
+            geom, physicsClientId=c, **{k.replace("height", "length"): v for k, v in kwargs.items()}
+        )
+        body = p.createMultiBody(0.15, col, vis, pos, physicsClientId=c)
+        p.changeDynamics(body, -1, lateralFriction=0.7, physicsClientId=c)
+        bodies.append(body)
+    for _ in range(40):
+        p.stepSimulation(physicsClientId=c)
+    cameras = [cam.top_down_camera(DEFAULT_WORKSPACE), *cam.oblique_cameras(DEFAULT_WORKSPACE)]
+    images = [cam.render(camera, c, rgb=False) for camera in cameras]
+    cloud = cam.point_cloud_from_images(images, DEFAULT_WORKSPACE, only_bodies=bodies)
+    yield World(c, bodies, cloud)
+    p.disconnect(c)
+
+
+@pytest.fixture(scope="module")
+def proposer() -> AntipodalGraspProposer:
+    return AntipodalGraspProposer(max_grasps=60, seed=0)
+
+
+@pytest.fixture(scope="module")
+def grasps(world: World, proposer: AntipodalGraspProposer) -> GraspSet:
+    return proposer.propose(world.cloud)
+
+
+def test_the_proposer_implements_the_protocol(proposer: AntipodalGraspProposer) -> None:
+    assert isinstance(proposer, GraspProposer)
+
+
+def test_frames_are_right_handed_and_orthonormal(grasps: GraspSet) -> None:
+    assert len(grasps) > 0
+    np.testing.assert_allclose(np.linalg.norm(grasps.quaternions, axis=1), 1.0, atol=1e-9)
+    rot = Rotation.from_quat(grasps.quaternions).as_matrix()
+    eye = np.broadcast_to(np.eye(3), rot.shape)
+    np.testing.assert_allclose(np.einsum("kji,kjl->kil", rot, rot), eye, atol=1e-9)
+    np.testing.assert_allclose(np.linalg.det(rot), 1.0, atol=1e-9)
+    x, y, z = rot[:, :, 0], rot[:, :, 1], rot[:, :, 2]
+    np.testing.assert_allclose(np.cross(z, x), y, atol=1e-9)
+
+
+def test_approaches_come_from_above(grasps: GraspSet) -> None:
+    approach = Rotation.from_quat(grasps.quaternions).as_matrix()[:, :, 2]
+    assert np.all(approach[:, 2] < 0.0)  # every approach points downwards
+    assert np.median(approach[:, 2]) < -0.95  # and most come straight down
+
+
+def test_candidates_lie_in_the_workspace_and_fit_the_stroke(grasps: GraspSet) -> None:
+    assert DEFAULT_WORKSPACE.contains(grasps.positions).all()
+    assert np.all((grasps.widths > 0.0) & (grasps.widths <= 0.085))
+    assert np.all(np.isfinite(grasps.poses))
+    assert np.all(np.diff(grasps.scores[: len(grasps)]) <= 1.0)  # scores are numbers in (0, 1]
+    assert np.all((grasps.scores > 0.0) & (grasps.scores <= 1.0))
+
+
+def test_every_object_gets_candidates(world: World, grasps: GraspSet) -> None:
+    from scipy.spatial import cKDTree
+
+    _, nearest = cKDTree(world.cloud.points).query(grasps.positions)
+    assert world.cloud.object_ids is not None
+    owners = set(world.cloud.object_ids[nearest].tolist())
+    assert owners == set(world.bodies)
+
+
+def test_at_most_max_grasps_and_deterministic(world: World) -> None:
+    few = AntipodalGraspProposer(max_grasps=5, seed=3)
+    first, second = few.propose(world.cloud), few.propose(world.cloud)
+    assert len(first) == 5
+    np.testing.assert_array_equal(first.poses, second.poses)
+    rng_a, rng_b = np.random.default_rng(11), np.random.default_rng(11)
+    np.testing.assert_array_equal(
+        few.propose(world.cloud, rng=rng_a).poses, few.propose(world.cloud, rng=rng_b).poses
+    )
+
+
+def test_an_empty_cloud_gives_zero_grasps(proposer: AntipodalGraspProposer) -> None:
+    empty = proposer.propose(PointCloud(np.zeros((0, 3))))
+    assert len(empty) == 0 and empty.poses.shape == (0, 7)
+    outside = proposer.propose(PointCloud(np.full((50, 3), 5.0)))
+    assert len(outside) == 0
+
+
+def test_nan_points_are_removed_not_propagated(world: World, proposer: AntipodalGraspProposer) -> None:
+    pts = world.cloud.points.copy()
+    rng = np.random.default_rng(0)
+    noisy = np.concatenate([pts, np.full((40, 3), np.nan), np.array([[np.inf, 0.0, 0.1]])])
+    ids = np.concatenate([world.cloud.object_ids, np.zeros(41, dtype=np.int64)])
+    perm = rng.permutation(len(noisy))
+    cloud = PointCloud(noisy[perm], None, ids[perm], world.cloud.viewpoints)
+    result = proposer.propose(cloud)
+    assert len(result) > 0
+    assert np.all(np.isfinite(result.poses)) and np.all(np.isfinite(result.widths))
+    all_nan = proposer.propose(PointCloud(np.full((30, 3), np.nan)))
+    assert len(all_nan) == 0
+
+
+def test_the_best_candidate_lifts_an_object(world: World, grasps: GraspSet) -> None:
+    robot = FloatingGripper(world.client)
+    state = p.saveState(physicsClientId=world.client)
+    try:
+        lifted = 0
+        for k in range(3):
+            p.restoreState(stateId=state, physicsClientId=world.client)
+            outcome = robot.execute_grasp(
+                grasps.positions[k], grasps.quaternions[k], float(grasps.widths[k]), world.bodies
+            )
+            lifted += outcome.grasped_body is not None
+            robot.reset()
+        assert lifted >= 2
+    finally:
+        p.restoreState(stateId=state, physicsClientId=world.client)
+        robot.remove()
+
+
+def test_assignment_picks_the_nearest_box_within_the_radius() -> None:
+    boxes = np.array([[0.5, 0.0, 0.0], [0.5, 0.0625, 0.0]])  # binary-exact, so the tie is exact
+    grasps = np.array(
+        [
+            [0.5, 0.01, 0.0],  # box 0
+            [0.5, 0.05, 0.0],  # box 1 (nearer than box 0)
+            [0.5, 0.03125, 0.0],  # equidistant: the lower index
+            [0.5, 0.2, 0.0],  # too far from both
+            [0.5, -0.0499, 0.0],  # just inside the radius of box 0
+        ]
+    )
+    m = assign_grasps_to_boxes(boxes, grasps, radius=0.05)
+    assert m.dtype == np.int8 and m.shape == (2, 5)
+    np.testing.assert_array_equal(m, [[1, 0, 1, 0, 1], [0, 1, 0, 0, 0]])
+    assert np.all(m.sum(axis=0) <= 1)
+
+
+def test_assignment_handles_empty_inputs_and_rejects_nans() -> None:
+    assert assign_grasps_to_boxes(np.zeros((0, 3)), np.zeros((4, 3))).shape == (0, 4)
+    assert assign_grasps_to_boxes(np.zeros((3, 3)), np.zeros((0, 3))).shape == (3, 0)
+    with pytest.raises(ValueError, match="grasp_positions"):
+        assign_grasps_to_boxes(np.zeros((1, 3)), np.array([[np.nan, 0.0, 0.0]]))
+    with pytest.raises(ValueError, match="radius"):
+        assign_grasps_to_boxes(np.zeros((1, 3)), np.zeros((1, 3)), radius=-1.0)
