@@ -73,7 +73,7 @@ class SyntheticGroundingEnv(gym.Env[Obs, np.int64]):
         self.min_separation, self.grasp_offset = min_separation, grasp_offset
         self.invalid_action = invalid_action
         self.prototypes = _unit(np.random.default_rng(task_seed).standard_normal((n_categories, feature_dim)))
-        self.observation_space = spaces.Dict(
+        self.observation_space = spaces.Dict(  # type: ignore[assignment]
             {
                 "box_features": spaces.Box(-np.inf, np.inf, (max_boxes, feature_dim), np.float32),
                 "text_feature": spaces.Box(-np.inf, np.inf, (feature_dim,), np.float32),

@@ -118,6 +118,7 @@ class DiscreteSACPolicy(BasePolicy):
     fusion: VLGFusion
     fusion_target: VLGFusion
     fusion_optimizer: th.optim.Optimizer
+    grasp_dim: int
 
     def __init__(
         self,
@@ -148,9 +149,8 @@ class DiscreteSACPolicy(BasePolicy):
         self._build(lr_schedule)
 
     def _build(self, lr_schedule: Schedule) -> None:
-        self.fusion = VLGFusion(
-            self.feature_dim, grasp_dim=self.observation_space["grasps"].shape[-1], **self.fusion_kwargs
-        )  # type: ignore[index]
+        grasp_dim = self.grasp_dim
+        self.fusion = VLGFusion(self.feature_dim, grasp_dim=grasp_dim, **self.fusion_kwargs)
         width = self.fusion.width
         self.actor = GraspActor(width, self.net_arch, self.activation_fn)
         self.critic = GraspCritic(width, self.net_arch, self.activation_fn, self.n_critics)
@@ -159,10 +159,14 @@ class DiscreteSACPolicy(BasePolicy):
         for module in (self.fusion_target, self.critic_target):
             module.requires_grad_(False)
             module.train(False)
-        lr = lr_schedule(1)
-        self.actor.optimizer = self.optimizer_class(self.actor.parameters(), lr=lr, **self.optimizer_kwargs)
-        self.critic.optimizer = self.optimizer_class(self.critic.parameters(), lr=lr, **self.optimizer_kwargs)
-        self.fusion_optimizer = self.optimizer_class(self.fusion.parameters(), lr=lr, **self.optimizer_kwargs)
+        self.actor.optimizer = self._optimizer(self.actor, lr_schedule)
+        self.critic.optimizer = self._optimizer(self.critic, lr_schedule)
+        self.fusion_optimizer = self._optimizer(self.fusion, lr_schedule)
+
+    def _optimizer(self, module: nn.Module, lr_schedule: Schedule) -> th.optim.Optimizer:
+        return self.optimizer_class(  # type: ignore[call-arg]
+            module.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs
+        )
 
     @property
     def optimizers(self) -> list[th.optim.Optimizer]:

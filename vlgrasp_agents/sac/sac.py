@@ -14,6 +14,7 @@ distribution exactly instead of sampling (Christodoulou 2019); on top of that:
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -38,6 +39,17 @@ from vlgrasp_agents.sac.prior import (
 )
 
 SelfDiscreteSAC = TypeVar("SelfDiscreteSAC", bound="DiscreteSAC")
+
+
+@dataclass
+class SACLosses:
+    """One batch's losses; ``entropy`` and ``target_entropy`` are per state (B,)."""
+
+    critic: th.Tensor
+    actor: th.Tensor
+    prior_kl: th.Tensor | None
+    entropy: th.Tensor
+    target_entropy: th.Tensor
 
 
 class DiscreteSAC(OffPolicyAlgorithm):
@@ -195,6 +207,52 @@ class DiscreteSAC(OffPolicyAlgorithm):
             return 0.0
         return schedule_value(self.prior_weight, self.num_timesteps, self._episode_num)
 
+    def _ent_coef_value(self) -> th.Tensor:
+        if self.log_ent_coef is not None:
+            return th.exp(self.log_ent_coef.detach())
+        return self.ent_coef_tensor
+
+    def compute_losses(self, data: Any, ent_coef: th.Tensor, prior_weight: float = 0.0) -> SACLosses:
+        """Critic, actor and prior losses of one replay batch (``data``: a DictReplayBufferSamples).
+
+        Everything is restricted to valid grasps: the next-state value is the exact expectation over the
+        masked next policy, a next state without grasps has value 0, padded entries never enter a sum.
+        """
+        obs, next_obs = data.observations, data.next_observations
+        assert isinstance(obs, dict) and isinstance(next_obs, dict)
+        mask = self.policy.grasp_mask(obs)
+        next_mask = self.policy.grasp_mask(next_obs)
+
+        features = self.policy.fuse(obs).features
+        probs, log_probs = masked_categorical(self.actor(features), mask)
+        entropy = -(probs * log_probs).sum(dim=-1)
+        n_valid = mask.sum(dim=-1).clamp_min(1).float()
+        target_entropy = self.target_entropy_ratio * th.log(n_valid)
+
+        with th.no_grad():
+            next_probs, next_log_probs = self.policy.action_distribution(next_obs)
+            next_q = (
+                th.stack(self.critic_target(self.policy.fuse(next_obs, target=True).features)).min(0).values
+            )
+            soft_q = th.where(next_mask, next_q - ent_coef * next_log_probs, th.zeros_like(next_q))
+            next_v = (next_probs * soft_q).sum(dim=-1, keepdim=True)
+            discounts = data.discounts if data.discounts is not None else self.gamma
+            target_q = data.rewards + (1 - data.dones) * discounts * next_v
+
+        q_tables = self.critic(features)
+        actions = data.actions.long().reshape(-1, 1)
+        critic_loss = 0.5 * sum(F.mse_loss(q.gather(1, actions), target_q) for q in q_tables)
+        assert isinstance(critic_loss, th.Tensor)
+
+        # Q is detached here: the actor loss trains the actor head and the fusion, never the critic heads
+        min_q = th.stack(q_tables).min(0).values.detach()
+        inside = th.where(mask, ent_coef * log_probs - min_q, th.zeros_like(min_q))
+        actor_loss = (probs * inside).sum(dim=-1).mean()
+        prior_kl = None
+        if prior_weight > 0 and self.prior is not None:
+            prior_kl = kl_prior_policy(evaluate_prior(self.prior, obs, mask), log_probs)
+        return SACLosses(critic_loss, actor_loss, prior_kl, entropy, target_entropy)
+
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
         self.policy.set_training_mode(True)
         optimizers = list(self.policy.optimizers)
@@ -208,54 +266,21 @@ class DiscreteSAC(OffPolicyAlgorithm):
         }
         for gradient_step in range(gradient_steps):
             data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
-            obs, next_obs = data.observations, data.next_observations
-            assert isinstance(obs, dict) and isinstance(next_obs, dict)
-            mask = self.policy.grasp_mask(obs)
-            next_mask = self.policy.grasp_mask(next_obs)
-
-            features = self.policy.fuse(obs).features
-            probs, log_probs = masked_categorical(self.actor(features), mask)
-            entropy = -(probs * log_probs).sum(dim=-1)
-            n_valid = mask.sum(dim=-1).clamp_min(1).float()
-            target_entropy = self.target_entropy_ratio * th.log(n_valid)
-
+            ent_coef = self._ent_coef_value()
+            losses = self.compute_losses(data, ent_coef, prior_weight)
             if self.ent_coef_optimizer is not None and self.log_ent_coef is not None:
-                ent_coef = th.exp(self.log_ent_coef.detach())
                 # alpha rises when the policy is below its per-state entropy target, falls when above
-                ent_coef_loss = (self.log_ent_coef * (entropy - target_entropy).detach()).mean()
+                gap = (losses.entropy - losses.target_entropy).detach()
+                ent_coef_loss = (self.log_ent_coef * gap).mean()
                 self.ent_coef_optimizer.zero_grad()
                 ent_coef_loss.backward()
                 self.ent_coef_optimizer.step()
                 logs["ent_coef_loss"].append(ent_coef_loss.item())
-            else:
-                ent_coef = self.ent_coef_tensor
-
-            with th.no_grad():
-                next_probs, next_log_probs = self.policy.action_distribution(next_obs)
-                next_q = (
-                    th.stack(self.critic_target(self.policy.fuse(next_obs, target=True).features))
-                    .min(0)
-                    .values
-                )
-                soft_q = th.where(next_mask, next_q - ent_coef * next_log_probs, th.zeros_like(next_q))
-                next_v = (next_probs * soft_q).sum(dim=-1, keepdim=True)
-                discounts = data.discounts if data.discounts is not None else self.gamma
-                target_q = data.rewards + (1 - data.dones) * discounts * next_v
-
-            q_tables = self.critic(features)
-            actions = data.actions.long()
-            critic_loss = 0.5 * sum(F.mse_loss(q.gather(1, actions), target_q) for q in q_tables)
-            assert isinstance(critic_loss, th.Tensor)
-
-            min_q = th.stack(q_tables).min(0).values.detach()
-            inside = th.where(mask, ent_coef * log_probs - min_q, th.zeros_like(min_q))
-            actor_loss = (probs * inside).sum(dim=-1).mean()
-            loss = critic_loss + actor_loss
-            if prior_weight > 0 and self.prior is not None:
-                prior = evaluate_prior(self.prior, obs, mask)
-                prior_kl = kl_prior_policy(prior, log_probs)
-                loss = loss + prior_weight * prior_kl
-                logs["prior_kl"].append(prior_kl.item())
+            loss = losses.critic + losses.actor
+            if losses.prior_kl is not None:
+                loss = loss + prior_weight * losses.prior_kl
+                logs["prior_kl"].append(losses.prior_kl.item())
+            actor_loss, critic_loss, entropy = losses.actor, losses.critic, losses.entropy
 
             for optimizer in self.policy.optimizers:
                 optimizer.zero_grad()
