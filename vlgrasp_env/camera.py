@@ -194,10 +194,11 @@ def fused_point_cloud(
     client: int,
     workspace: Workspace = DEFAULT_WORKSPACE,
     exclude_bodies: Collection[int] = (),
+    only_bodies: Collection[int] | None = None,
 ) -> PointCloud:
     """Render ``cameras`` and fuse them (see :func:`point_cloud_from_images`; table points removed)."""
     images = [render(camera, client, rgb=False) for camera in cameras]
-    return point_cloud_from_images(images, workspace, exclude_bodies)
+    return point_cloud_from_images(images, workspace, exclude_bodies, only_bodies=only_bodies)
 
 
 def top_down_camera(workspace: Workspace = DEFAULT_WORKSPACE, size: int = 224, height: float = 1.0) -> Camera:

@@ -369,6 +369,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         self.robot.reset()
         scene.settle(max_steps=SETTLE_AFTER_GRASP)
         scene.remove_fallen()
+        self.sim.sleep(scene.bodies)
         self._observe()
         terminated = reason == "target"
         truncated = not terminated and (

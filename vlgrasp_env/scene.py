@@ -27,6 +27,8 @@ TABLE_RGBA = (0.62, 0.57, 0.50, 1.0)
 FLOOR_Z = -0.6
 #: Stage II drops objects into a square of this half-size (m) so that they touch, pile and occlude.
 CLUTTER_HALF_SIZE = 0.075
+#: Solver iterations while settling (grasping uses the sim's 50; resting contacts converge with fewer).
+SETTLE_SOLVER_ITERATIONS = 10
 
 
 class SpecLike(Protocol):
@@ -92,6 +94,7 @@ class Scene:
         self.workspace = workspace
         self.objects: list[SceneObject] = []
         self._counter = 0
+        self.settle_iterations = SETTLE_SOLVER_ITERATIONS
         self.build_static()
 
     # -- static world ---------------------------------------------------------------------------------
@@ -105,7 +108,8 @@ class Scene:
         vis = pb.createVisualShape(
             pb.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS, rgbaColor=TABLE_RGBA, physicsClientId=c
         )
-        self.table = self.sim.add("table", pb.createMultiBody(0, col, vis, TABLE_CENTRE, physicsClientId=c))
+        table = pb.createMultiBody(0, col, vis, TABLE_CENTRE, useMaximalCoordinates=True, physicsClientId=c)
+        self.table = self.sim.add("table", table)
         pb.changeDynamics(self.table, -1, lateralFriction=0.8, physicsClientId=c)
 
     @property
@@ -128,7 +132,8 @@ class Scene:
         path = Path(name) if name.endswith(".urdf") else self.catalog.urdf_path(name)
         key = f"object{self._counter}"
         self._counter += 1
-        body = self.sim.load_urdf(key, path, pose.position, pose.quaternion)
+        body = self.sim.load_urdf(key, path, pose.position, pose.quaternion, maximal_coordinates=True)
+        self.sim.allow_sleep(body)
         obj = SceneObject(name=name, body=body, key=key)
         self.objects.append(obj)
         return obj
@@ -153,17 +158,28 @@ class Scene:
         linear_tol: float = 0.01,
         angular_tol: float = 0.2,
         bodies: Sequence[int] | None = None,
+        sleep: bool = True,
     ) -> SettleResult:
-        """Step until every object is still (or ``max_steps``): a bounded wait with an early exit."""
+        """Step until every object is still (or ``max_steps``): a bounded wait with an early exit.
+
+        Settling runs with fewer solver iterations than grasping (resting contacts need no more), and the
+        objects are put to sleep at the end, so later physics steps skip the resting pile until something
+        touches it.
+        """
         watch = list(self.bodies if bodies is None else bodies)
         steps = 0
-        while steps < max_steps:
-            n = min(check_every, max_steps - steps)
-            self.sim.step(n)
-            steps += n
-            if all(self._still(b, linear_tol, angular_tol) for b in watch):
-                return SettleResult(steps, True)
-        return SettleResult(steps, False)
+        settled = False
+        with self.sim.solver_iterations(self.settle_iterations):
+            while steps < max_steps:
+                n = min(check_every, max_steps - steps)
+                self.sim.step(n)
+                steps += n
+                if all(self._still(b, linear_tol, angular_tol) for b in watch):
+                    settled = True
+                    break
+        if settled and sleep and bodies is None:
+            self.sim.sleep(self.bodies)
+        return SettleResult(steps, settled)
 
     def _still(self, body: int, linear_tol: float, angular_tol: float) -> bool:
         lin, ang = pb.getBaseVelocity(body, physicsClientId=self.sim.client)
@@ -223,6 +239,7 @@ class Scene:
             poses.append(Pose(best[0], best[1], z, 0.0, 0.0, float(rng.uniform(-math.pi, math.pi))))
         objs = [self.add_object(name, pose) for name, pose in zip(names, poses, strict=True)]
         self.settle()
+        self.sim.sleep(self.bodies)
         return objs
 
     def drop_cluttered(
@@ -258,6 +275,7 @@ class Scene:
                 objs.append(self.add_object(name, Pose(float(x), float(y), float(z), *map(float, angles))))
             self.settle(max_steps=steps_per_wave)
         self.settle(max_steps=final_steps)
+        self.sim.sleep(self.bodies)  # bounded: whatever still creeps after final_steps stops here
         return objs
 
     def surface_height(self, x: float, y: float, radius: float = 0.0) -> float:
@@ -283,6 +301,7 @@ class Scene:
             objs.append(obj)
             self.settle(max_steps=settle_steps, bodies=[obj.body])
         self.settle(max_steps=settle_steps)
+        self.sim.sleep(self.bodies)
         return objs
 
 

@@ -80,8 +80,13 @@ class Sim:
         fixed: bool = False,
         flags: int = 0,
         global_scaling: float = 1.0,
+        maximal_coordinates: bool = False,
     ) -> int:
-        """Load a URDF and register it under ``name``."""
+        """Load a URDF and register it under ``name``.
+
+        ``maximal_coordinates`` loads a single-link object as a plain rigid body: cheaper to simulate than
+        a multibody, and it can sleep (see :meth:`sleep`).
+        """
         body = pb.loadURDF(
             str(path),
             basePosition=list(map(float, position)),
@@ -89,6 +94,7 @@ class Sim:
             useFixedBase=fixed,
             flags=flags,
             globalScaling=global_scaling,
+            useMaximalCoordinates=maximal_coordinates,
             physicsClientId=self.client,
         )
         if body < 0:
@@ -127,6 +133,28 @@ class Sim:
     def step(self, n: int = 1) -> None:
         for _ in range(n):
             pb.stepSimulation(physicsClientId=self.client)
+
+    @contextmanager
+    def solver_iterations(self, iterations: int) -> Iterator[None]:
+        """Temporarily use another solver iteration count (settling needs fewer than grasping)."""
+        pb.setPhysicsEngineParameter(numSolverIterations=iterations, physicsClientId=self.client)
+        try:
+            yield
+        finally:
+            pb.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS, physicsClientId=self.client)
+
+    def allow_sleep(self, body: int) -> None:
+        """Let Bullet deactivate the body when it rests (a resting pile then costs almost nothing)."""
+        pb.changeDynamics(
+            body, -1, activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=self.client
+        )
+
+    def sleep(self, bodies: list[int]) -> None:
+        """Deactivate resting bodies now; any contact with an awake body (the gripper) wakes them again."""
+        for body in bodies:
+            pb.changeDynamics(
+                body, -1, activationState=pb.ACTIVATION_STATE_SLEEP, physicsClientId=self.client
+            )
 
     def save(self) -> int:
         """Snapshot of the whole world (bodies must not be added or removed before :meth:`restore`)."""
