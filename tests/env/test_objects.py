@@ -249,3 +249,10 @@ def test_info_json_counts_splits_and_keyword_types(capsys: pytest.CaptureFixture
     assert out["objects"]["seen"] >= 66 and out["objects"]["unseen"] >= 17
     assert set(out["keywords"]["seen"]) == {"label", "general_label", "color_shape", "function", "total"}
     assert "clean" in out["unseen_only_keywords"]["function"]
+
+
+def test_docs_table_matches_the_catalog(catalog: ObjectCatalog) -> None:
+    from vlgrasp_env.objects.__main__ import markdown_table
+
+    docs = (Path(__file__).parents[2] / "docs" / "objects.md").read_text()
+    assert markdown_table(catalog) in docs, "regenerate with: python -m vlgrasp_env.objects table"
