@@ -140,3 +140,34 @@ def test_make_robot_builds_the_floating_gripper_and_rejects_unknown_kinds(client
     primitive.remove()
     with pytest.raises(ValueError, match="floating"):
         make_robot("panda", client)
+
+
+def test_ur5e_lifts_a_box_and_agrees_with_the_floating_gripper(client: int) -> None:
+    from vlgrasp_env.robots.ur5e import UR5eGripper
+
+    body, width = _drop(client, "box")
+    arm, floating = UR5eGripper(client), FloatingGripper(client)
+    arm.reset()
+    floating.reset()
+    state = p.saveState(physicsClientId=client)
+    grasp = _position(client, body)
+    outcomes = []
+    for robot in (arm, floating):
+        p.restoreState(stateId=state, physicsClientId=client)
+        outcomes.append(robot.execute_grasp(grasp, TOP_DOWN, width, [body]))
+        robot.reset()
+    assert outcomes[0].grasped_body == body == outcomes[1].grasped_body
+    assert outcomes[0].physics_steps <= max_grasp_steps()
+
+
+def test_ur5e_reports_unreachable_poses_and_parks_out_of_view(client: int) -> None:
+    from vlgrasp_env import camera as cam
+
+    robot = make_robot("ur5e", client)
+    outcome = robot.execute_grasp((1.6, 0.0, 0.05), TOP_DOWN, 0.04, [])
+    assert outcome.reason == "unreachable" and outcome.physics_steps == 0
+    robot.reset()
+    for camera in [cam.top_down_camera(), *cam.oblique_cameras()]:
+        seg = cam.render(camera, client, rgb=False).segmentation
+        assert not np.isin(seg, list(robot._robot_bodies())).any(), camera.name  # type: ignore[attr-defined]
+    robot.remove()

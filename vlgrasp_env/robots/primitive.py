@@ -103,6 +103,10 @@ class GripperPrimitive(ABC):
         self.gripper.couple()
         p.stepSimulation(physicsClientId=self.client)
 
+    def _checked_parts(self) -> list[tuple[int, int | None]]:
+        """(body, link) pairs that must not overlap the scene at the pre-grasp; None means every link."""
+        return [(body, None) for body in self._robot_bodies()]
+
     def _in_collision(self) -> bool:
         """Whether the robot overlaps anything else right now (checked before any physics step)."""
         own = set(self._robot_bodies())
@@ -111,8 +115,9 @@ class GripperPrimitive(ABC):
             other = p.getBodyUniqueId(i, physicsClientId=c)
             if other in own:
                 continue
-            for body in own:
-                if p.getClosestPoints(body, other, 0.0, physicsClientId=c):
+            for body, link in self._checked_parts():
+                kwargs = {} if link is None else {"linkIndexA": link}
+                if p.getClosestPoints(body, other, 0.0, physicsClientId=c, **kwargs):
                     return True
         return False
 

@@ -1,0 +1,169 @@
+"""A UR5e arm carrying the same Robotiq 2F-85, moved by inverse kinematics (the paper's robot).
+
+The gripper is its own body, welded to the arm's ``tool0`` frame by a fixed constraint, so the finger
+model, its coupling and the whole grasp sequence are shared with the floating gripper. Each physics step
+the arm's joints are driven (position control, the UR5e's torque limits) towards an IK solution for the
+next waypoint of the same straight-line schedule; the reach and orientation of every pose are checked.
+"""
+
+from __future__ import annotations
+
+import airo_models
+import numpy as np
+import pybullet as p
+from numpy.typing import NDArray
+
+from vlgrasp_env.robots.primitive import GripperPrimitive
+from vlgrasp_env.robots.quiet import quiet_stdout
+from vlgrasp_env.robots.robotiq import DRIVER_OPEN, Robotiq2F85
+
+#: The arm stands beside the table, on its near (-x) side, at table height.
+BASE_POSITION = (-0.05, 0.0, 0.0)
+ARM_JOINTS = (
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+)
+#: Home: upright and turned away from the table, where no camera that builds the observation sees it.
+HOME = (1.5708, -1.5708, 0.0, -1.5708, 0.0, 0.0)
+#: IK rest pose (elbow up, wrist pointing down over the table): keeps solutions in one branch.
+REST = (0.0, -1.2, 1.6, -1.97, -1.5708, 0.0)
+#: UR5e joint torque limits (N m) from the URDF: shoulder/elbow 150, wrists 28.
+JOINT_FORCES = (150.0, 150.0, 150.0, 28.0, 28.0, 28.0)
+#: An IK solution must put the tool this close to the target (m, rad) or the pose is unreachable.
+REACH_TOLERANCE = 0.005
+ANGLE_TOLERANCE = 0.05
+IK_ITERATIONS = 4
+WELD_FORCE = 2000.0
+
+
+class UR5eGripper(GripperPrimitive):
+    """UR5e + Robotiq 2F-85; same interface and sequence as :class:`FloatingGripper`."""
+
+    def __init__(self, client: int, base_position: tuple[float, float, float] = BASE_POSITION) -> None:
+        self.client = client
+        with quiet_stdout():
+            self.arm = p.loadURDF(
+                airo_models.get_urdf_path("ur5e"),
+                base_position,
+                (0.0, 0.0, 0.0, 1.0),
+                useFixedBase=True,
+                physicsClientId=client,
+            )
+        names = {
+            p.getJointInfo(self.arm, j, physicsClientId=client)[1].decode(): j
+            for j in range(p.getNumJoints(self.arm, physicsClientId=client))
+        }
+        links = {
+            p.getJointInfo(self.arm, j, physicsClientId=client)[12].decode(): j
+            for j in range(p.getNumJoints(self.arm, physicsClientId=client))
+        }
+        self.joints = [names[n] for n in ARM_JOINTS]
+        self.tool = links["tool0"]
+        lower, upper = [], []
+        for j in self.joints:
+            info = p.getJointInfo(self.arm, j, physicsClientId=client)
+            lower.append(info[8])
+            upper.append(info[9])
+        self._lower, self._upper = lower, upper
+        self._ranges = [hi - lo for lo, hi in zip(lower, upper, strict=True)]
+        self._reset_arm(HOME)
+        pos, orn = self._tool_pose()
+        super().__init__(client, Robotiq2F85(client, tuple(pos)))
+        g = self.gripper.body
+        p.resetBasePositionAndOrientation(g, pos.tolist(), orn.tolist(), physicsClientId=client)
+        self.weld = p.createConstraint(
+            self.arm, self.tool, g, -1, p.JOINT_FIXED, (0, 0, 0), (0, 0, 0), (0, 0, 0), physicsClientId=client
+        )
+        p.changeConstraint(self.weld, maxForce=WELD_FORCE, physicsClientId=client)
+        for link in range(-1, p.getNumJoints(self.arm, physicsClientId=client)):
+            for glink in range(-1, p.getNumJoints(g, physicsClientId=client)):
+                p.setCollisionFilterPair(self.arm, g, link, glink, 0, physicsClientId=client)
+
+    # -- kinematics -------------------------------------------------------------------------------------
+    def _reset_arm(self, q: tuple[float, ...] | list[float]) -> None:
+        for j, angle in zip(self.joints, q, strict=True):
+            p.resetJointState(self.arm, j, angle, 0.0, physicsClientId=self.client)
+
+    def _arm_angles(self) -> list[float]:
+        return [s[0] for s in p.getJointStates(self.arm, self.joints, physicsClientId=self.client)]
+
+    def _tool_pose(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        state = p.getLinkState(
+            self.arm, self.tool, computeForwardKinematics=True, physicsClientId=self.client
+        )
+        return np.asarray(state[4], dtype=np.float64), np.asarray(state[5], dtype=np.float64)
+
+    def _ik(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> list[float]:
+        q = p.calculateInverseKinematics(
+            self.arm,
+            self.tool,
+            position.tolist(),
+            orientation.tolist(),
+            lowerLimits=self._lower,
+            upperLimits=self._upper,
+            jointRanges=self._ranges,
+            restPoses=list(REST),
+            maxNumIterations=50,
+            residualThreshold=1e-4,
+            physicsClientId=self.client,
+        )
+        return list(q[: len(self.joints)])
+
+    def _robot_bodies(self) -> tuple[int, ...]:
+        return (self.arm, self.gripper.body)
+
+    def _checked_parts(self) -> list[tuple[int, int | None]]:
+        """The gripper and the arm's moving links; the base and shoulder stand on their mount."""
+        moving = self.joints[1:]  # links after the shoulder pan joint
+        return [(self.gripper.body, None), *((self.arm, j) for j in moving)]
+
+    def _teleport(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> bool:
+        """Solve IK (refined a few times from its own answer), reset the arm there, check the reach."""
+        self._reset_arm(REST)
+        for _ in range(IK_ITERATIONS):
+            self._reset_arm(self._ik(position, orientation))
+        pos, orn = self._tool_pose()
+        error = float(np.linalg.norm(pos - position))
+        dot = abs(float(np.dot(orn, orientation)))
+        angle = 2.0 * float(np.arccos(min(1.0, dot)))
+        c = self.client
+        p.resetBasePositionAndOrientation(self.gripper.body, pos.tolist(), orn.tolist(), physicsClientId=c)
+        p.resetBaseVelocity(self.gripper.body, (0, 0, 0), (0, 0, 0), physicsClientId=c)
+        self._hold(self._arm_angles())
+        return error < REACH_TOLERANCE and angle < ANGLE_TOLERANCE
+
+    def _hold(self, q: list[float]) -> None:
+        p.setJointMotorControlArray(
+            self.arm,
+            self.joints,
+            p.POSITION_CONTROL,
+            targetPositions=q,
+            forces=list(JOINT_FORCES),
+            positionGains=[0.3] * len(self.joints),
+            physicsClientId=self.client,
+        )
+
+    def _command(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> None:
+        self._hold(self._ik(position, orientation))
+
+    def _base_position(self) -> NDArray[np.float64]:
+        return self._tool_pose()[0]
+
+    def reset(self) -> None:
+        """Open the fingers and fold the arm to its home pose, out of the cameras' view (no physics)."""
+        self._reset_arm(HOME)
+        self._hold(list(HOME))
+        pos, orn = self._tool_pose()
+        c = self.client
+        p.resetBasePositionAndOrientation(self.gripper.body, pos.tolist(), orn.tolist(), physicsClientId=c)
+        p.resetBaseVelocity(self.gripper.body, (0, 0, 0), (0, 0, 0), physicsClientId=c)
+        self.gripper.set_opening_angle(DRIVER_OPEN)
+
+    def remove(self) -> None:
+        p.removeConstraint(self.weld, physicsClientId=self.client)
+        self.gripper.remove()
+        p.removeBody(self.arm, physicsClientId=self.client)
