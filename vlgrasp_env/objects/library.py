@@ -207,7 +207,7 @@ _add("pencil", S, "pencil", "stationery", "yellow", "long", WRITE, 0.02, 0.7, "p
 _add("eraser", S, "eraser", "stationery", "pink", "", "", 0.02, 0.9, "eraser", body="pink",
      sleeve="blue")
 _add("glue_stick", S, "glue stick|glue", "stationery", "purple", "cylindrical", STICK, 0.03, 0.7,
-     "glue_stick", rolls=True, body="purple", cap="white")
+     "glue_stick", rolls=True, body="purple", cap="purple")
 _add("stapler", S, "stapler", "stationery", "black", "", "", 0.25, 0.7, "stapler", body="black", base="grey")
 _add("phone", S, "phone|smartphone", "device", "black", "", "call someone", 0.18, 0.6, "phone",
      body="dark_grey", screen="navy")

@@ -69,7 +69,8 @@ def apple(skin: str) -> list[Part]:
 
 
 def can(body: str, band: str) -> list[Part]:
-    """A standing drink can: coloured body, a label band of a second colour, silver lid and base."""
+    """A standing drink can: coloured body and printed top (so cans differ seen from above), a band of a
+    second colour, a silver rim, pull tab and base."""
     r, h = 0.033, 0.122
     parts = [
         sh.cylinder("body", r, h - 0.016, color(body), sh.translation(0, 0, 0.008)),
@@ -78,9 +79,14 @@ def can(body: str, band: str) -> list[Part]:
             "base", [[0.0, 0.0], [r - 0.006, 0.0], [r, 0.008], [0.0, 0.008]], color("silver"), sections=32
         ),
         sh.revolved(
-            "lid", [[0.0, h - 0.008], [r, h - 0.008], [r - 0.005, h], [0.0, h]], color("silver"), sections=32
+            "shoulder", [[0.0, h - 0.008], [r, h - 0.008], [r - 0.005, h], [0.0, h]], color(body), sections=32
         ),
+        sh.ring(
+            "rim", r - 0.0065, r - 0.0035, 0.0025, color("silver"), transform=sh.translation(0, 0, h - 0.001)
+        ),
+        sh.box("tab", (0.018, 0.01, 0.0015), color("silver"), at=(0.008, 0, h + 0.0004), collide=False),
     ]
+    parts[4].hulls.clear()
     return parts
 
 
