@@ -256,3 +256,34 @@ def test_docs_table_matches_the_catalog(catalog: ObjectCatalog) -> None:
 
     docs = (Path(__file__).parents[2] / "docs" / "objects.md").read_text()
     assert markdown_table(catalog) in docs, "regenerate with: python -m vlgrasp_env.objects table"
+
+
+@pytest.mark.slow
+def test_full_build_is_fast_and_byte_identical() -> None:
+    from vlgrasp_env.objects.__main__ import build_report
+
+    report = build_report(progress=False)
+    assert report["byte_identical"] and report["objects"] == len(library.procedural_names())
+    assert max(report["build_seconds"]) < 180 and report["load_seconds"]["max"] < 0.2
+
+
+def test_a_read_only_cache_falls_back_to_the_temp_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import tempfile
+
+    from vlgrasp_env.objects import urdf
+
+    cache = tmp_path / "cache"
+    real_write = urdf.write_object
+
+    def write(directory: Path, *args: object) -> Path:
+        if cache in directory.parents:
+            raise PermissionError(13, "read-only", str(directory))
+        return real_write(directory, *args)
+
+    monkeypatch.setenv("VLGRASP_CACHE", str(cache))
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))
+    monkeypatch.setattr(urdf, "write_object", write)
+    path = library.build_urdf("red_block")
+    assert path.is_file() and (tmp_path / "tmp") in path.parents

@@ -316,7 +316,14 @@ def build_urdf(name: str, directory: Path | None = None) -> Path:
     d = _DEFS_BY_NAME[name]
     spec = _spec(d, _extents(name))
     dyn = Dynamics(spec.mass, spec.friction, spec.rolling_friction, spec.spinning_friction)
-    return write_object(target, name, list(parts(name)), dyn)
+    try:
+        return write_object(target, name, list(parts(name)), dyn)
+    except PermissionError:
+        if directory is not None:
+            raise
+        # A read-only cache (shared install): build into the temp folder instead of failing.
+        fallback = Path(tempfile.gettempdir()) / "vlgrasp" / target.name
+        return write_object(fallback, name, list(parts(name)), dyn)
 
 
 def _cached_extents() -> dict[str, tuple[float, float, float]]:

@@ -332,9 +332,8 @@ def tube_pack(body: str, cap: str) -> list[Part]:
     x = np.linspace(-0.075, 0.06, 8)
     path = np.column_stack([x, np.zeros_like(x), np.full_like(x, 0.015)])
     radius = np.linspace(0.016, 0.014, 8)
-    squash = np.linspace(1.0, 0.25, 8)
-    # varying flatness: build with the mean squash and a flat crimp box
-    body_part = sh.tube("tube", path, radius, color(body), squash=float(squash.mean()), pieces=2)
+    # A flattened tube; the crimped flat end is a thin box.
+    body_part = sh.tube("tube", path, radius, color(body), squash=0.625, pieces=2)
     crimp = sh.box("crimp", (0.012, 0.034, 0.004), color(body), at=(0.066, 0, 0.012))
     capp = sh.cylinder(
         "cap",

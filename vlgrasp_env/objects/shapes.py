@@ -164,7 +164,6 @@ def ellipsoid(
 ) -> Part:
     """Ellipsoid with semi-axes ``radii`` centred at ``at``."""
     mesh = trimesh.creation.icosphere(subdivisions=subdivisions, radius=1.0)
-    mesh.apply_scale(1.0)
     mesh.vertices = mesh.vertices * np.asarray(radii, dtype=np.float64)
     mesh.apply_translation(at)
     if transform is not None:
@@ -399,7 +398,12 @@ def tube(
 
 
 def arc(
-    radius: float, start: float, stop: float, count: int = 16, plane: str = "xz", center=(0.0, 0.0, 0.0)
+    radius: float,
+    start: float,
+    stop: float,
+    count: int = 16,
+    plane: str = "xz",
+    center: ArrayLike = (0.0, 0.0, 0.0),
 ) -> FloatArray:
     """Points on a circular arc (angles in radians) in the xz, xy or yz plane."""
     t = np.linspace(start, stop, count)
