@@ -84,7 +84,7 @@ def test_concave_objects_are_decomposed_and_convex_ones_are_not(catalog: ObjectC
         collision = catalog.urdf_path(name).parent / "collision.obj"
         return sum(1 for line in collision.read_text().splitlines() if line.startswith("o "))
 
-    assert pieces("blue_bowl") > 20 and pieces("red_mug") > 20
+    assert pieces("blue_bowl") > 10 and pieces("red_mug") > 10
     assert pieces("red_block") == 1
 
 

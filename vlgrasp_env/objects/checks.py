@@ -101,18 +101,20 @@ def drop_all(
 
 
 def _inner_bottom(body: int, client: int) -> tuple[float, float, float]:
-    """The lowest point of the body hit by vertical rays: the inside bottom of an upright vessel."""
+    """Where vertical rays hit the body lowest: the inside bottom of an upright vessel."""
     lo, hi = pb.getAABB(body, physicsClientId=client)
     xs = np.linspace(lo[0], hi[0], 15)
     ys = np.linspace(lo[1], hi[1], 15)
     starts = [[x, y, hi[2] + 0.05] for x in xs for y in ys]
     ends = [[x, y, lo[2] - 0.05] for x in xs for y in ys]
     hits = pb.rayTestBatch(starts, ends, physicsClientId=client)
-    points = [h[3] for h in hits if h[0] == body]
-    if not points:
+    points = np.array([h[3] for h in hits if h[0] == body])
+    if not len(points):
         raise RuntimeError("no ray hit the vessel")
-    best = min(points, key=lambda p: p[2])
-    return float(best[0]), float(best[1]), float(best[2])
+    # The centre of the lowest hits: the middle of the inside bottom, away from the walls.
+    low = points[points[:, 2] < points[:, 2].min() + 0.002]
+    x, y = low[:, :2].mean(axis=0)
+    return float(x), float(y), float(low[:, 2].min())
 
 
 def holds_ball(catalog: ObjectCatalog, name: str, radius: float = 0.015, seconds: float = 2.0) -> bool:

@@ -97,7 +97,7 @@ def mug(body: str, inside: str | None = None) -> list[Part]:
     """A revolved open mug with a round handle: concave, so its collision is a shell decomposition."""
     r, h, t = 0.037, 0.092, 0.005
     wall = [[r - t / 2, z] for z in np.linspace(0.0, h, 4)]
-    cup = sh.shell("body", wall, t, 0.008, color(body), sectors=14)
+    cup = sh.shell("body", wall, t, 0.008, color(body))
     path = sh.arc(0.028, -PI / 2 + 0.15, PI / 2 - 0.15, 12, plane="xz", center=(r - 0.004, 0, h / 2))
     handle = sh.tube("handle", path, 0.0055, color(inside or body), squash=1.4, pieces=4)
     return [cup, handle]
@@ -353,7 +353,7 @@ def cup(
 ) -> list[Part]:
     """A tapered open cup without a handle (paper or plastic cup)."""
     wall = [[bottom_r + (top_r - bottom_r) * s, h * s] for s in np.linspace(0, 1, 4)]
-    parts = [sh.shell("cup", wall, 0.003, 0.004, color(body), sectors=14)]
+    parts = [sh.shell("cup", wall, 0.003, 0.004, color(body))]
     if rim:
         parts.append(
             sh.ring(
@@ -375,7 +375,7 @@ def bowl(body: str, inside: str | None = None) -> list[Part]:
     r0, r1, h = 0.035, 0.075, 0.058
     wall = np.column_stack([r0 + (r1 - r0) * np.sin(t * PI / 2), h * (1 - np.cos(t * PI / 2)) ** 0.8])
     wall[0, 1] = 0.0
-    parts = [sh.shell("bowl", wall, 0.005, 0.006, color(body), sectors=16)]
+    parts = [sh.shell("bowl", wall, 0.005, 0.006, color(body), sectors=12, wall_pieces=3)]
     if inside:
         parts.append(
             sh.cylinder("inside", r0 - 0.002, 0.0008, color(inside), sh.translation(0, 0, 0.006), 32, False)
@@ -389,7 +389,7 @@ def dish(body: str) -> list[Part]:
     r0, r1, h = 0.045, 0.058, 0.024
     wall = np.column_stack([r0 + (r1 - r0) * t, h * t])
     squash = np.diag([1.0, 0.72, 1.0, 1.0])
-    tray = sh.shell("tray", wall, 0.005, 0.005, color(body), sectors=14, transform=squash)
+    tray = sh.shell("tray", wall, 0.005, 0.005, color(body), transform=squash)
     ribs = [
         sh.box(f"rib{k}", (0.06, 0.004, 0.004), color(body), at=(0, y, 0.007), collide=False)
         for k, y in enumerate((-0.016, 0.0, 0.016))
@@ -430,7 +430,7 @@ def pen_holder(body: str) -> list[Part]:
     """An open cylindrical pen cup (concave) with two pencils standing in it."""
     r, h = 0.034, 0.1
     wall = [[r, z] for z in np.linspace(0.0, h, 3)]
-    parts = [sh.shell("holder", wall, 0.004, 0.005, color(body), sectors=14)]
+    parts = [sh.shell("holder", wall, 0.004, 0.005, color(body))]
     for k, (x, c) in enumerate(((0.012, "yellow"), (-0.01, "blue"))):
         parts.append(
             sh.cylinder(

@@ -261,15 +261,17 @@ def shell(
     thickness: float,
     bottom: float,
     rgba: Color,
-    sectors: int = 14,
+    sectors: int = 10,
     sections: int = 40,
     transform: FloatArray | None = None,
+    wall_pieces: int = 1,
 ) -> Part:
     """Open concave vessel (bowl, mug, cup): a flat bottom disc plus a revolved wall.
 
     ``wall`` is the wall's mid-line as (radius, height) points from the bottom edge to the rim. Collision is
-    the bottom disc plus one hull per (wall segment, angular sector), so the inside stays empty and the
-    vessel can hold things.
+    the bottom disc plus one hull per (wall piece, angular sector), so the inside stays empty and the
+    vessel can hold things; ``wall_pieces`` groups the profile segments (1 for a straight wall, more for a
+    curved one). Every hull is one more shape for the broad phase, so the counts stay small.
     """
     mid = np.asarray(wall, dtype=np.float64)
     outer = _offset_curve(mid, thickness / 2)
@@ -293,11 +295,12 @@ def shell(
         )
     )
     edges = np.linspace(0, 2 * np.pi, sectors + 1)
-    for i in range(len(mid) - 1):
-        quad = np.array([outer[i], outer[i + 1], inner[i], inner[i + 1]])
+    cuts = np.unique(np.linspace(0, len(mid) - 1, min(wall_pieces, len(mid) - 1) + 1).round().astype(int))
+    for i, j in itertools.pairwise(cuts):
+        band = np.vstack([outer[i : j + 1], inner[i : j + 1]])
         for a0, a1 in itertools.pairwise(edges):
             sub = np.linspace(a0, a1, 3)
-            pts = [[r * np.cos(a), r * np.sin(a), z] for a in sub for r, z in quad]
+            pts = [[r * np.cos(a), r * np.sin(a), z] for a in sub for r, z in band]
             hulls.append(np.asarray(pts, dtype=np.float64))
     part = Part(name, mesh, rgba, hulls)
     return part.transformed(transform) if transform is not None else part
