@@ -118,6 +118,7 @@ def check_report(catalog: ObjectCatalog, seeds: Sequence[int] = (0,)) -> dict[st
     rest = [r.rest_time for r in drops if r.rest_time is not None]
     vessels = [s.name for s in catalog.specs() if s.concave]
     spilled = [n for n in vessels if not holds_ball(catalog, n)]
+    step_ms = _clutter_costs(catalog, vessels, seeds)
     return {
         "drops": len(drops),
         "settled_inside_within_2s": sum(r.ok for r in drops),
@@ -128,7 +129,26 @@ def check_report(catalog: ObjectCatalog, seeds: Sequence[int] = (0,)) -> dict[st
         "vessels": len(vessels),
         "vessels_holding_ball": len(vessels) - len(spilled),
         "spilled": spilled,
+        "clutter_ms_per_step": step_ms,
     }
+
+
+def _clutter_costs(catalog: ObjectCatalog, vessels: Sequence[str], seeds: Sequence[int]) -> dict[str, float]:
+    """Median ms per physics step of 15-object piles: convex objects only, and 10 convex + 5 vessels."""
+    import numpy as np
+
+    from vlgrasp_env.objects.checks import clutter_step_ms
+
+    convex = [n for n in catalog.names() if n not in set(vessels)]
+    out: dict[str, list[float]] = {"convex_only": [], "with_5_concave": []}
+    for seed in seeds:
+        rng = np.random.default_rng(seed)
+        plain = [str(n) for n in rng.choice(convex, 15, replace=False)]
+        mixed = plain[:10] + [str(n) for n in rng.choice(list(vessels), min(5, len(vessels)), replace=False)]
+        out["convex_only"].append(clutter_step_ms(catalog, plain, seed))
+        if vessels:
+            out["with_5_concave"].append(clutter_step_ms(catalog, mixed, seed))
+    return {k: round(statistics.median(v), 3) for k, v in out.items() if v}
 
 
 def markdown_table(catalog: ObjectCatalog) -> str:

@@ -6,7 +6,7 @@ come from one place. Physics settings match the environment's (1/240 s steps, 50
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 
@@ -137,3 +137,27 @@ def holds_ball(catalog: ObjectCatalog, name: str, radius: float = 0.015, seconds
         pos, _ = pb.getBasePositionAndOrientation(ball, physicsClientId=client)
         lo, hi = pb.getAABB(body, physicsClientId=client)
         return all(lo[k] < pos[k] < hi[k] for k in range(3)) and pos[2] > radius + 0.002
+
+
+def clutter_step_ms(
+    catalog: ObjectCatalog,
+    names: Sequence[str],
+    seed: int = 0,
+    settle_steps: int = 60,
+    timed_steps: int = 240,
+) -> float:
+    """Milliseconds per physics step of a pile of ``names`` dropped one by one into a 12 cm square."""
+    import time
+
+    rng = np.random.default_rng(seed)
+    with table_world() as client:
+        for name in names:
+            x, y = rng.uniform(-0.06, 0.06, 2)
+            orn = pb.getQuaternionFromEuler(rng.uniform(0.0, 2 * np.pi, 3).tolist())
+            pb.loadURDF(str(catalog.urdf_path(name)), [0.5 + x, y, 0.2], orn, physicsClientId=client)
+            for _ in range(settle_steps):
+                pb.stepSimulation(physicsClientId=client)
+        t0 = time.perf_counter()
+        for _ in range(timed_steps):
+            pb.stepSimulation(physicsClientId=client)
+        return 1000.0 * (time.perf_counter() - t0) / timed_steps
