@@ -22,6 +22,7 @@ padding, masked by :meth:`VLGraspClutterEnv.action_masks`, and raise ``ValueErro
 from __future__ import annotations
 
 import string
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, SupportsFloat
@@ -161,7 +162,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         self._episode: _Episode | None = None
         self._grasps = GraspSet()
         self._detections: Detections | None = None
-        self._last_info: dict[str, Any] = {}
+        self.last_timings: dict[str, float] = {}
 
     # -- world ----------------------------------------------------------------------------------------
     def _build_world(self) -> Scene:
@@ -282,6 +283,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         if len(grasps) > self.max_grasp_candidates:
             grasps = grasps.subset(slice(0, self.max_grasp_candidates))
         self._grasps = grasps
+        self._cloud = cloud
         self._top_image = top
         self._detections = detect(top, bodies, self.crop_size, self.crop_source, grid=self.grid)
         self._map = box_grasp_map(self._detections, grasps.positions, top)
@@ -324,7 +326,6 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
             "outcome": reward_reason,
             "physics_steps": physics_steps,
         }
-        self._last_info = info
         return info
 
     # -- stepping -------------------------------------------------------------------------------------
@@ -353,6 +354,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         index = self._check_action(action)
         scene = self.scene
         g = self._grasps
+        t0 = time.perf_counter()
         before = {
             obj.body: np.array(Pose.from_body(obj.body, self.sim.client).position) for obj in scene.objects
         }
@@ -367,16 +369,22 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         if grasped_obj is not None:
             scene.remove_object(grasped_obj)
         self.robot.reset()
-        scene.settle(max_steps=SETTLE_AFTER_GRASP)
+        t1 = time.perf_counter()
+        settle = scene.settle(max_steps=SETTLE_AFTER_GRASP)
         scene.remove_fallen()
         self.sim.sleep(scene.bodies)
+        t2 = time.perf_counter()
         self._observe()
+        t3 = time.perf_counter()
+        # wall-clock split of the step, for the speed benchmark only (never in info: info is reproducible)
+        self.last_timings = {"grasp_s": t1 - t0, "settle_s": t2 - t1, "observe_s": t3 - t2}
         terminated = reason == "target"
         truncated = not terminated and (
             ep.num_grasps >= ep.max_grasps or not self._targets_present() or len(self._grasps) == 0
         )
         ep.done = terminated or truncated
         info = self._info(grasped_obj.name if grasped_obj else None, reason, int(outcome.physics_steps))
+        info["settle_steps"] = settle.steps
         return self._observation(), float(reward), bool(terminated), bool(truncated), info
 
     def _reward(
@@ -420,6 +428,21 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     @property
     def target_bodies(self) -> set[int]:
         return set(self._episode.target_bodies) if self._episode is not None else set()
+
+    def grasp_owners(self) -> NDArray[np.int64]:
+        """Body whose cloud point is nearest each grasp position (-1 if none): diagnostics only."""
+        cloud = getattr(self, "_cloud", None)
+        k = len(self._grasps)
+        if cloud is None or cloud.object_ids is None or len(cloud) == 0 or k == 0:
+            return np.full(k, -1, dtype=np.int64)
+        from scipy.spatial import cKDTree
+
+        _, idx = cKDTree(cloud.points).query(self._grasps.positions)
+        return cloud.object_ids[np.asarray(idx)].astype(np.int64)
+
+    def body_position(self, body: int) -> NDArray[np.float64]:
+        """World position of a body (the oracle uses the targets' true positions)."""
+        return np.array(Pose.from_body(body, self.sim.client).position)
 
     @property
     def box_bodies(self) -> NDArray[np.int64]:

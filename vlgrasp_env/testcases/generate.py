@@ -15,6 +15,7 @@ poses are saved lowest first, so dropping them in file order rebuilds the pile.
 from __future__ import annotations
 
 import argparse
+from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,7 +33,7 @@ from vlgrasp_env.testcases import HERE, TestCase, make_test_case, parse_keyword,
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
 
 NUM_OBJECTS = 15
-MAX_TRIES = 40
+MAX_TRIES = 80
 OCCLUDED_FRACTION = 0.85
 PACKED_CONTACTS = 2
 
@@ -132,6 +133,7 @@ def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generato
         raise ValueError(f"no {split} object satisfies {spec.keyword_type} {spec.keyword!r}")
     camera = cam.top_down_camera(DEFAULT_WORKSPACE)
     sim = Sim()
+    reasons: Counter[str] = Counter()
     try:
         for attempt in range(MAX_TRIES):
             sim.reset_world()
@@ -142,6 +144,7 @@ def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generato
             others = [pool[int(i)] for i in rng.choice(len(pool), size=n_other, replace=n_other > len(pool))]
             objs = scene.drop_cluttered(targets + others, rng, half_size=0.06 + 0.005 * (attempt % 4))
             if scene.remove_fallen():
+                reasons["an object left the workspace in the drop"] += 1
                 continue
             target_names = {o.key: o.name for o in objs[:k]}
             keys = set(target_names)
@@ -164,10 +167,12 @@ def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generato
                 if moved < 0.01:
                     break
             if scene.remove_fallen() or moved >= 0.01:
+                reasons["the saved poses do not reload in place"] += 1
                 continue
             target_bodies = [o.body for o in scene.objects if o.key in keys]
             ok, note = adversarial(scene, target_bodies, camera)
             if not ok:
+                reasons[note] += 1
                 continue
             target_idx = [i for i, flag in enumerate(flags) if flag]
             all_targets = [
@@ -179,7 +184,9 @@ def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generato
                 raise RuntimeError(f"{spec.slug}: a distractor satisfies {spec.keyword!r}")
             case = make_test_case(_text(spec), target_idx, items, name=spec.slug)
             return case, f"attempt {attempt + 1}: {note}"
-        raise RuntimeError(f"no adversarial arrangement for {spec.slug} in {MAX_TRIES} tries")
+        raise RuntimeError(
+            f"no adversarial arrangement for {spec.slug} in {MAX_TRIES} tries: {dict(reasons)}"
+        )
     finally:
         sim.close()
 

@@ -1,0 +1,201 @@
+"""Oracle and random policies on the test arrangements: is the environment solvable, and how hard is it?
+
+    python -m benchmarks.oracle --cases seen,unseen --runs 3 --json
+
+The oracle knows which objects are targets: it takes the best grasp assigned to a target box, else the best
+grasp of the box nearest a target (clearing the way), else the best grasp overall. The random policy picks
+uniformly among the valid grasps. Success = a target grasped within the 8 attempts; motions = the mean
+number of grasps of the successful runs (the paper's Table I measures). Per episode the script also
+records why each attempt ended, so a shortfall can be traced to the proposer (no grasp on a visible
+target), the robot (grasps on the target that fail) or the arrangement (target not visible).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from vlgrasp_env.env import VLGraspClutterEnv
+from vlgrasp_env.testcases import list_test_cases, load_test_case
+
+RESULTS = Path(__file__).parent / "results"
+SUCCESS_BAR = 0.90
+MOTION_BAR = 2.5
+
+
+def write_result(name: str, result: dict[str, Any]) -> Path:
+    """Write ``benchmarks/results/<name>.json`` atomically (temporary file, then rename)."""
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    path = RESULTS / f"{name}.json"
+    fd, tmp = tempfile.mkstemp(dir=RESULTS, prefix=f".{name}.", suffix=".tmp")
+    with os.fdopen(fd, "w") as handle:
+        json.dump(result, handle, indent=2, sort_keys=True)
+        handle.write("\n")
+    os.replace(tmp, path)
+    return path
+
+
+def oracle_action(env: VLGraspClutterEnv, obs: dict[str, Any]) -> tuple[int, str]:
+    """The scripted choice and which rule made it ("target", "nearest", "any")."""
+    bodies = env.box_bodies
+    bgm = np.asarray(obs["box_grasp_map"], dtype=bool)
+    k = bgm.shape[1]
+    scores = env.grasp_set.scores
+    targets = env.target_bodies
+    rows = [i for i, b in enumerate(bodies) if b in targets]
+    on_target = np.flatnonzero(bgm[rows].any(axis=0)) if rows else np.zeros(0, dtype=np.intp)
+    if len(on_target):
+        return int(on_target[np.argmax(scores[on_target])]), "target"
+    target_pos = np.array([env.body_position(b) for b in targets if env.scene and b in env.scene.bodies])
+    with_grasps = [i for i in range(len(bodies)) if bgm[i].any()]
+    if len(target_pos) and with_grasps:
+        dist = [np.min(np.linalg.norm(target_pos - obs["box_positions"][i], axis=1)) for i in with_grasps]
+        row = with_grasps[int(np.argmin(dist))]
+        cols = np.flatnonzero(bgm[row])
+        return int(cols[np.argmax(scores[cols])]), "nearest"
+    return int(np.argmax(scores[:k])) if k else 0, "any"
+
+
+def random_action(env: VLGraspClutterEnv, rng: np.random.Generator) -> int:
+    return int(rng.integers(len(env.grasp_set)))
+
+
+def run_episode(env: VLGraspClutterEnv, case: Any, seed: int, policy: str) -> dict[str, Any]:
+    obs, info = env.reset(seed=seed, options={"test_case": case})
+    rng = np.random.default_rng([seed, 7])
+    attempts: list[dict[str, Any]] = []
+    terminated = truncated = False
+    while not (terminated or truncated):
+        if len(env.grasp_set) == 0:
+            break
+        if policy == "oracle":
+            action, rule = oracle_action(env, obs)
+        else:
+            action, rule = random_action(env, rng), "random"
+        target_visible = bool(set(env.box_bodies.tolist()) & env.target_bodies)
+        owners = env.grasp_owners()
+        on_target = int(np.isin(owners, list(env.target_bodies)).sum())
+        rows = [i for i, b in enumerate(env.box_bodies) if b in env.target_bodies]
+        assigned = int(np.asarray(obs["box_grasp_map"])[rows].any(axis=0).sum()) if rows else 0
+        obs, _, terminated, truncated, info = env.step(action)
+        attempts.append(
+            {
+                "rule": rule,
+                "outcome": info["outcome"],
+                "grasped": info["grasped"],
+                "target_visible": target_visible,
+                "grasps": len(env.grasp_set),
+                "grasps_on_target": on_target,
+                "grasps_assigned_to_target": assigned,
+            }
+        )
+    return {
+        "case": case.name,
+        "seed": seed,
+        "success": bool(info["is_success"]),
+        "grasps": len(attempts),
+        "attempts": attempts,
+    }
+
+
+def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    wins = [e for e in episodes if e["success"]]
+    attempts = [a for e in episodes for a in e["attempts"]]
+    on_target = [a for a in attempts if a["rule"] == "target"]
+    return {
+        "episodes": len(episodes),
+        "success_rate": len(wins) / len(episodes) if episodes else 0.0,
+        "motions": float(np.mean([e["grasps"] for e in wins])) if wins else None,
+        "attempts": len(attempts),
+        "failed_attempts": sum(a["outcome"] == "failed" for a in attempts),
+        "target_rule_attempts": len(on_target),
+        "target_rule_success": (
+            sum(a["outcome"] == "target" for a in on_target) / len(on_target) if on_target else None
+        ),
+        "no_grasp_on_visible_target": sum(a["rule"] != "target" and a["target_visible"] for a in attempts),
+    }
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cases", default="seen,unseen", help="comma-separated splits: seen, unseen")
+    parser.add_argument("--runs", type=int, default=3, help="runs per arrangement (seeds 0..runs-1)")
+    parser.add_argument("--robot", default="floating", choices=["floating", "ur5e"])
+    parser.add_argument("--policies", default="oracle,random")
+    parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    args = parser.parse_args(argv)
+    splits = [s.strip() for s in args.cases.split(",") if s.strip()]
+    for s in splits:
+        if s not in ("seen", "unseen"):
+            parser.error(f"--cases: {s!r} is not one of seen, unseen")
+    policies = [p.strip() for p in args.policies.split(",") if p.strip()]
+    for p in policies:
+        if p not in ("oracle", "random"):
+            parser.error(f"--policies: {p!r} is not one of oracle, random")
+    if args.runs < 1:
+        parser.error(f"--runs must be >= 1, got {args.runs}")
+
+    result: dict[str, Any] = {
+        "runs": args.runs,
+        "robot": args.robot,
+        "bar": {"success": SUCCESS_BAR, "motions": MOTION_BAR},
+    }
+    episodes: dict[str, dict[str, list[dict[str, Any]]]] = {p: {} for p in policies}
+    start = time.perf_counter()
+    for split in splits:
+        env = VLGraspClutterEnv(robot=args.robot, split=split)
+        result["proposer"] = type(env.proposer).__name__
+        cases = [load_test_case(p, env.catalog) for p in list_test_cases(split)]
+        if not cases:
+            raise SystemExit(f"no test arrangements for split {split!r} in vlgrasp_env/testcases/{split}/")
+        jobs = [(policy, case, seed) for policy in policies for case in cases for seed in range(args.runs)]
+        for policy, case, seed in tqdm(jobs, desc=f"{split}", file=sys.stderr):
+            episodes[policy].setdefault(split, []).append(run_episode(env, case, seed, policy))
+        env.close()
+    for policy in policies:
+        result[policy] = {split: summarise(eps) for split, eps in episodes[policy].items()}
+        result[policy]["per_case"] = {
+            f"{split}/{e['case']}": [] for split, eps in episodes[policy].items() for e in eps
+        }
+        for split, eps in episodes[policy].items():
+            for e in eps:
+                result[policy]["per_case"][f"{split}/{e['case']}"].append(
+                    {
+                        "seed": e["seed"],
+                        "success": e["success"],
+                        "grasps": e["grasps"],
+                        "outcomes": [a["outcome"] for a in e["attempts"]],
+                    }
+                )
+    if "oracle" in result:
+        result["passes"] = all(
+            result["oracle"][s]["success_rate"] >= SUCCESS_BAR
+            and result["oracle"][s]["motions"] is not None
+            and result["oracle"][s]["motions"] <= MOTION_BAR
+            for s in splits
+        )
+    result["wall_s"] = round(time.perf_counter() - start, 1)
+    path = write_result("oracle", result)
+    if args.json:
+        print(json.dumps(result, sort_keys=True))
+    else:
+        for policy in policies:
+            for split in splits:
+                r = result[policy][split]
+                print(f"{policy:7s} {split:7s} success {r['success_rate']:.1%}  motions {r['motions']}")
+        print(f"written to {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
