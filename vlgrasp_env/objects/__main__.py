@@ -59,6 +59,8 @@ def info(catalog: ObjectCatalog) -> dict[str, Any]:
         "min": min(s.mass for s in catalog.specs()),
         "max": max(s.mass for s in catalog.specs()),
     }
+    frictions = [s.friction for s in catalog.specs()]
+    out["friction"] = {"min": min(frictions), "max": max(frictions)}
     return out
 
 
