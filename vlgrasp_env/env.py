@@ -166,16 +166,23 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
 
     # -- world ----------------------------------------------------------------------------------------
     def _build_world(self) -> Scene:
-        """A fresh PyBullet world each reset: same body ids and contact order for the same seed."""
-        from vlgrasp_env.robots import make_robot
+        """A fresh PyBullet world each reset: same body ids and contact order for the same seed.
 
+        The robot is added only after the objects (:meth:`_add_robot`), so object body ids, and with
+        them the order of contacts and the piles they settle into, do not depend on the robot kind.
+        """
         self.sim.reset_world()
         with self.sim.no_rendering():
             scene = Scene(self.sim, self.catalog, self.workspace)
-            self.robot = make_robot(self.robot_kind, self.sim.client)
-            self.robot.reset()
         self.scene = scene
         return scene
+
+    def _add_robot(self) -> None:
+        from vlgrasp_env.robots import make_robot
+
+        with self.sim.no_rendering():
+            self.robot = make_robot(self.robot_kind, self.sim.client)
+            self.robot.reset()
 
     # -- reset ----------------------------------------------------------------------------------------
     def reset(
@@ -245,6 +252,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
             else:
                 scene.drop_cluttered(names, rng)
             scene.remove_fallen()
+        self._add_robot()
         target_bodies = {obj.body for obj in scene.objects if self._is_target_name(obj.name, inst)}
         self._episode = _Episode(
             stage, STAGE_MAX_GRASPS[stage], inst.text, inst.keyword, inst.keyword_type, target_bodies
@@ -264,6 +272,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
             objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
         target_bodies = {objs[i].body for i in case.targets}
         scene.remove_fallen()
+        self._add_robot()
         text = case.instruction if instruction is None else str(instruction)
         keyword, keyword_type = case.keyword(self.catalog)
         self._episode = _Episode(2, STAGE_MAX_GRASPS[2], text, keyword, keyword_type, target_bodies)

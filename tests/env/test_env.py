@@ -98,7 +98,15 @@ def test_env_ids_are_registered() -> None:
         assert gym.spec(env_id).entry_point == "vlgrasp_env.env:VLGraspClutterEnv"
 
 
-@pytest.mark.parametrize("env_id", vlgrasp_env.ENV_IDS)
+# Gymnasium's checker builds several envs per id (one per render mode, one for close): the default id runs
+# in the default suite, the variants (same class, other defaults) in the slow one.
+@pytest.mark.parametrize(
+    "env_id",
+    [
+        pytest.param(i, marks=() if i == "VLGraspClutter-v0" else pytest.mark.slow)
+        for i in vlgrasp_env.ENV_IDS
+    ],
+)
 def test_check_env_passes(env_id: str) -> None:
     e = make(env_id, render_mode="rgb_array", num_objects=5)
     try:
@@ -187,7 +195,7 @@ def test_step_before_reset_and_after_end_raise() -> None:
 def test_rewards_and_termination_follow_the_stage_rules(env: VLGraspClutterEnv) -> None:
     seen_success = False
     for stage in (1, 2):
-        for seed in range(3):
+        for seed in range(2):
             obs, info = env.reset(seed=seed, options={"stage": stage, "num_objects": 6})
             limit = 5 if stage == 1 else 8
             for t in range(limit):

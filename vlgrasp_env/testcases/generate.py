@@ -163,9 +163,9 @@ def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generato
                     for o, (_, pose) in zip(loaded, items, strict=True)
                 )
                 keys = {o.key for o, flag in zip(loaded, flags, strict=True) if flag}
-                items, flags = _settled_items(scene, keys)
                 if moved < 0.01:
-                    break
+                    break  # ``items`` reload in place: keep them
+                items, flags = _settled_items(scene, keys)
             if scene.remove_fallen() or moved >= 0.01:
                 reasons["the saved poses do not reload in place"] += 1
                 continue
