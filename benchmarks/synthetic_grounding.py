@@ -8,6 +8,12 @@ the same fixed evaluation scenes. DQN cannot use action masks: it trains on the 
 index counts as a failed pick (reward -1, one pick used), so it must learn the mask from the observation.
 Success = a matching object grasped within the pick limit (5); first-pick success is reported beside it
 because a random valid policy already succeeds often within 5 picks (its rate is printed too).
+
+DiscreteSAC runs with the VLG fusion at ``--width`` (64 by default, to fit a shared 2-core CPU) and,
+by default, with the grasp position NeRF-encoded for the queries as it is for the keys
+(``query_position_encoding``); ``--no-query-pe`` trains the paper's plain query MLP instead, which learns the
+grasp-to-box association far more slowly here. The update timings use the library defaults at the real
+env's padded sizes (batch 64, N_max 20, K_max 100, D ``--timing-dim``) for each ``--timing-widths``.
 """
 
 from __future__ import annotations
@@ -124,9 +130,12 @@ class EvalCurve(BaseCallback):
         self.bar.set_postfix(success=f"{stats['success_rate']:.2f}")
 
 
-def build(kind: str, seed: int, width: int, n_envs: int) -> tuple[BaseAlgorithm, str, UpdateTimer]:
+def build(
+    kind: str, seed: int, width: int, n_envs: int, sac_options: dict[str, Any] | None = None
+) -> tuple[BaseAlgorithm, str, UpdateTimer]:
     """The three contenders with their settings (printed in the result)."""
     invalid = "fail" if kind == "dqn" else "raise"
+    sac_options = sac_options or {}
     env = DummyVecEnv([lambda: make_env(invalid) for _ in range(n_envs)])
     env.seed(seed)
     model: BaseAlgorithm
@@ -134,11 +143,20 @@ def build(kind: str, seed: int, width: int, n_envs: int) -> tuple[BaseAlgorithm,
         model = DiscreteSAC(
             "VLGPolicy",
             env,
+            learning_rate=sac_options.get("learning_rate", 3e-4),
             learning_starts=500,
             batch_size=64,
-            train_freq=4,
+            train_freq=sac_options.get("train_freq", 4),
             gradient_steps=1,
-            policy_kwargs={"fusion_kwargs": {"width": width, "heads": 4}, "net_arch": [width]},
+            target_entropy_ratio=sac_options.get("target_entropy_ratio", 0.5),
+            policy_kwargs={
+                "fusion_kwargs": {
+                    "width": width,
+                    "heads": 4,
+                    "query_position_encoding": sac_options.get("query_position_encoding", False),
+                },
+                "net_arch": [width],
+            },
             seed=seed,
             device="cpu",
         )
@@ -170,9 +188,15 @@ def build(kind: str, seed: int, width: int, n_envs: int) -> tuple[BaseAlgorithm,
 
 
 def train_and_eval(
-    kind: str, steps: int, seed: int, width: int, eval_every: int, eval_episodes: int
+    kind: str,
+    steps: int,
+    seed: int,
+    width: int,
+    eval_every: int,
+    eval_episodes: int,
+    sac_options: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
-    model, invalid, timer = build(kind, seed, width, n_envs=1)
+    model, invalid, timer = build(kind, seed, width, n_envs=1, sac_options=sac_options)
     start = time.perf_counter()
     with tqdm(total=steps, desc=kind, unit="step") as bar:
         curve = EvalCurve(kind, eval_every, eval_episodes, seed=10_000, invalid_action=invalid, bar=bar)
@@ -256,6 +280,15 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     ap.add_argument("--algos", default=",".join(ALGOS), help=f"comma-separated subset of {ALGOS}")
     ap.add_argument("--width", type=int, default=64, help="fusion width of the trained DiscreteSAC")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--sac-lr", type=float, default=3e-4, help="DiscreteSAC learning rate")
+    ap.add_argument("--sac-train-freq", type=int, default=4, help="env steps per DiscreteSAC update")
+    ap.add_argument("--target-entropy-ratio", type=float, default=0.5)
+    ap.add_argument(
+        "--query-pe",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="NeRF-encode grasp positions for the queries too (--no-query-pe: the paper's query MLP)",
+    )
     ap.add_argument("--eval-every", type=int, default=2_500)
     ap.add_argument("--eval-episodes", type=int, default=200)
     ap.add_argument("--timing-only", action="store_true", help="only the update timings")
@@ -308,10 +341,19 @@ def main(argv: list[str] | None = None) -> int:
         },
         "note": "timings on a shared CPU machine are noisy; medians reported",
     }
+    sac_options = {
+        "learning_rate": args.sac_lr,
+        "train_freq": args.sac_train_freq,
+        "target_entropy_ratio": args.target_entropy_ratio,
+        "query_position_encoding": args.query_pe,
+    }
+    result["settings"]["sac"] = sac_options
     if not args.timing_only:
         result["random_valid_policy"] = random_baseline(args.eval_episodes)
         result["algorithms"] = {
-            kind: train_and_eval(kind, args.steps, args.seed, args.width, args.eval_every, args.eval_episodes)
+            kind: train_and_eval(
+                kind, args.steps, args.seed, args.width, args.eval_every, args.eval_episodes, sac_options
+            )
             for kind in args.algos
         }
         sac = result["algorithms"].get("sac")

@@ -93,6 +93,8 @@ class VLGFusion(nn.Module):
     :param position_hidden: hidden size of the key position MLP (PE dims -> position_hidden -> D).
     :param multires: NeRF encoding frequencies (5 -> 3 + 30 = 33 dims).
     :param mode: ``"vlg"``, ``"position_key"`` or ``"film"`` (see the module docstring).
+    :param query_position_encoding: also NeRF-encode the grasp position before the query MLP (an option
+        beyond the paper: queries then see positions at the same frequencies as the keys).
     :param position_bounds: (3, 2) [min, max] per axis used to map box centres and grasp positions to
         [-1, 1] before encoding, so the encoding frequencies see the whole workspace; None keeps metres.
     """
@@ -109,6 +111,7 @@ class VLGFusion(nn.Module):
         multires: int = 5,
         mode: FusionMode = "vlg",
         position_bounds: list[list[float]] | None = DEFAULT_WORKSPACE.bounds.tolist(),  # noqa: B008
+        query_position_encoding: bool = False,
     ) -> None:
         super().__init__()
         if mode not in FUSION_MODES:
@@ -131,7 +134,10 @@ class VLGFusion(nn.Module):
         self.register_buffer("pos_centre", th.as_tensor((lo + hi) / 2, dtype=th.float32))
         self.register_buffer("pos_half", th.as_tensor((hi - lo) / 2, dtype=th.float32))
 
-        self.query_mlp = _mlp([grasp_dim, grasp_hidden, width, width])
+        self.query_position_encoding = query_position_encoding
+        self.query_pe = NeRFPositionalEncoding(3, multires)
+        query_in = grasp_dim - 3 + self.query_pe.output_dim if query_position_encoding else grasp_dim
+        self.query_mlp = _mlp([query_in, grasp_hidden, width, width])
         key_dim = feature_dim
         if mode == "position_key":
             key_dim = 3
@@ -188,7 +194,10 @@ class VLGFusion(nn.Module):
         no_box = ~box_valid.any(dim=-1, keepdim=True)
         key_padding = ~box_valid & ~no_box
 
-        grasp_vec = th.cat([self.normalise_positions(grasps[..., :3]), grasps[..., 3:]], dim=-1)
+        grasp_pos = self.normalise_positions(grasps[..., :3])
+        if self.query_position_encoding:
+            grasp_pos = self.query_pe(grasp_pos)
+        grasp_vec = th.cat([grasp_pos, grasps[..., 3:]], dim=-1)
         x = self.query_mlp(grasp_vec)
         weights: th.Tensor | None = None
         for block in self.blocks:

@@ -93,6 +93,20 @@ def test_output_depends_on_instruction_and_box_position() -> None:
     assert not th.allclose(fusion(**moved).features[valid], ref[valid])
 
 
+def test_query_position_encoding_option_keeps_masks() -> None:
+    th.manual_seed(0)
+    fusion = VLGFusion(
+        D, width=32, heads=4, grasp_hidden=32, position_hidden=32, query_position_encoding=True
+    )
+    assert fusion.query_mlp[0].in_features == 33 + 4
+    inp = _inputs()
+    noisy = dict(
+        inp, grasps=th.where(inp["grasp_mask"].unsqueeze(-1), inp["grasps"], th.full_like(inp["grasps"], 9.0))
+    )
+    valid = inp["grasp_mask"]
+    assert th.allclose(fusion.eval()(**noisy).features[valid], fusion(**inp).features[valid], atol=1e-5)
+
+
 def test_state_without_boxes_is_finite_and_zero() -> None:
     inp = _inputs()
     inp["box_mask"][2] = False

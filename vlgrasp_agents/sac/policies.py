@@ -142,6 +142,7 @@ class DiscreteSACPolicy(BasePolicy):
         self.n_boxes, self.n_grasps, self.feature_dim = check_observation_space(
             observation_space, action_space
         )
+        self.grasp_dim = int(observation_space["grasps"].shape[-1])  # type: ignore[index]
         self.net_arch = [256] if net_arch is None else list(net_arch)
         self.activation_fn = activation_fn
         self.fusion_kwargs = dict(fusion_kwargs or {})
