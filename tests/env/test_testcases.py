@@ -99,3 +99,27 @@ def test_shipped_cases_use_their_split_and_keywords(split: str) -> None:
         assert keyword is not None, f"{path}: instruction {case.instruction!r} fits no template"
         flags = [satisfies(catalog[o.reference], keyword, kind) for o in case.objects]
         assert sorted(np.flatnonzero(flags).tolist()) == sorted(case.targets), path
+
+
+@pytest.mark.parametrize("split", ["seen", "unseen"])
+def test_shipped_cases_load_and_settle_in_place(split: str) -> None:
+    from vlgrasp_env.objects import ObjectCatalog
+    from vlgrasp_env.scene import Scene
+    from vlgrasp_env.sim import Sim
+
+    catalog = ObjectCatalog.default()
+    sim = Sim()
+    try:
+        for path in list_test_cases(split):
+            case = load_test_case(path, catalog)
+            sim.reset_world()
+            scene = Scene(sim, catalog)
+            objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
+            assert not scene.remove_fallen(), f"{path}: an object left the table"
+            moved = max(
+                np.linalg.norm(np.subtract(Pose.from_body(obj.body, sim.client).position, o.pose.position))
+                for obj, o in zip(objs, case.objects, strict=True)
+            )
+            assert moved < 0.02, f"{path}: an object settled {moved:.3f} m away from its saved pose"
+    finally:
+        sim.close()
