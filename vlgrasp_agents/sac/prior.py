@@ -39,6 +39,9 @@ class BoxSimilarityPrior:
     scale: float = 100.0
 
     def __call__(self, obs: dict[str, th.Tensor]) -> th.Tensor:
+        missing = {"box_features", "text_feature", "box_mask", "box_grasp_map"} - set(obs)
+        if missing:
+            raise KeyError(f"BoxSimilarityPrior needs observation keys {sorted(missing)} (has {sorted(obs)})")
         boxes = th.nn.functional.normalize(obs["box_features"].float(), dim=-1)
         text = th.nn.functional.normalize(obs["text_feature"].float(), dim=-1)
         sim = self.scale * th.einsum("bnd,bd->bn", boxes, text)
