@@ -273,3 +273,13 @@ def test_bad_arguments_are_rejected() -> None:
             e.reset(seed=0, options={"num_objects": 0})
     finally:
         e.close()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("env_id", vlgrasp_env.ENV_IDS)
+def test_check_env_passes_with_the_default_proposer(env_id: str) -> None:
+    e = gym.make(env_id, render_mode="rgb_array")
+    try:
+        check_env(e.unwrapped)
+    finally:
+        e.close()
