@@ -224,11 +224,16 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     def _reset_random(self, stage: int, n: int, rng: np.random.Generator, instruction: Any) -> None:
         from vlgrasp_env.language import Instruction, satisfies
 
-        inst = instruction if isinstance(instruction, Instruction) else self.sampler.sample(rng)
-        if instruction is not None and not isinstance(instruction, Instruction):
+        if instruction is None:
+            inst = self.sampler.sample(rng)
+        elif isinstance(instruction, Instruction):
+            inst = instruction
+        elif isinstance(instruction, str):
+            inst = self._instruction_from_text(instruction, rng)
+        else:
             raise ValueError(
-                "options['instruction'] without a test case must be a vlgrasp_env.language.Instruction "
-                "(its keyword defines the targets); a plain string needs options['test_case']"
+                "options['instruction'] must be a str or a vlgrasp_env.language.Instruction, "
+                f"got {instruction!r}"
             )
         targets = (
             list(inst.targets)[: max(1, n)] or self.sampler.matching(inst.keyword, inst.keyword_type)[:1]
@@ -257,6 +262,24 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         self._episode = _Episode(
             stage, STAGE_MAX_GRASPS[stage], inst.text, inst.keyword, inst.keyword_type, target_bodies
         )
+
+    def _instruction_from_text(self, text: str, rng: np.random.Generator) -> Any:
+        """An Instruction for free text written with one of the templates (its keyword picks the targets)."""
+        from vlgrasp_env.language import TARGETS_PER_TYPE, Instruction
+        from vlgrasp_env.testcases import parse_keyword
+
+        keyword, keyword_type = parse_keyword(text, self.catalog)
+        matching = self.sampler.matching(keyword, keyword_type) if keyword and keyword_type else []
+        if not matching:
+            raise ValueError(
+                f"options['instruction'] = {text!r}: no training or novel template with a keyword of the "
+                f"{self.split} split fits it (e.g. 'give me the banana'); pass an Instruction to choose "
+                "keyword and targets freely"
+            )
+        assert keyword is not None and keyword_type is not None
+        k = min(TARGETS_PER_TYPE[keyword_type], len(matching))
+        picked = sorted(int(i) for i in rng.choice(len(matching), size=k, replace=False))
+        return Instruction(text, keyword, keyword_type, text, tuple(matching[i] for i in picked))
 
     def _is_target_name(self, name: str, inst: Any) -> bool:
         from vlgrasp_env.language import satisfies

@@ -283,3 +283,24 @@ def test_check_env_passes_with_the_default_proposer(env_id: str) -> None:
         check_env(e.unwrapped)
     finally:
         e.close()
+
+
+def test_an_explicit_instruction_sets_keyword_and_targets(env: VLGraspClutterEnv) -> None:
+    obs, info = env.reset(seed=2, options={"instruction": "give me the banana", "num_objects": 5})
+    assert obs["instruction"] == "give me the banana"
+    assert info["keyword"] == "banana" and info["targets"] == ["banana"]
+    with pytest.raises(ValueError, match="no training or novel template"):
+        env.reset(seed=2, options={"instruction": "juggle three oranges"})
+
+
+def test_every_wait_is_bounded(env: VLGraspClutterEnv) -> None:
+    from vlgrasp_env.env import SETTLE_AFTER_GRASP
+    from vlgrasp_env.robots.primitive import max_grasp_steps
+
+    obs, _ = env.reset(seed=4, options={"stage": 2, "num_objects": 8})
+    for action in range(3):
+        obs, _, term, trunc, info = env.step(min(action, len(obs["grasps"]) - 1))
+        assert 0 <= info["physics_steps"] <= max_grasp_steps()
+        assert 0 < info["settle_steps"] <= SETTLE_AFTER_GRASP
+        if term or trunc:
+            break
