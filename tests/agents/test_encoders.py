@@ -486,3 +486,18 @@ def test_encode_observation_composes_with_the_real_fixed_size_wrapper() -> None:
         assert decode_instruction(encode_instruction("grasp a red object")) == "grasp a red object"
     finally:
         env.close()
+
+
+# -- the shipped weights -----------------------------------------------------------------------------------
+
+
+def test_shipped_default_encoder_loads_offline_and_is_small() -> None:
+    from vlgrasp_agents.encoders import DEFAULT_WEIGHTS, load_default_encoder
+
+    assert DEFAULT_WEIGHTS.is_file(), f"the default weights are missing: {DEFAULT_WEIGHTS}"
+    assert DEFAULT_WEIGHTS.stat().st_size <= 10 * 1024 * 1024
+    encoder = load_default_encoder()
+    assert not encoder.training and encoder.dim == 512
+    assert "pretraining" in encoder.metadata and encoder.metadata["pretraining"]["data"]["split"] == "seen"
+    card = DEFAULT_WEIGHTS.with_name("MODEL_CARD.md").read_text()
+    assert "python -m vlgrasp_agents.encoders.pretrain" in card
