@@ -123,6 +123,17 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
             sum(a["outcome"] == "target" for a in on_target) / len(on_target) if on_target else None
         ),
         "no_grasp_on_visible_target": sum(a["rule"] != "target" and a["target_visible"] for a in attempts),
+        # Where the missing target grasps went: none proposed near the target's points (proposer), or
+        # proposed on it but farther than d from its box centre (assignment), or the target not visible.
+        "target_hidden": sum(not a["target_visible"] for a in attempts),
+        "visible_target_without_proposed_grasp": sum(
+            a["target_visible"] and a["grasps_on_target"] == 0 for a in attempts
+        ),
+        "target_grasps_not_assigned": sum(
+            a["target_visible"] and a["grasps_on_target"] > 0 and a["grasps_assigned_to_target"] == 0
+            for a in attempts
+        ),
+        "mean_grasps_per_observation": float(np.mean([a["grasps"] for a in attempts])) if attempts else None,
     }
 
 
