@@ -68,6 +68,32 @@ def measure(robot: str, episodes: int, stages: Sequence[int]) -> dict[str, Any]:
     }
 
 
+def render_costs(repeats: int = 7) -> dict[str, Any]:
+    """Median render time per camera on a 15-object stage-II scene (the views' share of a step)."""
+    from vlgrasp_env import camera as cam
+
+    env = VLGraspClutterEnv()
+    env.reset(seed=0, options={"stage": 2})
+    out: dict[str, Any] = {}
+    for camera in [*env.cloud_cameras, env.frame_camera]:
+        times = []
+        for _ in range(repeats):
+            t = time.perf_counter()
+            cam.render(camera, env.sim.client)
+            times.append(time.perf_counter() - t)
+        out[f"{camera.name}_{camera.width}x{camera.height}_ms"] = round(1000 * float(np.median(times)), 1)
+    cloud = env._cloud
+    times = []
+    for _ in range(3):
+        t = time.perf_counter()
+        env.proposer.propose(cloud, env.workspace, np.random.default_rng(0))
+        times.append(time.perf_counter() - t)
+    out["proposer_ms"] = round(1000 * float(np.median(times)), 1)
+    out["cloud_points"] = len(cloud)
+    env.close()
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=6, help="episodes per stage and robot")
@@ -80,7 +106,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             parser.error(f"--robots: {r!r} is not one of {', '.join(BARS)}")
     if args.episodes < 1:
         parser.error(f"--episodes must be >= 1, got {args.episodes}")
-    result: dict[str, Any] = {"episodes_per_stage": args.episodes, "bars": BARS}
+    result: dict[str, Any] = {
+        "episodes_per_stage": args.episodes,
+        "bars": BARS,
+        "observe_parts": render_costs(),
+    }
     for robot in robots:
         r = measure(robot, args.episodes, (1, 2))
         r["meets_bars"] = all(r[key] is not None and r[key] <= bar for key, bar in BARS[robot].items())
