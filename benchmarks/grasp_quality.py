@@ -18,6 +18,7 @@ import os
 import sys
 import tempfile
 import time
+from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -51,8 +52,10 @@ class Tally:
     top1: list[bool] = field(default_factory=list)
     top10: list[float] = field(default_factory=list)
     proposal_ms: list[float] = field(default_factory=list)
+    proposal_cpu_ms: list[float] = field(default_factory=list)
     no_candidates: list[str] = field(default_factory=list)
     per_object: dict[str, list[bool]] = field(default_factory=dict)
+    missed: list[str] = field(default_factory=list)
 
 
 class Bench:
@@ -73,9 +76,10 @@ class Bench:
         return cloud, images[0]
 
     def propose(self, cloud: PointCloud, tally: Tally) -> GraspSet:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         grasps = self.proposer.propose(cloud, DEFAULT_WORKSPACE, self.rng)
         tally.proposal_ms.append(1000.0 * (time.perf_counter() - start))
+        tally.proposal_cpu_ms.append(1000.0 * (time.process_time() - cpu))
         return grasps
 
     def attempt(self, grasps: GraspSet, k: int, state: int) -> int | None:
@@ -144,6 +148,10 @@ def run_clutter(
         owners = set(grasp_owners(cloud, grasps).tolist())
         if visible:
             coverage.append(len(visible & owners) / len(visible))
+        for body in visible - owners:
+            obj = bench.scene.by_body(body)
+            if obj is not None:
+                tally.missed.append(obj.name)
         if len(grasps):
             state = pb.saveState(physicsClientId=bench.sim.client)
             top1.append(bench.attempt(grasps, 0, state) is not None)
@@ -185,15 +193,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     poses, scenes = args.poses, args.scenes
     if args.quick:
         names = list(np.random.default_rng(args.seed).choice(names, size=min(12, len(names)), replace=False))
-        poses, scenes = 1, 3
+        poses, scenes = 1, min(scenes, 3)
     progress = not args.json or sys.stderr.isatty()
     bench = Bench(catalog, args.seed)
     tally = Tally()
     start = time.perf_counter()
     run_singles(bench, names, poses, tally, progress)
-    single_ms = list(tally.proposal_ms)
+    single_ms, single_cpu = list(tally.proposal_ms), list(tally.proposal_cpu_ms)
     coverage, clutter_top1 = run_clutter(bench, catalog.names("seen"), scenes, tally, progress)
     clutter_ms = tally.proposal_ms[len(single_ms) :]
+    clutter_cpu = tally.proposal_cpu_ms[len(single_cpu) :]
     result = {
         "benchmark": "grasp_quality",
         "quick": bool(args.quick),
@@ -209,7 +218,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         "median_proposal_ms": float(np.median(tally.proposal_ms)) if tally.proposal_ms else None,
         "median_proposal_ms_single": float(np.median(single_ms)) if single_ms else None,
         "median_proposal_ms_clutter": float(np.median(clutter_ms)) if clutter_ms else None,
+        "median_proposal_cpu_ms_single": float(np.median(single_cpu)) if single_cpu else None,
+        "median_proposal_cpu_ms_clutter": float(np.median(clutter_cpu)) if clutter_cpu else None,
+        "load_average_1min": round(os.getloadavg()[0], 2),
         "no_candidate_objects": sorted(set(tally.no_candidates)),
+        "clutter_missed_objects": dict(sorted(Counter(tally.missed).items())),
         "failed_top1_objects": sorted(n for n, hits in tally.per_object.items() if not all(hits)),
         "max_grasps": bench.proposer.max_grasps,
         "targets": TARGETS,

@@ -26,22 +26,31 @@ from vlgrasp_env.grasping.gripper_geometry import GripperGeometry, robotiq_geome
 from vlgrasp_env.robots.primitive import OPEN_MARGIN, PREGRASP_DISTANCE
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
-#: Tilts (degrees) of the approach away from the most downward direction the closing axis allows.
-TILTS_DEG = (0.0, 30.0, -30.0, 60.0, -60.0)
+#: Tries per candidate, in order, until one is collision-free: (tilt of the approach away from the most
+#: downward direction the closing axis allows, degrees; depth of the pad centres below the local top, m).
+#: A shallower grasp leaves the palm more room above a pile; a tilted one reaches past a neighbour.
+PASSES = ((0.0, 0.016), (0.0, 0.008), (30.0, 0.016), (-30.0, 0.016), (60.0, 0.016), (-60.0, 0.016))
 #: Half-width of the pads across the closing axis (m): the slab the fingers sweep.
 PAD_HALF_WIDTH = 0.011
 PAD_HALF_LENGTH = 0.01875
-#: Pad centres go this far below the local top along the approach (then the palm clears tall objects).
-GRASP_DEPTH_BELOW_TOP = 0.016
 #: The fingertips stay this far above the table.
 MIN_PAD_CLEARANCE = 0.0025
 #: Antipodal quality assumed for a contact side no camera saw (a vertical wall is the common case).
 UNSEEN_SIDE_QUALITY = 0.85
+#: ... and for a contact side whose observed normals all leave the friction cone.
+OUT_OF_CONE_QUALITY = 0.5
+#: Closing directions tried at every contact besides "into the surface": the footprint's narrow axis turned
+#: by these angles (degrees).
+EXTRA_AXIS_TURNS_DEG = (0.0, 60.0, -60.0)
+#: Retries (shallower, tilted) are only spent on contacts in cells of this size (m) without a grasp yet.
+RETRY_REGION = 0.02
 #: Candidates evaluated together (bounds the memory of the batched transforms).
 CHUNK = 64
 #: Bins along the closing axis, and the widest gap (in bins) still counted as the same object.
 BIN = 0.002
 GAP_BINS = 3
+#: Neighbouring bins whose height ranges are further apart than this belong to two objects (m).
+HEIGHT_STEP = 0.008
 
 
 class AntipodalGraspProposer:
@@ -52,10 +61,10 @@ class AntipodalGraspProposer:
         max_grasps: int = 100,
         seed: int = 0,
         *,
-        voxel_size: float = 0.005,
+        voxel_size: float = 0.006,
         normal_radius: float = 0.013,
-        num_samples: int = 200,
-        friction_coefficient: float = 0.4,
+        num_samples: int = 150,
+        friction_coefficient: float = 0.5,
         line_tolerance: float = 0.004,
         min_width: float = 0.004,
         table_clearance: float = 0.003,
@@ -153,10 +162,20 @@ class AntipodalGraspProposer:
         minor = np.c_[vecs[:, :, 0], np.zeros(len(samples))]  # narrowest direction of the footprint
         into = -horizontal / np.maximum(h_norm, 1e-12)[:, None]
         has_into = h_norm > 0.5
-        distinct = ~has_into | (np.abs(np.einsum("ij,ij->i", minor, into)) < math.cos(math.radians(25.0)))
-        contacts = np.r_[samples[has_into], samples[distinct]]
-        axes = np.r_[into[has_into], minor[distinct]]
-        return contacts, axes
+        contacts, axes = [samples[has_into]], [into[has_into]]
+        # the footprint's narrow direction, then turned by +-60 degrees: in a pile, one of them is
+        # usually the direction with room for the fingers
+        for turn in EXTRA_AXIS_TURNS_DEG:
+            a = math.radians(turn)
+            cand = np.c_[
+                math.cos(a) * minor[:, 0] - math.sin(a) * minor[:, 1],
+                math.sin(a) * minor[:, 0] + math.cos(a) * minor[:, 1],
+                np.zeros(len(samples)),
+            ]
+            distinct = ~has_into | (np.abs(np.einsum("ij,ij->i", cand, into)) < math.cos(math.radians(25.0)))
+            contacts.append(samples[distinct])
+            axes.append(cand[distinct])
+        return np.concatenate(contacts), np.concatenate(axes)
 
     def _candidates(
         self,
@@ -172,27 +191,43 @@ class AntipodalGraspProposer:
         down = np.array([0.0, 0.0, -1.0])
         approach = down - (axes @ down)[:, None] * axes
         out: list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]] = []
-        for start in range(0, len(contacts), CHUNK):
-            todo = np.arange(start, min(start + CHUNK, len(contacts)))
-            for tilt in TILTS_DEG:
-                if todo.size == 0:
-                    break
-                frames = _frames(axes[todo], approach[todo], math.radians(tilt))
+        # chunks of nearby contacts, so each chunk only needs the cloud around it
+        cells = np.floor(points[contacts, :2] / 0.04).astype(np.int64)
+        todo = np.lexsort((cells[:, 1], cells[:, 0]))
+        # a region that already has a grasp needs no retries: only uncovered regions pay for tilting
+        region = np.unique(
+            np.floor(points[contacts] / RETRY_REGION).astype(np.int64), axis=0, return_inverse=True
+        )[1]
+        region = region.reshape(-1)
+        covered = np.zeros(int(region.max()) + 1 if len(region) else 0, dtype=bool)
+        for tilt, below_top in PASSES:
+            retry: list[NDArray[np.intp]] = []
+            for start in range(0, len(todo), CHUNK):
+                chunk = todo[start : start + CHUNK]
+                frames = _frames(axes[chunk], approach[chunk], math.radians(tilt))
                 rot = frames.astype(np.float32)
-                local = np.matmul(pts32[None], rot) - np.matmul(
-                    points[contacts[todo]].astype(np.float32)[:, None, :], rot
-                )
-                centre, width, quality, ok = self._fit(points[contacts[todo]], frames, local, nrm32, table_z)
-                free = np.zeros(len(todo), dtype=bool)
-                free[ok] = self._collision_free(
-                    local[ok], points[contacts[todo[ok]]], centre[ok], frames[ok], width[ok], table_z
-                )
+                # the gripper reaches 0.1 m sideways from its axis; a tilted axis leans further out
+                margin = 0.11 + 0.22 * math.sin(math.radians(abs(tilt)))
+                lo_xy = points[contacts[chunk], :2].min(axis=0) - margin
+                hi_xy = points[contacts[chunk], :2].max(axis=0) + margin
+                near = np.all((points[:, :2] >= lo_xy) & (points[:, :2] <= hi_xy), axis=1)
+                at = points[contacts[chunk]]
+                local = _to_frames(pts32[near], at.astype(np.float32), rot)
+                centre, width, quality, ok = self._fit(at, frames, local, nrm32[near], table_z, below_top)
+                ok &= _first_of_duplicates(centre, frames[:, :, 0], quality, ok)
+                free = np.zeros(len(chunk), dtype=bool)
+                free[ok] = self._collision_free(local, ok, at[ok], centre[ok], frames[ok], width[ok], table_z)
                 tilt_cos = -frames[:, 2, 2]  # cosine of the approach's angle to gravity
                 for k in np.flatnonzero(free):
                     score = float(quality[k] ** 2 * (0.55 + 0.45 * tilt_cos[k]))
                     out.append((centre[k], frames[k], float(width[k]), score))
-                # only grasps that fit but collide are retried with a tilted approach
-                todo = todo[ok & ~free]
+                covered[region[chunk[free]]] = True
+                # only grasps that fit but collide are retried, with a shallower or tilted approach
+                retry.append(chunk[ok & ~free])
+            todo = np.concatenate(retry) if retry else np.zeros(0, dtype=np.intp)
+            todo = todo[~covered[region[todo]]]
+            if todo.size == 0:
+                break
         return out
 
     def _fit(
@@ -202,6 +237,7 @@ class AntipodalGraspProposer:
         local: NDArray[np.float32],
         normals: NDArray[np.float32],
         table_z: float,
+        below_top: float = 0.016,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
         """Place the pads on the material around each contact along its frame's closing axis (batched).
 
@@ -218,7 +254,7 @@ class AntipodalGraspProposer:
         lane = (np.abs(v) < PAD_HALF_WIDTH) & (np.abs(u) < self.max_width)
         column = lane & (np.abs(u) < 0.01)
         top = np.where(column, w, np.inf).min(axis=1).astype(np.float64)
-        depth = np.where(np.isfinite(top), top + GRASP_DEPTH_BELOW_TOP, 0.0)
+        depth = np.where(np.isfinite(top), top + below_top, 0.0)
         centre = contact + frame[:, :, 2] * depth[:, None]
         fzz = frame[:, 2, 2]
         lowest = table_z + MIN_PAD_CLEARANCE + PAD_HALF_LENGTH * np.abs(fzz)
@@ -239,7 +275,22 @@ class AntipodalGraspProposer:
         left = csum[:, idx] - csum[:, np.maximum(idx - GAP_BINS, 0)] > 0
         right = csum[:, np.minimum(idx + 1 + GAP_BINS, nbins)] - csum[:, idx + 1] > 0
         conn = occ | (left & right)
+        # a step in the top surface between neighbouring occupied bins is where one object meets another
+        # (each bin's points span a height range; a steep side of one object fills the range between
+        # two bins, the gap between two objects of different heights leaves it empty)
+        top_bin = np.full((c, nbins), np.inf)
+        bottom_bin = np.full((c, nbins), -np.inf)
+        np.minimum.at(top_bin, (rows, bins), w[rows, cols])
+        np.maximum.at(bottom_bin, (rows, bins), w[rows, cols])
+        prev = np.maximum.accumulate(np.where(occ, idx, -1), axis=1)
+        prev = np.concatenate([np.full((c, 1), -1), prev[:, :-1]], axis=1)
+        prev_top = np.take_along_axis(top_bin, np.maximum(prev, 0), axis=1)
+        prev_bottom = np.take_along_axis(bottom_bin, np.maximum(prev, 0), axis=1)
+        with np.errstate(invalid="ignore"):  # empty bins hold +-inf
+            separation = np.maximum(top_bin - prev_bottom, prev_top - bottom_bin)
+            step = occ & (prev >= 0) & (separation > HEIGHT_STEP)
         starts = conn & ~np.concatenate([np.zeros((c, 1), bool), conn[:, :-1]], axis=1)
+        starts |= step & conn
         label = np.where(conn, np.cumsum(starts, axis=1), 0)
         b0 = int(self.max_width / BIN)
         dist = np.where(occ, np.abs(idx - b0), nbins + 1)
@@ -267,13 +318,17 @@ class AntipodalGraspProposer:
                 side = across > 0.3
                 seen[r[side]] = True
                 np.maximum.at(best, r[side], n_local[side, 0] * outward / across[side])
-            ok &= ~seen | (best >= self.cos_cone)
-            quality = np.minimum(quality, np.where(seen, best, UNSEEN_SIDE_QUALITY))
+            # an end whose observed normals all leave the friction cone is most often a neighbour's
+            # surface or a noisy normal at a crease: kept, but ranked well below sound grasps
+            in_cone = best >= self.cos_cone
+            end_quality = np.where(seen, np.where(in_cone, best, OUT_OF_CONE_QUALITY), UNSEEN_SIDE_QUALITY)
+            quality = np.minimum(quality, end_quality)
         return centre, width, quality, ok
 
     def _collision_free(
         self,
-        local: NDArray[np.float32],
+        local_all: NDArray[np.float32],
+        rows: NDArray[np.bool_],
         contact: NDArray[np.float64],
         centre: NDArray[np.float64],
         frame: NDArray[np.float64],
@@ -282,8 +337,10 @@ class AntipodalGraspProposer:
     ) -> NDArray[np.bool_]:
         """Per candidate: the open gripper misses the cloud at the grasp and on the approach, and the table.
 
-        ``local`` is the cloud in each candidate's frame at its contact; the base frame differs by a shift.
+        ``local_all[rows]`` is the cloud in each candidate's frame at its contact; the base frame differs
+        by a shift.
         """
+        row_index = np.flatnonzero(rows)
         geo = self.geometry
         free = np.ones(len(centre), dtype=bool)
         if len(centre) == 0:
@@ -299,7 +356,7 @@ class AntipodalGraspProposer:
         shift = np.einsum("cj,cjm->cm", base - contact, frame).astype(np.float32)
         sel = np.flatnonzero(free)
         if sel.size:
-            free[sel] = ~geo.sweep_hits_batch(index[sel], local[sel] - shift[sel, None, :])
+            free[sel] = ~geo.sweep_hits_batch(index[sel], local_all, row_index[sel], shift[sel])
         return free
 
     def _diverse_order(
@@ -333,6 +390,34 @@ class AntipodalGraspProposer:
             seen[int(label)] = rank[n] + 1
         # kept_arr is already best-first, so a stable sort by rank interleaves the clusters by score
         return kept_arr[np.argsort(rank, kind="stable")]
+
+
+def _first_of_duplicates(
+    centre: NDArray[np.float64],
+    axis: NDArray[np.float64],
+    quality: NDArray[np.float64],
+    ok: NDArray[np.bool_],
+) -> NDArray[np.bool_]:
+    """Keep the best of candidates sharing a 1 cm centre cell and a 15 degree closing-axis bin."""
+    keep = np.zeros(len(centre), dtype=bool)
+    idx = np.flatnonzero(ok)
+    if idx.size == 0:
+        return keep
+    yaw = np.mod(np.arctan2(axis[idx, 1], axis[idx, 0]), np.pi)
+    key = np.c_[
+        np.floor(centre[idx] / 0.01).astype(np.int64), np.floor(yaw / math.radians(15.0)).astype(np.int64)
+    ]
+    order = np.argsort(-quality[idx], kind="stable")
+    _, first = np.unique(key[order], axis=0, return_index=True)
+    keep[idx[order[first]]] = True
+    return keep
+
+
+def _to_frames(
+    points: NDArray[np.float32], origins: NDArray[np.float32], rot: NDArray[np.float32]
+) -> NDArray[np.float32]:
+    """Every point in every frame: (C, N, 3) = (points - origin_c) @ rot_c."""
+    return np.asarray(np.matmul(points[None], rot) - np.matmul(origins[:, None, :], rot))
 
 
 def _frames(axes: NDArray[np.float64], approach: NDArray[np.float64], tilt: float) -> NDArray[np.float64]:

@@ -10,11 +10,15 @@ from __future__ import annotations
 import numpy as np
 import open3d as o3d
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
 
 from vlgrasp_env.grasping.base import PointCloud
 from vlgrasp_env.workspace import Workspace
 
 o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
+
+#: Below this |cos| between a normal and the ray of the camera that saw it, the view's sign is not trusted.
+GRAZING_COS = 0.35
 
 
 def clean_points(cloud: PointCloud, workspace: Workspace, table_clearance: float) -> PointCloud:
@@ -46,7 +50,7 @@ def downsample_with_normals(
         pcd.normals = o3d.utility.Vector3dVector(cloud.normals)
     down = pcd.voxel_down_sample(voxel_size)
     if cloud.normals is None:
-        down.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=normal_radius, max_nn=30))
+        down.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=normal_radius, max_nn=20))
     pts = np.asarray(down.points, dtype=np.float64)
     normals = np.asarray(down.normals, dtype=np.float64)
     normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
@@ -95,4 +99,11 @@ def orient_outwards(
         better = seen & (np.abs(cos) > best)
         best[better] = np.abs(cos[better])
         sign[better] = np.sign(cos[better])
+    # seen only at a grazing angle (silhouettes): the sign is noise there, so point away from the local
+    # centroid instead, which on a convex patch is inside the object
+    grazing = np.flatnonzero(best < GRAZING_COS)
+    if grazing.size and len(points) > 4:
+        _, nb = cKDTree(points).query(points[grazing], k=min(16, len(points)))
+        outward = points[grazing] - points[nb].mean(axis=1)
+        sign[grazing] = np.where(np.einsum("ij,ij->i", normals[grazing], outward) >= 0.0, 1.0, -1.0)
     return normals * sign[:, None]
