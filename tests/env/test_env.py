@@ -108,7 +108,7 @@ def test_env_ids_are_registered() -> None:
     ],
 )
 def test_check_env_passes(env_id: str) -> None:
-    e = make(env_id, render_mode="rgb_array", num_objects=5)
+    e = make(env_id, render_mode="rgb_array", num_objects=3)
     try:
         check_env(e.unwrapped)
     finally:

@@ -10,7 +10,7 @@ from vlgrasp_env.wrappers import FixedSizeObservation, decode_instruction, encod
 
 
 def wrapped(max_boxes: int = 20, max_grasps: int = 100, **kwargs) -> FixedSizeObservation:
-    kwargs.setdefault("num_objects", 5)
+    kwargs.setdefault("num_objects", 3)
     return FixedSizeObservation(
         make(proposer=TopDownProposer(max_grasps=12), **kwargs), max_boxes, max_grasps
     )
