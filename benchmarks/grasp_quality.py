@@ -128,7 +128,12 @@ def grasp_owners(cloud: PointCloud, grasps: GraspSet) -> np.ndarray:
 
 
 def run_clutter(
-    bench: Bench, names: Sequence[str], scenes: int, tally: Tally, progress: bool
+    bench: Bench,
+    names: Sequence[str],
+    scenes: int,
+    tally: Tally,
+    progress: bool,
+    figure: Path | None = None,
 ) -> tuple[list[float], list[bool]]:
     coverage: list[float] = []
     top1: list[bool] = []
@@ -139,6 +144,8 @@ def run_clutter(
         bench.scene.remove_fallen()
         cloud, top = bench.observe()
         grasps = bench.propose(cloud, tally)
+        if figure is not None and not coverage:
+            draw_candidates(bench, grasps, figure)
         ids, counts = np.unique(top.segmentation, return_counts=True)
         visible = {
             int(i)
@@ -160,6 +167,109 @@ def run_clutter(
         else:
             top1.append(False)
     return coverage, top1
+
+
+def _score_colour(score: float) -> tuple[int, int, int]:
+    """Red (low) to green (high), RGB."""
+    t = float(np.clip(score, 0.0, 1.0))
+    return (int(255 * (1 - t)), int(200 * t + 55 * (1 - t) * 0), 40)
+
+
+def draw_candidates(bench: Bench, grasps: GraspSet, path: Path, size: int = 672) -> None:
+    """The scene from above with every candidate: a bar across the closing axis as wide as the opening,
+    ticks for the pads, coloured by score; the best one is drawn thick and white-rimmed."""
+    import cv2
+    from scipy.spatial.transform import Rotation
+
+    camera = cam.top_down_camera(DEFAULT_WORKSPACE, size=size)
+    image = np.ascontiguousarray(cam.render(camera, bench.sim.client).rgb.copy())
+    rot = Rotation.from_quat(grasps.quaternions).as_matrix() if len(grasps) else np.zeros((0, 3, 3))
+    for k in range(len(grasps) - 1, -1, -1):  # best last, so it is on top
+        x, y = rot[k][:, 0], rot[k][:, 1]
+        half = 0.5 * float(grasps.widths[k]) + 0.006
+        c = grasps.positions[k]
+        ends = camera.project(np.array([c - x * half, c + x * half])).round().astype(int)
+        ticks = (
+            camera.project(
+                np.array(
+                    [
+                        c - x * half - y * 0.011,
+                        c - x * half + y * 0.011,
+                        c + x * half - y * 0.011,
+                        c + x * half + y * 0.011,
+                    ]
+                )
+            )
+            .round()
+            .astype(int)
+        )
+        colour = _score_colour(float(grasps.scores[k]))
+        thick = 4 if k == 0 else 2
+        if k == 0:
+            cv2.line(image, tuple(ends[0]), tuple(ends[1]), (255, 255, 255), thick + 3)
+        cv2.line(image, tuple(ends[0]), tuple(ends[1]), colour, thick)
+        cv2.line(image, tuple(ticks[0]), tuple(ticks[1]), colour, thick)
+        cv2.line(image, tuple(ticks[2]), tuple(ticks[3]), colour, thick)
+    label = f"{len(grasps)} candidates (red = low score, green = high; thick = best)"
+    cv2.putText(image, label, (10, size - 14), cv2.FONT_HERSHEY_SIMPLEX, 0.55, (255, 255, 255), 2)
+    import imageio.v3 as iio
+
+    iio.imwrite(path, image)
+
+
+def draw_grasp_frame(path: Path, size: int = 520) -> None:
+    """The grasp frame on the gripper holding a box: origin between the pads, x closing, z approach."""
+    import cv2
+    import imageio.v3 as iio
+
+    from vlgrasp_env.robots.robotiq import Robotiq2F85
+
+    client = pb.connect(pb.DIRECT)
+    try:
+        gripper = Robotiq2F85(client, (0.0, 0.0, 0.0))
+        width = 0.04
+        angle = gripper.angle_for_gap(width)
+        depth = gripper.pad_depth(angle)
+        # grasp frame at the origin with a top-down approach (z down); the base sits depth above it
+        quat = pb.getQuaternionFromEuler((np.pi, 0.0, 0.0))
+        pb.resetBasePositionAndOrientation(gripper.body, (0.0, 0.0, depth), quat, physicsClientId=client)
+        gripper.set_opening_angle(angle)
+        box = pb.createVisualShape(
+            pb.GEOM_BOX, halfExtents=(width / 2, 0.015, 0.03), rgbaColor=(0.9, 0.7, 0.2, 1)
+        )
+        pb.createMultiBody(0, -1, box, (0.0, 0.0, 0.0), physicsClientId=client)
+        camera = cam.Camera(
+            size, size, 40.0, eye=(0.1, -0.3, 0.16), target=(0.0, 0.0, 0.06), near=0.05, far=2.0
+        )
+        image = np.ascontiguousarray(cam.render(camera, client).rgb.copy())
+        origin = np.zeros(3)
+        axes = {
+            "x: closing": (np.array([1.0, 0.0, 0.0]), (230, 40, 40)),
+            "y = z cross x": (np.array([0.0, -1.0, 0.0]), (40, 170, 40)),
+            "z: approach": (np.array([0.0, 0.0, -1.0]), (40, 80, 230)),
+        }
+        o = camera.project(origin[None])[0].round().astype(int)
+        for row, (name, (_, colour)) in enumerate(axes.items()):
+            cv2.putText(image, name, (10, 84 + 26 * row), cv2.FONT_HERSHEY_SIMPLEX, 0.6, colour, 2)
+        for _name, (axis, colour) in axes.items():
+            tip = camera.project((origin + 0.06 * axis)[None])[0].round().astype(int)
+            cv2.arrowedLine(image, tuple(o), tuple(tip), colour, 3, tipLength=0.15)
+        cv2.circle(image, tuple(o), 6, (0, 0, 0), -1)
+        cv2.putText(
+            image,
+            "origin: midway between the pad centres",
+            (10, 24),
+            cv2.FONT_HERSHEY_SIMPLEX,
+            0.6,
+            (0, 0, 0),
+            2,
+        )
+        cv2.putText(
+            image, "top-down grasp: z = (0, 0, -1)", (10, 50), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (0, 0, 0), 2
+        )
+        iio.imwrite(path, image)
+    finally:
+        pb.disconnect(client)
 
 
 def write_result(name: str, result: dict) -> Path:
@@ -184,6 +294,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--scenes", type=int, default=20, help="cluttered scenes (default 20)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--name", default=None, help="result file name (default grasp_quality[_quick])")
+    parser.add_argument(
+        "--figures",
+        type=Path,
+        default=None,
+        help="also draw grasp_frame.png and grasp_candidates.png (first clutter scene) into this folder",
+    )
     args = parser.parse_args(argv)
     if args.poses < 1 or args.scenes < 0:
         parser.error("--poses must be >= 1 and --scenes >= 0")
@@ -200,7 +316,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     start = time.perf_counter()
     run_singles(bench, names, poses, tally, progress)
     single_ms, single_cpu = list(tally.proposal_ms), list(tally.proposal_cpu_ms)
-    coverage, clutter_top1 = run_clutter(bench, catalog.names("seen"), scenes, tally, progress)
+    if args.figures is not None:
+        args.figures.mkdir(parents=True, exist_ok=True)
+        draw_grasp_frame(args.figures / "grasp_frame.png")
+    figure = None if args.figures is None else args.figures / "grasp_candidates.png"
+    coverage, clutter_top1 = run_clutter(bench, catalog.names("seen"), scenes, tally, progress, figure)
     clutter_ms = tally.proposal_ms[len(single_ms) :]
     clutter_cpu = tally.proposal_cpu_ms[len(single_cpu) :]
     result = {
