@@ -42,6 +42,8 @@ from vlgrasp_env.language import NOVEL_TEMPLATES, TRAIN_TEMPLATES
 from vlgrasp_env.objects import ObjectCatalog
 
 RESULTS = Path(__file__).parent / "results"
+#: The env's crop size (``VLGraspClutterEnv(crop_size=64)``); the encoder resizes crops itself.
+CROP_SIZE = 64
 NAME = "encoder_zeroshot"
 #: Unseen scenes start this far after the seen ones so the two sets never share a seed.
 UNSEEN_SEED_OFFSET = 50_000
@@ -90,6 +92,7 @@ def latency_ms(encoder: EmbeddedEncoder, crops: np.ndarray, repeats: int) -> dic
         encoder.encode_images(crops)
         images.append(1000 * (time.perf_counter() - t))
     return {
+        "load_average_1min": os.getloadavg()[0],
         "median_ms": float(np.median(step)),
         "p90_ms": float(np.percentile(step, 90)),
         "image_tower_median_ms": float(np.median(images)),
@@ -166,12 +169,12 @@ def main(argv: list[str] | None = None) -> int:
     random_encoder = EmbeddedEncoder(encoder.config).eval()
     seen_seeds = list(range(BENCHMARK_SEED_START, BENCHMARK_SEED_START + args.scenes))
     unseen_start = BENCHMARK_SEED_START + UNSEEN_SEED_OFFSET
-    seen = render_scenes(seen_seeds, "seen", encoder.config.image.input_size, progress=True)
+    seen = render_scenes(seen_seeds, "seen", CROP_SIZE, progress=True)
     unseen = (
         render_scenes(
             list(range(unseen_start, unseen_start + args.scenes)),
             "unseen",
-            encoder.config.image.input_size,
+            CROP_SIZE,
             progress=True,
         )
         if catalog.names("unseen")

@@ -30,7 +30,14 @@ from vlgrasp_agents.encoders import (
 )
 from vlgrasp_agents.encoders.data import CropDataset, SceneRenderer, choose_objects
 from vlgrasp_agents.encoders.embedded import shared_text_tower
-from vlgrasp_agents.encoders.pretrain import Recipe, augment, multi_positive_loss, train
+from vlgrasp_agents.encoders.pretrain import (
+    Recipe,
+    augment,
+    drop_template_words,
+    multi_positive_loss,
+    text_variants,
+    train,
+)
 from vlgrasp_agents.encoders.text_tower import MINILM_WEIGHTS, default_model_dir
 from vlgrasp_agents.encoders.texts import build_text_bank
 from vlgrasp_env.language import NOVEL_TEMPLATES, TRAIN_TEMPLATES, satisfies
@@ -404,6 +411,25 @@ def test_multi_positive_loss_rewards_scoring_all_positives_above_negatives() -> 
     assert torch.isfinite(loss) and logits.grad is not None and torch.isfinite(logits.grad).all()
 
 
+def test_word_dropout_keeps_the_keyword_and_only_drops_template_words() -> None:
+    rng = np.random.default_rng(0)
+    text = "get something to hold other things"
+    outputs = {drop_template_words(text, "hold other things", 0.5, rng) for _ in range(50)}
+    assert len(outputs) > 1
+    for out in outputs:
+        assert "hold other things" in out
+        assert set(out.split()) <= set(text.split()) and len(out.split()) >= 4
+    assert drop_template_words("give me the banana", "banana", 0.0, rng) == "give me the banana"
+
+
+def test_text_variants_are_aligned_with_the_bank() -> None:
+    bank = build_text_bank(ObjectCatalog.default(), "seen", "train")
+    variants = text_variants(bank, 3, 0.3, seed=0)
+    assert len(variants) == 4 and variants[0] == bank.texts
+    assert all(len(v) == len(bank) for v in variants)
+    assert variants == text_variants(bank, 3, 0.3, seed=0)
+
+
 def test_augment_keeps_shape_range_and_is_seeded() -> None:
     crops = random_crops(5)
     a = augment(crops, np.random.default_rng(0))
@@ -463,7 +489,7 @@ def test_training_lowers_the_loss_on_colour_coded_crops(minilm: MiniLMTextTower)
     dataset = CropDataset(
         crops, np.array([names[i] for i in labels]), np.zeros(64, np.int64), np.array(["scattered"] * 64), {}
     )
-    recipe = Recipe(epochs=6, batch_size=32, lr=3e-3)
+    recipe = Recipe(epochs=6, batch_size=32, lr=3e-3, text_variants=1)
     encoder, history = train(dataset, bank, recipe, config=SMALL, progress=False)
     assert len(history) == 6 and not encoder.training
     assert history[-1]["loss"] < history[0]["loss"]

@@ -20,7 +20,9 @@ PIXEL_STD = (0.25, 0.25, 0.25)
 class ImageTowerConfig:
     """Architecture of :class:`CropCNN`; stored in every checkpoint so it can be rebuilt exactly."""
 
-    input_size: int = 64
+    #: Crops (64 px in the env) are resized to this before the first layer; 32 px, as the reference
+    #: implementation fed CLIP, keeps colour and outline and costs a quarter of 64 px.
+    input_size: int = 32
     stem_width: int = 24
     widths: tuple[int, ...] = field(default=(48, 96, 192))
     out_dim: int = 512
@@ -34,7 +36,7 @@ class ImageTowerConfig:
     def from_dict(cls, data: dict[str, object]) -> ImageTowerConfig:
         widths = data.get("widths", cls.widths)
         return cls(
-            input_size=int(data.get("input_size", 64)),  # type: ignore[call-overload]
+            input_size=int(data.get("input_size", 32)),  # type: ignore[call-overload]
             stem_width=int(data.get("stem_width", 24)),  # type: ignore[call-overload]
             widths=tuple(int(w) for w in widths),  # type: ignore[attr-defined]
             out_dim=int(data.get("out_dim", 512)),  # type: ignore[call-overload]

@@ -45,7 +45,7 @@ class Recipe:
 
     train_scenes: int = 600
     val_scenes: int = 40
-    epochs: int = 30
+    epochs: int = 40
     batch_size: int = 128
     lr: float = 2e-3
     weight_decay: float = 1e-4
@@ -56,6 +56,12 @@ class Recipe:
     threads: int = 1
     #: Stop training early (between epochs) when this many minutes have passed since the start of training.
     max_train_minutes: float = 25.0
+    #: Word-dropout variants per training text (template words only; the keyword always stays), and the
+    #: std of Gaussian noise added to the frozen sentence embeddings: both keep the projection from
+    #: memorising the five training sentences, so that a reworded instruction lands near its keyword.
+    text_variants: int = 6
+    word_dropout: float = 0.3
+    text_noise: float = 0.01
 
 
 def default_cache(recipe: Recipe) -> Path:
@@ -96,6 +102,33 @@ def render_scenes(
                 plan, desc=f"{split} eval scenes", unit="scene", disable=not progress
             )
         ]
+
+
+def drop_template_words(text: str, keyword: str, p: float, rng: np.random.Generator) -> str:
+    """``text`` with each word outside ``keyword`` dropped with probability ``p`` (one is always kept)."""
+    start = text.find(keyword)
+    if start < 0:
+        return text
+    before, after = text[:start].split(), text[start + len(keyword) :].split()
+    words = before + after
+    keep = rng.random(len(words)) >= p
+    if words and not keep.any():
+        keep[int(rng.integers(len(words)))] = True
+    kept_before = [w for w, k in zip(before, keep[: len(before)], strict=True) if k]
+    kept_after = [w for w, k in zip(after, keep[len(before) :], strict=True) if k]
+    return " ".join([*kept_before, keyword, *kept_after])
+
+
+def text_variants(bank: TextBank, n: int, p: float, seed: int) -> list[tuple[str, ...]]:
+    """The bank's texts (first) and ``n`` word-dropout variants of each, aligned by index."""
+    rng = np.random.default_rng([seed, 11])
+    keyword: dict[str, str] = {}
+    for prompt in bank.prompts:
+        keyword.setdefault(prompt.text, prompt.keyword)
+    out = [bank.texts]
+    for _ in range(n):
+        out.append(tuple(drop_template_words(t, keyword[t], p, rng) for t in bank.texts))
+    return out
 
 
 # -- augmentation and loss ----------------------------------------------------------------------------------
@@ -169,7 +202,10 @@ def _train(
     torch.set_num_threads(recipe.threads)
     rng = np.random.default_rng(recipe.seed)
     encoder = EmbeddedEncoder(config or EmbeddedEncoderConfig())
-    embeddings = shared_text_tower()(list(bank.texts))
+    variants = text_variants(bank, recipe.text_variants, recipe.word_dropout, recipe.seed)
+    tower = shared_text_tower()
+    embeddings = torch.stack([tower(list(texts)) for texts in variants])  # (V, T, 384)
+    columns = torch.arange(len(bank))
     names = sorted(set(dataset.names.tolist()))
     name_index = {n: i for i, n in enumerate(names)}
     object_positives = torch.zeros((len(names), len(bank)), dtype=torch.bool)
@@ -194,7 +230,12 @@ def _train(
             index = np.sort(order[step * recipe.batch_size : (step + 1) * recipe.batch_size])
             pixels = augment(dataset.crops[index], rng)
             image = nn.functional.normalize(encoder.image_features(pixels), dim=-1)
-            text = nn.functional.normalize(encoder.text_features_from_embeddings(embeddings), dim=-1)
+            pick = torch.from_numpy(rng.integers(len(variants), size=len(bank)))
+            chosen = embeddings[pick, columns]
+            if recipe.text_noise > 0:
+                noise = torch.from_numpy(rng.standard_normal(chosen.shape).astype(np.float32))
+                chosen = nn.functional.normalize(chosen + recipe.text_noise * noise, dim=-1)
+            text = nn.functional.normalize(encoder.text_features_from_embeddings(chosen), dim=-1)
             scale = encoder.log_logit_scale.exp().clamp(max=100.0)
             loss = multi_positive_loss(scale * image @ text.T, object_positives[crop_objects[index]])
             optimizer.zero_grad(set_to_none=True)
@@ -269,6 +310,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--seed", type=int, default=defaults.seed)
     parser.add_argument("--threads", type=int, default=defaults.threads, help="torch threads for training")
     parser.add_argument("--max-train-minutes", type=float, default=defaults.max_train_minutes)
+    parser.add_argument("--text-variants", type=int, default=defaults.text_variants)
+    parser.add_argument("--text-noise", type=float, default=defaults.text_noise)
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     return parser
 
@@ -287,6 +330,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         seed=args.seed,
         threads=args.threads,
         max_train_minutes=args.max_train_minutes,
+        text_variants=args.text_variants,
+        text_noise=args.text_noise,
     )
     summary = run(recipe, args.out, args.data, progress=True)
     if args.json:
