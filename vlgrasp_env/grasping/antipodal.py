@@ -44,6 +44,9 @@ OUT_OF_CONE_QUALITY = 0.5
 EXTRA_AXIS_TURNS_DEG = (0.0, 60.0, -60.0)
 #: Retries (shallower, tilted) are only spent on contacts in cells of this size (m) without a grasp yet.
 RETRY_REGION = 0.02
+#: Voxel size (m) of the cloud the collision check uses: fingers and palm are at least 14 mm thick (with the
+#: hulls' inflation), so a surface sampled every 9 mm always leaves a sample inside one that crosses it.
+COLLISION_VOXEL = 0.009
 #: Candidates evaluated together (bounds the memory of the batched transforms).
 CHUNK = 64
 #: Bins along the closing axis, and the widest gap (in bins) still counted as the same object.
@@ -108,7 +111,8 @@ class AntipodalGraspProposer:
             normals = orient_outwards(points, normals, clean.viewpoints)
         tree = cKDTree(points)
         table_z = workspace.z[0]
-        cands = self._candidates(points, normals, tree, rng, table_z)
+        coarse = _voxel_centres(points, COLLISION_VOXEL) if COLLISION_VOXEL > self.voxel_size else points
+        cands = self._candidates(points, normals, tree, rng, table_z, coarse)
         if not cands:
             return GraspSet()
         pos = np.array([c[0] for c in cands])
@@ -184,8 +188,10 @@ class AntipodalGraspProposer:
         tree: cKDTree,
         rng: np.random.Generator,
         table_z: float,
+        coarse: NDArray[np.float64],
     ) -> list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]]:
         samples = self._sample_order(points, rng)[: self.num_samples]
+        coarse32 = coarse.astype(np.float32)
         contacts, axes = self._contact_axes(points, normals, tree, samples)
         pts32, nrm32 = points.astype(np.float32), normals.astype(np.float32)
         down = np.array([0.0, 0.0, -1.0])
@@ -216,7 +222,14 @@ class AntipodalGraspProposer:
                 centre, width, quality, ok = self._fit(at, frames, local, nrm32[near], table_z, below_top)
                 ok &= _first_of_duplicates(centre, frames[:, :, 0], quality, ok)
                 free = np.zeros(len(chunk), dtype=bool)
-                free[ok] = self._collision_free(local, ok, at[ok], centre[ok], frames[ok], width[ok], table_z)
+                if ok.any():
+                    # collisions are checked on a coarser cloud: a finger cannot pass between its samples
+                    near_c = np.all((coarse[:, :2] >= lo_xy) & (coarse[:, :2] <= hi_xy), axis=1)
+                    local_c = _to_frames(coarse32[near_c], at[ok].astype(np.float32), rot[ok])
+                    rows_c = np.ones(len(local_c), dtype=bool)
+                    free[ok] = self._collision_free(
+                        local_c, rows_c, at[ok], centre[ok], frames[ok], width[ok], table_z
+                    )
                 tilt_cos = -frames[:, 2, 2]  # cosine of the approach's angle to gravity
                 for k in np.flatnonzero(free):
                     score = float(quality[k] ** 2 * (0.55 + 0.45 * tilt_cos[k]))
@@ -411,6 +424,15 @@ def _first_of_duplicates(
     _, first = np.unique(key[order], axis=0, return_index=True)
     keep[idx[order[first]]] = True
     return keep
+
+
+def _voxel_centres(points: NDArray[np.float64], voxel: float) -> NDArray[np.float64]:
+    """One point (the mean) per occupied voxel."""
+    keys = np.floor(points / voxel).astype(np.int64)
+    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    sums = np.zeros((len(counts), 3))
+    np.add.at(sums, inverse.reshape(-1), points)
+    return sums / counts[:, None]
 
 
 def _to_frames(
