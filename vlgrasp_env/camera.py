@@ -1,8 +1,12 @@
 """Cameras: intrinsics/extrinsics, RGB-D + segmentation renders, depth -> metric, deprojection to the world.
 
-Everything renders with PyBullet's TinyRenderer (CPU, headless), whose cost grows with the pixel count, so
-view sizes are chosen for speed (see :func:`default_cameras`): one top-down view gives the boxes, the crops
-and most of the cloud; two small oblique views add the object sides the grasp proposer needs.
+Everything renders with PyBullet's TinyRenderer (CPU, headless), whose cost grows with the pixel count and
+the scene's triangle count, so view sizes are chosen for speed: one 224 x 224 near-orthographic top-down
+view (:func:`top_down_camera`, about 2 mm per pixel, the reference heightmap's resolution) gives the boxes,
+the crops and most of the cloud; two small 160 x 120 oblique views from the front-left and front-right at
+the paper's 0.75 m height (:func:`oblique_cameras`) add the object sides the grasp proposer needs, at a
+fraction of a full 640 x 480 view's cost. ``python -m benchmarks.env_speed`` prints each view's render time
+on a 15-object scene. The fused cloud holds object points only: table points are removed.
 
 Conventions. Image row 0 is the top of the image, column 0 its left. Camera frames follow OpenCV: x right,
 y down, z forward (along the optical axis). ``depth`` is metric z in that frame (not the ray length).

@@ -363,7 +363,11 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     # -- stepping -------------------------------------------------------------------------------------
     def _check_action(self, action: Any) -> int:
         k = len(self._grasps)
-        valid = f"valid actions are the integers 0..{k - 1} (K = {k} grasps this step)" if k else "no grasp"
+        valid = (
+            f"valid actions are the integers 0..{k - 1} (K = {k} grasps this step)"
+            if k
+            else "no grasp was proposed for this observation, so no action is valid; call reset()"
+        )
         arr = np.asarray(action)
         if arr.shape not in ((), (1,)) or arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
             raise ValueError(f"action {action!r} is not an integer; {valid}")
