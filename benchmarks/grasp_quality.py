@@ -7,12 +7,14 @@ the env's cameras (``vlgrasp_env.camera``), the candidates from the default prop
 10 is executed from the same saved state with the floating grasp primitive. Clutter: ``--scenes`` scenes of
 15 objects dropped into the stage-II pile; coverage is the fraction of visible objects (at least 15 x 15
 pixels in the top view, the env's box rule) with at least one candidate, a candidate belonging to the object
-whose cloud points are nearest its centre. Every proposal is timed.
+whose cloud points are nearest its centre; the top 10 of each scene are executed and their lift rate is
+reported per score bucket. Every proposal is timed (wall clock and process CPU time, with the load).
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import os
 import sys
@@ -56,6 +58,7 @@ class Tally:
     no_candidates: list[str] = field(default_factory=list)
     per_object: dict[str, list[bool]] = field(default_factory=dict)
     missed: list[str] = field(default_factory=list)
+    clutter_by_score: list[tuple[float, bool]] = field(default_factory=list)
 
 
 class Bench:
@@ -117,6 +120,19 @@ def run_singles(bench: Bench, names: Sequence[str], poses: int, tally: Tally, pr
         tally.per_object.setdefault(name, []).append(hits[0])
 
 
+SCORE_BUCKETS = (0.0, 0.3, 0.5, 0.7, 0.9, 1.0001)
+
+
+def success_by_score(records: list[tuple[float, bool]]) -> dict[str, dict[str, float]]:
+    """Lift rate of executed candidates per score bucket ("lo-hi": attempts, success)."""
+    out: dict[str, dict[str, float]] = {}
+    for lo, hi in itertools.pairwise(SCORE_BUCKETS):
+        hits = [ok for score, ok in records if lo <= score < hi]
+        if hits:
+            out[f"{lo:.1f}-{min(hi, 1.0):.1f}"] = {"attempts": len(hits), "success": float(np.mean(hits))}
+    return out
+
+
 def grasp_owners(cloud: PointCloud, grasps: GraspSet) -> np.ndarray:
     """The object id of the cloud point nearest each grasp centre."""
     if len(grasps) == 0 or cloud.object_ids is None or len(cloud) == 0:
@@ -161,7 +177,11 @@ def run_clutter(
                 tally.missed.append(obj.name)
         if len(grasps):
             state = pb.saveState(physicsClientId=bench.sim.client)
-            top1.append(bench.attempt(grasps, 0, state) is not None)
+            for k in range(min(TOP_K, len(grasps))):
+                lifted = bench.attempt(grasps, k, state) is not None
+                if k == 0:
+                    top1.append(lifted)
+                tally.clutter_by_score.append((float(grasps.scores[k]), lifted))
             pb.restoreState(stateId=state, physicsClientId=bench.sim.client)
             pb.removeState(state, physicsClientId=bench.sim.client)
         else:
@@ -335,6 +355,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "clutter_scenes": scenes,
         "clutter_coverage": float(np.mean(coverage)) if coverage else None,
         "clutter_top1_success": float(np.mean(clutter_top1)) if clutter_top1 else None,
+        "clutter_top10_success_by_score": success_by_score(tally.clutter_by_score),
         "median_proposal_ms": float(np.median(tally.proposal_ms)) if tally.proposal_ms else None,
         "median_proposal_ms_single": float(np.median(single_ms)) if single_ms else None,
         "median_proposal_ms_clutter": float(np.median(clutter_ms)) if clutter_ms else None,
