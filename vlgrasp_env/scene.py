@@ -155,8 +155,8 @@ class Scene:
         self,
         max_steps: int = 480,
         check_every: int = 8,
-        linear_tol: float = 0.01,
-        angular_tol: float = 0.2,
+        linear_tol: float = 0.02,
+        angular_tol: float = 0.3,
         bodies: Sequence[int] | None = None,
         sleep: bool = True,
     ) -> SettleResult:
@@ -249,7 +249,7 @@ class Scene:
         half_size: float = CLUTTER_HALF_SIZE,
         wave: int = 5,
         steps_per_wave: int = 72,
-        final_steps: int = 240,
+        final_steps: int = 160,
     ) -> list[SceneObject]:
         """Stage II: objects dropped in waves into a small square so they touch, pile and occlude.
 
