@@ -11,6 +11,7 @@ represented before any gets a second helping.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -22,7 +23,12 @@ from scipy.spatial.transform import Rotation
 
 from vlgrasp_env.grasping.base import GraspSet, PointCloud
 from vlgrasp_env.grasping.cloud import clean_points, downsample_with_normals, orient_outwards
-from vlgrasp_env.grasping.gripper_geometry import GripperGeometry, robotiq_geometry
+from vlgrasp_env.grasping.gripper_geometry import (
+    GRID_LOWER,
+    GRID_UPPER,
+    GripperGeometry,
+    robotiq_geometry,
+)
 from vlgrasp_env.robots.primitive import OPEN_MARGIN, PREGRASP_DISTANCE
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
@@ -206,29 +212,44 @@ class AntipodalGraspProposer:
         )[1]
         region = region.reshape(-1)
         covered = np.zeros(int(region.max()) + 1 if len(region) else 0, dtype=bool)
+        flat_tree, coarse_tree = cKDTree(points[:, :2]), cKDTree(coarse[:, :2])
+        # ... and the gripper's grid box within this distance of the grasp centre, seen from above
+        grid_radius = math.hypot(GRID_UPPER[0] - GRID_LOWER[0], GRID_UPPER[1] - GRID_LOWER[1]) / 2 + 1e-3
         for tilt, below_top in PASSES:
             retry: list[NDArray[np.intp]] = []
             for start in range(0, len(todo), CHUNK):
                 chunk = todo[start : start + CHUNK]
                 frames = _frames(axes[chunk], approach[chunk], math.radians(tilt))
                 rot = frames.astype(np.float32)
+                at = points[contacts[chunk]]
                 # the gripper reaches 0.1 m sideways from its axis; a tilted axis leans further out
                 margin = 0.11 + 0.22 * math.sin(math.radians(abs(tilt)))
-                lo_xy = points[contacts[chunk], :2].min(axis=0) - margin
-                hi_xy = points[contacts[chunk], :2].max(axis=0) + margin
-                near = np.all((points[:, :2] >= lo_xy) & (points[:, :2] <= hi_xy), axis=1)
-                at = points[contacts[chunk]]
-                local = _to_frames(pts32[near], at.astype(np.float32), rot)
-                centre, width, quality, ok = self._fit(at, frames, local, nrm32[near], table_z, below_top)
+                lo_xy, hi_xy = at[:, :2].min(axis=0) - margin, at[:, :2].max(axis=0) + margin
+                if tilt == 0.0:
+                    # approach straight down: each lane is a vertical slab, found with a few small discs
+                    local, lane_nrm, lane = _lane_points_vertical(
+                        flat_tree, pts32, nrm32, at.astype(np.float32), rot, self.max_width
+                    )
+                else:
+                    near = np.all((points[:, :2] >= lo_xy) & (points[:, :2] <= hi_xy), axis=1)
+                    local, lane_nrm, lane = _lane_points(
+                        pts32[near], nrm32[near], at.astype(np.float32), rot, self.max_width
+                    )
+                centre, width, quality, ok = self._fit(at, frames, local, lane_nrm, lane, table_z, below_top)
                 ok &= _first_of_duplicates(centre, frames[:, :, 0], quality, ok)
                 free = np.zeros(len(chunk), dtype=bool)
                 if ok.any():
                     # collisions are checked on a coarser cloud: a finger cannot pass between its samples
-                    near_c = np.all((coarse[:, :2] >= lo_xy) & (coarse[:, :2] <= hi_xy), axis=1)
-                    local_c = _to_frames(coarse32[near_c], at[ok].astype(np.float32), rot[ok])
-                    rows_c = np.ones(len(local_c), dtype=bool)
+                    if tilt == 0.0:
+                        cloud_c = coarse32
+                        pairs_c: tuple[NDArray[np.intp], NDArray[np.intp]] | None = _ball_pairs(
+                            coarse_tree, centre[ok, :2], grid_radius
+                        )
+                    else:
+                        near_c = np.all((coarse[:, :2] >= lo_xy) & (coarse[:, :2] <= hi_xy), axis=1)
+                        cloud_c, pairs_c = coarse32[near_c], None
                     free[ok] = self._collision_free(
-                        local_c, rows_c, at[ok], centre[ok], frames[ok], width[ok], table_z
+                        cloud_c, pairs_c, at[ok], centre[ok], frames[ok], width[ok], table_z
                     )
                 tilt_cos = -frames[:, 2, 2]  # cosine of the approach's angle to gravity
                 for k in np.flatnonzero(free):
@@ -249,12 +270,15 @@ class AntipodalGraspProposer:
         frame: NDArray[np.float64],
         local: NDArray[np.float32],
         normals: NDArray[np.float32],
+        lane: NDArray[np.bool_],
         table_z: float,
         below_top: float = 0.016,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
         """Place the pads on the material around each contact along its frame's closing axis (batched).
 
-        ``local`` holds every cloud point in each candidate's frame at its contact (C, N, 3). The grasp
+        ``local`` (C, L, 3) holds the cloud points in the lane the pads sweep, in each candidate's frame at
+        its contact, with their ``normals`` (world frame) and a validity mask ``lane`` (rows are padded;
+        see :func:`_lane_points`). The grasp
         depth puts the pad centres a little below the local top (as seen along the approach), never so low
         that the fingertips touch the table. The material between the pads is the run of occupied 2 mm
         bins along the closing axis that contains the contact, cut at the first gap (a neighbour). Its two
@@ -263,8 +287,7 @@ class AntipodalGraspProposer:
         Returns centres (C, 3), widths, qualities and a validity mask.
         """
         c = len(contact)
-        u, v, w = local[..., 0], local[..., 1], local[..., 2]
-        lane = (np.abs(v) < PAD_HALF_WIDTH) & (np.abs(u) < self.max_width)
+        u, w = local[..., 0], local[..., 2]
         column = lane & (np.abs(u) < 0.01)
         top = np.where(column, w, np.inf).min(axis=1).astype(np.float64)
         depth = np.where(np.isfinite(top), top + below_top, 0.0)
@@ -324,7 +347,7 @@ class AntipodalGraspProposer:
             seen = np.zeros(c, dtype=bool)
             best = np.full(c, -np.inf)
             if r.size:
-                n_local = np.einsum("pj,pjm->pm", normals[k], frame[r].astype(np.float32))
+                n_local = np.einsum("pj,pjm->pm", normals[r, k], frame[r].astype(np.float32))
                 # the pads slide along the approach, so on a convex side they touch where the surface
                 # is parallel to the approach: judge the normal's component across the approach only
                 across = np.hypot(n_local[:, 0], n_local[:, 1])
@@ -340,36 +363,38 @@ class AntipodalGraspProposer:
 
     def _collision_free(
         self,
-        local_all: NDArray[np.float32],
-        rows: NDArray[np.bool_],
+        cloud: NDArray[np.float32],
+        pairs: tuple[NDArray[np.intp], NDArray[np.intp]] | None,
         contact: NDArray[np.float64],
         centre: NDArray[np.float64],
         frame: NDArray[np.float64],
         width: NDArray[np.float64],
         table_z: float,
     ) -> NDArray[np.bool_]:
-        """Per candidate: the open gripper misses the cloud at the grasp and on the approach, and the table.
-
-        ``local_all[rows]`` is the cloud in each candidate's frame at its contact; the base frame differs
-        by a shift.
-        """
-        row_index = np.flatnonzero(rows)
+        """Per candidate: the open gripper misses the (coarse) cloud at the grasp and on the approach, and
+        the table. ``pairs`` (candidate, point) lists the cloud points that may reach each gripper
+        (None: all of them)."""
         geo = self.geometry
         free = np.ones(len(centre), dtype=bool)
         if len(centre) == 0:
             return free
         opening = np.minimum(width + 2.0 * OPEN_MARGIN, geo.max_opening)
-        index = np.array([geo.index_for_gap(float(g)) for g in opening])
-        depth = np.interp(np.array([geo.angle_for_gap(float(g)) for g in width]), geo.angles, geo.depths)
+        index = geo.indices_for_gaps(opening)
+        depth = np.interp(geo.angles_for_gaps(width), geo.angles, geo.depths)
         base = centre - frame[:, :, 2] * depth[:, None]
         for k in np.unique(index):
             sel = np.flatnonzero(index == k)
             corners_z = np.einsum("vj,cj->cv", geo.corners[k], frame[sel, 2, :]) + base[sel, 2:3]
             free[sel] &= corners_z.min(axis=1) >= table_z + self.table_clearance - 0.002
-        shift = np.einsum("cj,cjm->cm", base - contact, frame).astype(np.float32)
         sel = np.flatnonzero(free)
         if sel.size:
-            free[sel] = ~geo.sweep_hits_batch(index[sel], local_all, row_index[sel], shift[sel])
+            if pairs is not None:
+                remap = np.full(len(centre), -1, dtype=np.intp)
+                remap[sel] = np.arange(len(sel))
+                k = remap[pairs[0]]
+                use = k >= 0
+                pairs = (k[use], pairs[1][use])
+            free[sel] = ~geo.cloud_hits(index[sel], cloud, base[sel], frame[sel], pairs)
         return free
 
     def _diverse_order(
@@ -382,16 +407,15 @@ class AntipodalGraspProposer:
     ) -> NDArray[np.intp]:
         """Best first after suppressing near-duplicates, interleaving the clusters of the cloud."""
         by_score = np.argsort(-score, kind="stable")
+        p, x = pos[by_score], rot[by_score][:, :, 0]
+        close = np.linalg.norm(p[:, None] - p[None], axis=2) < self.suppression_radius
+        close &= np.abs(x @ x.T) > math.cos(math.radians(20.0))
+        suppressed = np.zeros(len(p), dtype=bool)
         kept: list[int] = []
-        for k in by_score:
-            close = [
-                j
-                for j in kept
-                if np.linalg.norm(pos[j] - pos[k]) < self.suppression_radius
-                and abs(float(rot[j][:, 0] @ rot[k][:, 0])) > math.cos(math.radians(20.0))
-            ]
-            if not close:
-                kept.append(int(k))
+        for n in range(len(p)):
+            if not suppressed[n]:
+                kept.append(int(by_score[n]))
+                suppressed |= close[n]
         kept_arr = np.array(kept, dtype=np.intp)
         cluster = _clusters(points, tree, 2.0 * self.voxel_size)
         _, nearest = tree.query(pos[kept_arr])
@@ -424,6 +448,103 @@ def _first_of_duplicates(
     _, first = np.unique(key[order], axis=0, return_index=True)
     keep[idx[order[first]]] = True
     return keep
+
+
+def _ball_pairs(
+    tree: cKDTree, centres: NDArray[np.float64], radius: float
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """(candidate, point) index pairs with the point within ``radius`` of the candidate's centre."""
+    found = tree.query_ball_point(centres, radius, return_sorted=False)
+    counts = np.fromiter((len(f) for f in found), dtype=np.intp, count=len(found))
+    cols = np.fromiter(itertools.chain.from_iterable(found), dtype=np.intp, count=int(counts.sum()))
+    return np.repeat(np.arange(len(found)), counts), cols
+
+
+#: Discs along the closing axis that together cover a vertical pad lane (see _lane_points_vertical).
+LANE_DISCS = 5
+
+
+def _lane_points_vertical(
+    tree: cKDTree,
+    points: NDArray[np.float32],
+    normals: NDArray[np.float32],
+    origins: NDArray[np.float32],
+    rot: NDArray[np.float32],
+    max_width: float,
+) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.bool_]]:
+    """:func:`_lane_points` for frames with a vertical approach (horizontal x and y).
+
+    The lane is then a thin vertical slab; a few small discs along its closing axis (``tree`` holds the
+    points' xy) find its points, each point kept only from the disc whose segment of the axis it falls in,
+    so nothing is counted twice and the fit sees only the lane.
+    """
+    c = len(origins)
+    seg = 2.0 * max_width / LANE_DISCS
+    offsets = (np.arange(LANE_DISCS) + 0.5) * seg - max_width
+    x_xy = rot[:, :2, 0].astype(np.float64)
+    centres = origins[:, None, :2] + offsets[None, :, None] * x_xy[:, None, :]
+    r_disc, col = _ball_pairs(tree, centres.reshape(-1, 2), math.hypot(0.5 * seg, PAD_HALF_WIDTH) + 1e-4)
+    r, disc = np.divmod(r_disc, LANE_DISCS)
+    d = points[col] - origins[r]
+    x, y = rot[r, :, 0], rot[r, :, 1]
+    u = d[:, 0] * x[:, 0] + d[:, 1] * x[:, 1]
+    v = d[:, 0] * y[:, 0] + d[:, 1] * y[:, 1]
+    lo = offsets[disc] - 0.5 * seg
+    keep = (np.abs(v) < PAD_HALF_WIDTH) & (u >= lo) & (u < lo + seg) & (np.abs(u) < max_width)
+    order = np.argsort(r[keep], kind="stable")
+    sel = np.flatnonzero(keep)[order]
+    r, col = r[sel], col[sel]
+    w = np.einsum("pj,pj->p", d[sel], rot[r, :, 2])
+    return _padded(c, r, np.c_[u[sel], v[sel], w].astype(np.float32), normals[col])
+
+
+def _lane_points(
+    points: NDArray[np.float32],
+    normals: NDArray[np.float32],
+    origins: NDArray[np.float32],
+    rot: NDArray[np.float32],
+    max_width: float,
+) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.bool_]]:
+    """The points in each candidate's pad lane (|v| < pad half width, |u| < max width), in its frame.
+
+    Only two frame coordinates are computed for every point and candidate; the lane is a thin slab, so the
+    full transform and the fit then run on a few hundred points per candidate. Returns padded (C, L, 3)
+    local points, their world normals (C, L, 3) and the (C, L) mask of real entries.
+    """
+    c = len(origins)
+    # one product for all candidates: (N, 3) @ (3, 2C), then (C, N, 2)
+    axes = np.ascontiguousarray(rot[:, :, :2].transpose(1, 0, 2).reshape(3, 2 * c))
+    uv = _product(points, axes).reshape(len(points), c, 2).transpose(1, 0, 2)
+    uv = uv - np.einsum("cj,cjm->cm", origins, rot[:, :, :2])[:, None, :]
+    lane = (np.abs(uv[..., 1]) < PAD_HALF_WIDTH) & (np.abs(uv[..., 0]) < max_width)
+    r, col = np.nonzero(lane)
+    w = np.einsum("pj,pj->p", points[col] - origins[r], rot[r, :, 2])
+    return _padded(c, r, np.c_[uv[r, col], w].astype(np.float32), normals[col])
+
+
+def _padded(
+    c: int, r: NDArray[np.intp], local: NDArray[np.float32], normals: NDArray[np.float32]
+) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.bool_]]:
+    """Rows of per-pair values (sorted by candidate ``r``) as padded (C, L, .) arrays and their mask."""
+    counts = np.bincount(r, minlength=c)
+    width = max(int(counts.max()) if c and len(r) else 0, 1)
+    slot = np.arange(len(r)) - np.repeat(np.cumsum(counts) - counts, counts)
+    mask = np.zeros((c, width), dtype=bool)
+    mask[r, slot] = True
+    out = np.full((c, width, 3), 1.0e3, dtype=np.float32)  # far outside every test
+    out[r, slot] = local
+    nrm = np.zeros((c, width, 3), dtype=np.float32)
+    nrm[r, slot] = normals
+    return out, nrm, mask
+
+
+def _product(points: NDArray[np.float32], matrix: NDArray[np.float32]) -> NDArray[np.float32]:
+    """(N, 3) @ (3, M) as three broadcast multiply-adds: a threaded BLAS call costs more CPU than it saves
+    at these sizes on a shared machine."""
+    out = points[:, 0:1] * matrix[0]
+    out += points[:, 1:2] * matrix[1]
+    out += points[:, 2:3] * matrix[2]
+    return out
 
 
 def _voxel_centres(points: NDArray[np.float64], voxel: float) -> NDArray[np.float64]:

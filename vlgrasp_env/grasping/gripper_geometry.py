@@ -127,6 +127,62 @@ class GripperGeometry:
         idx = int(np.searchsorted(-self.gaps, -gap, side="right")) - 1
         return max(0, min(idx, len(self.gaps) - 1))
 
+    def angles_for_gaps(self, gaps: NDArray[np.floating]) -> NDArray[np.float64]:
+        """:meth:`angle_for_gap` for an array of gaps."""
+        g = np.clip(np.asarray(gaps, dtype=np.float64), self.gaps[-1], self.gaps[0])
+        return np.interp(g, self.gaps[::-1], self.angles[::-1])
+
+    def indices_for_gaps(self, gaps: NDArray[np.floating]) -> NDArray[np.intp]:
+        """:meth:`index_for_gap` for an array of gaps."""
+        idx = np.searchsorted(-self.gaps, -np.asarray(gaps, dtype=np.float64), side="right") - 1
+        return np.clip(idx, 0, len(self.gaps) - 1).astype(np.intp)
+
+    def cloud_hits(
+        self,
+        index: NDArray[np.intp],
+        points: NDArray[np.float32],
+        base: NDArray[np.floating],
+        frame: NDArray[np.floating],
+        pairs: tuple[NDArray[np.intp], NDArray[np.intp]] | None = None,
+    ) -> NDArray[np.bool_]:
+        """Per candidate k: whether a world point lies in the swept volume of opening ``index[k]`` with
+        the gripper base at ``base[k]`` and rotation ``frame[k]`` (columns: closing, y, approach).
+
+        ``pairs`` (candidate, point) restricts the test to the points that may reach each candidate
+        (default: every point for every candidate)."""
+        lo, hi = GRID_LOWER.astype(np.float32), GRID_UPPER.astype(np.float32)
+        rot = np.asarray(frame, dtype=np.float32)
+        origin = np.asarray(base, dtype=np.float32)
+        hit = np.zeros(len(index), dtype=bool)
+        if pairs is None:
+            # every point in every base frame: (M, 3) @ (3, 3C) -> (M, C, 3), as broadcast multiply-adds
+            c = len(index)
+            matrix = rot.transpose(1, 0, 2).reshape(3, 3 * c)
+            local = points[:, 0:1] * matrix[0]
+            local += points[:, 1:2] * matrix[1]
+            local += points[:, 2:3] * matrix[2]
+            local = local.reshape(-1, c, 3)
+            local -= np.einsum("cj,cjm->cm", origin, rot)[None]
+            y = local[:, :, 1]
+            m, k = np.nonzero((y >= lo[1]) & (y < hi[1]))
+            q = local[m, k]
+        else:
+            k, m = pairs
+            d = points[m] - origin[k]
+            # the narrow y extent first, on one coordinate; the full transform only for the pairs left
+            y = np.einsum("pj,pj->p", d, rot[k, :, 1])
+            near = (y >= lo[1]) & (y < hi[1])
+            k, d = k[near], d[near]
+            q = np.einsum("pj,pjm->pm", d, rot[k])
+        if k.size == 0:
+            return hit
+        keep = np.all((q >= lo) & (q < hi), axis=1)
+        k, q = k[keep], q[keep]
+        cells = np.minimum(((q - lo) / GRID_RESOLUTION).astype(np.int64), np.array(self.swept.shape[1:]) - 1)
+        occupied = self.swept[index[k], cells[:, 0], cells[:, 1], cells[:, 2]]
+        hit[k[occupied]] = True
+        return hit
+
     def hulls_for_gap(self, gap: float) -> tuple[Hull, ...]:
         return self.hulls[self.index_for_gap(gap)]
 
