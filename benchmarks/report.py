@@ -1,0 +1,201 @@
+"""Render the README's benchmark tables from the JSON files in benchmarks/results/.
+
+    python -m benchmarks.report              # print the markdown
+    python -m benchmarks.report --update     # rewrite the block between the markers in README.md
+
+The README never holds a number that is not in a results file written by one of the benchmark scripts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "benchmarks" / "results"
+README = ROOT / "README.md"
+START, END = "<!-- benchmarks:start -->", "<!-- benchmarks:end -->"
+
+
+def _get(data: dict[str, Any], dotted: str) -> Any:
+    node: Any = data
+    for key in dotted.split("."):
+        if not isinstance(node, dict) or key not in node:
+            return None
+        node = node[key]
+    return node
+
+
+def pct(value: Any) -> str:
+    return "n/a" if value is None else f"{100 * float(value):.1f}%"
+
+
+def num(fmt: str) -> Callable[[Any], str]:
+    return lambda value: "n/a" if value is None else format(float(value), fmt)
+
+
+def ms(value: Any) -> str:
+    return "n/a" if value is None else f"{1000 * float(value):.0f} ms"
+
+
+# (measure, results file, dotted key, formatter, bar as written in the issue)
+Row = tuple[str, str, str, Callable[[Any], str], str]
+
+SECTIONS: dict[str, tuple[str, list[Row]]] = {
+    "Environment speed": (
+        "python -m benchmarks.env_speed --json",
+        [
+            ("floating robot: median reset (s)", "env_speed", "floating.reset_s", num(".2f"), "<= 1.0 s"),
+            ("floating robot: median step (s)", "env_speed", "floating.step_s", num(".2f"), "<= 0.35 s"),
+            (
+                "floating: physics steps per grasp",
+                "env_speed",
+                "floating.physics_steps_per_grasp",
+                num(".0f"),
+                "",
+            ),
+            ("UR5e: median step (s)", "env_speed", "ur5e.step_s", num(".2f"), "<= 1.0 s"),
+            ("floating vs UR5e outcome agreement", "robot_agreement", "agreement", pct, ">= 90%"),
+        ],
+    ),
+    "Scripted oracle and random policy on the test arrangements": (
+        "python -m benchmarks.oracle --cases seen,unseen --runs 3 --json",
+        [
+            ("oracle success, seen", "oracle", "oracle.seen.success_rate", pct, ">= 90%"),
+            ("oracle motions, seen", "oracle", "oracle.seen.motions", num(".2f"), "<= 2.5"),
+            ("oracle success, unseen", "oracle", "oracle.unseen.success_rate", pct, ">= 90%"),
+            ("oracle motions, unseen", "oracle", "oracle.unseen.motions", num(".2f"), "<= 2.5"),
+            ("random policy success, seen", "oracle", "random.seen.success_rate", pct, ""),
+            ("random policy success, unseen", "oracle", "random.unseen.success_rate", pct, ""),
+        ],
+    ),
+    "Grasp proposals (antipodal, CPU)": (
+        "python -m benchmarks.grasp_quality --json",
+        [
+            ("top-1 success, single objects", "grasp_quality", "top1_success", pct, ">= 85%"),
+            ("top-10 mean success, single objects", "grasp_quality", "top10_mean_success", pct, ">= 70%"),
+            ("visible objects with a candidate, clutter", "grasp_quality", "clutter_coverage", pct, ">= 90%"),
+            (
+                "median proposal time, all (ms)",
+                "grasp_quality",
+                "median_proposal_ms",
+                num(".0f"),
+                "<= 150 ms",
+            ),
+            (
+                "median proposal time, 15-object piles",
+                "grasp_quality",
+                "median_proposal_ms_clutter",
+                num(".0f"),
+                "",
+            ),
+        ],
+    ),
+    "Embedded vision-language encoder, zero-shot grounding (top-1 box is a target)": (
+        "python -m benchmarks.encoder_zeroshot --json",
+        [
+            (
+                "seen objects, training templates",
+                "encoder_zeroshot",
+                "trained.seen_train_templates.top1",
+                pct,
+                ">= 85%",
+            ),
+            (
+                "seen objects, novel templates",
+                "encoder_zeroshot",
+                "trained.seen_novel_templates.top1",
+                pct,
+                "within 5 pts",
+            ),
+            (
+                "unseen objects, colour/shape keywords",
+                "encoder_zeroshot",
+                "trained.unseen_objects_unseen_keywords.by_keyword_type.color_shape.top1",
+                pct,
+                ">= 50%",
+            ),
+            (
+                "unseen objects, all keywords",
+                "encoder_zeroshot",
+                "trained.unseen_objects_unseen_keywords.top1",
+                pct,
+                "",
+            ),
+            (
+                "random-init encoder (chance floor), seen",
+                "encoder_zeroshot",
+                "random_init.seen_train_templates.top1",
+                pct,
+                "",
+            ),
+            (
+                "latency, 15 crops + cached text (ms)",
+                "encoder_zeroshot",
+                "latency.median_ms",
+                num(".1f"),
+                "<= 15 ms",
+            ),
+        ],
+    ),
+}
+
+
+def _load(name: str) -> dict[str, Any] | None:
+    path = RESULTS / f"{name}.json"
+    if not path.exists():
+        return None
+    return json.loads(path.read_text())
+
+
+def render() -> str:
+    out: list[str] = []
+    for title, (command, rows) in SECTIONS.items():
+        out += [f"**{title}** — `{command}`", "", "| measure | result | bar |", "|---|---|---|"]
+        for label, source, key, fmt, bar in rows:
+            data = _load(source)
+            value = None if data is None else _get(data, key)
+            out.append(f"| {label} | {fmt(value)} | {bar} |")
+        loads = {(_load(s) or {}).get("load_average_1min") for _, s, *_ in rows} - {None}
+        if loads:
+            out += [
+                "",
+                f"Measured with a 1-minute load average of {', '.join(f'{x:.1f}' for x in sorted(loads))}.",
+            ]
+        out.append("")
+    return "\n".join(out).rstrip() + "\n"
+
+
+def update_readme(text: str) -> None:
+    readme = README.read_text()
+    pattern = re.compile(re.escape(START) + r".*?" + re.escape(END), re.S)
+    if not pattern.search(readme):
+        raise SystemExit(f"{README} has no {START} ... {END} block to update")
+    new = pattern.sub(lambda _: f"{START}\n{text}{END}", readme)
+    fd, tmp = tempfile.mkstemp(dir=README.parent, prefix=".README.", suffix=".tmp")
+    with os.fdopen(fd, "w") as handle:
+        handle.write(new)
+    os.replace(tmp, README)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--update", action="store_true", help="rewrite the benchmark block of README.md")
+    args = parser.parse_args(argv)
+    text = render()
+    if args.update:
+        update_readme(text)
+    print(text, end="")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
