@@ -270,6 +270,7 @@ def write_result(result: dict[str, Any], path: Path) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     with os.fdopen(fd, "w") as fh:
         json.dump(result, fh, indent=2)
+    os.chmod(tmp, 0o644)  # mkstemp creates 0600; results are meant to be read by everyone
     os.replace(tmp, path)
 
 
