@@ -181,3 +181,66 @@ def test_assignment_handles_empty_inputs_and_rejects_nans() -> None:
         assign_grasps_to_boxes(np.zeros((1, 3)), np.array([[np.nan, 0.0, 0.0]]))
     with pytest.raises(ValueError, match="radius"):
         assign_grasps_to_boxes(np.zeros((1, 3)), np.zeros((1, 3)), radius=-1.0)
+
+
+def _vertical_frames(n: int, rng: np.random.Generator) -> np.ndarray:
+    """Random frames with a straight-down approach and a horizontal closing axis."""
+    yaw = rng.uniform(0.0, np.pi, n)
+    x = np.c_[np.cos(yaw), np.sin(yaw), np.zeros(n)]
+    z = np.tile([0.0, 0.0, -1.0], (n, 1))
+    return np.stack([x, np.cross(z, x), z], axis=2)
+
+
+def test_the_disc_lane_search_finds_the_same_points_as_the_full_transform(world: World) -> None:
+    from scipy.spatial import cKDTree
+
+    from vlgrasp_env.grasping import antipodal
+
+    pts = world.cloud.points.astype(np.float32)
+    nrm = np.tile(np.float32([0.0, 0.0, 1.0]), (len(pts), 1))
+    rng = np.random.default_rng(3)
+    origins = pts[rng.choice(len(pts), 12, replace=False)]
+    rot = _vertical_frames(12, rng).astype(np.float32)
+    dense = antipodal._lane_points(pts, nrm, origins, rot, 0.08)
+    discs = antipodal._lane_points_vertical(cKDTree(pts[:, :2]), pts, nrm, origins, rot, 0.08)
+    assert dense[2].sum() > 12  # the lanes are not empty
+    np.testing.assert_array_equal(dense[2].sum(axis=1), discs[2].sum(axis=1))
+    for k in range(12):
+        a = np.sort(dense[0][k][dense[2][k]], axis=0)
+        b = np.sort(discs[0][k][discs[2][k]], axis=0)
+        np.testing.assert_allclose(a, b, atol=1e-5)
+
+
+def test_the_collision_check_on_pairs_matches_the_check_on_every_point(world: World) -> None:
+    from scipy.spatial import cKDTree
+
+    from vlgrasp_env.grasping import antipodal
+
+    proposer = AntipodalGraspProposer()
+    geo = proposer.geometry
+    pts = world.cloud.points.astype(np.float32)
+    rng = np.random.default_rng(5)
+    n = 40
+    base = pts[rng.choice(len(pts), n)].astype(np.float64) + rng.uniform(-0.02, 0.08, (n, 3))
+    frames = _vertical_frames(n, rng)
+    index = rng.integers(0, len(geo.gaps), n)
+    radius = float(np.hypot(*(antipodal.GRID_UPPER[:2] - antipodal.GRID_LOWER[:2]))) / 2 + 1e-3
+    pairs = antipodal._ball_pairs(cKDTree(pts[:, :2]), base[:, :2], radius)
+    every = geo.cloud_hits(index, pts, base, frames)
+    assert every.any() and not every.all()  # the case tests both outcomes
+    np.testing.assert_array_equal(every, geo.cloud_hits(index, pts, base, frames, pairs))
+
+
+def _owners(cloud: PointCloud, grasps: GraspSet) -> set[int]:
+    from scipy.spatial import cKDTree
+
+    _, idx = cKDTree(cloud.points).query(grasps.positions)
+    return set(np.asarray(cloud.object_ids)[idx].tolist())
+
+
+def test_the_second_round_covers_places_the_first_left_bare(world: World) -> None:
+    """With too few first-round samples some objects get nothing; the second round samples only there."""
+    first = AntipodalGraspProposer(num_samples=2, extra_samples=0, seed=1).propose(world.cloud)
+    both = AntipodalGraspProposer(num_samples=2, extra_samples=60, seed=1).propose(world.cloud)
+    assert len(_owners(world.cloud, first)) < len(world.bodies)
+    assert _owners(world.cloud, both) == set(world.bodies)

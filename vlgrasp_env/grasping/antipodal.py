@@ -48,11 +48,17 @@ OUT_OF_CONE_QUALITY = 0.5
 #: Closing directions tried at every contact besides "into the surface": the footprint's narrow axis turned
 #: by these angles (degrees).
 EXTRA_AXIS_TURNS_DEG = (0.0, 60.0, -60.0)
+#: The second round samples contacts farther than this (m, horizontally) from every grasp of the first,
+#: and tries these closing directions (footprint's narrow axis turned by, degrees) at each.
+GUARANTEE_RADIUS = 0.025
+GUARANTEE_AXIS_TURNS_DEG = (0.0, 45.0, 90.0, -45.0)
 #: Retries (shallower, tilted) are only spent on contacts in cells of this size (m) without a grasp yet.
 RETRY_REGION = 0.02
 #: Voxel size (m) of the cloud the collision check uses: fingers and palm are at least 14 mm thick (with the
 #: hulls' inflation), so a surface sampled every 9 mm always leaves a sample inside one that crosses it.
 COLLISION_VOXEL = 0.009
+#: Grasps closer than this (m) compete for the same place in the ranking (see _diverse_order).
+DIVERSITY_RADIUS = 0.03
 #: Candidates evaluated together (bounds the memory of the batched transforms).
 CHUNK = 64
 #: Bins along the closing axis, and the widest gap (in bins) still counted as the same object.
@@ -78,6 +84,7 @@ class AntipodalGraspProposer:
         min_width: float = 0.004,
         table_clearance: float = 0.003,
         suppression_radius: float = 0.012,
+        extra_samples: int = 100,
         geometry: GripperGeometry | None = None,
     ) -> None:
         if max_grasps < 0:
@@ -96,6 +103,7 @@ class AntipodalGraspProposer:
         self.min_width = min_width
         self.table_clearance = table_clearance
         self.suppression_radius = suppression_radius
+        self.extra_samples = int(extra_samples)
         self.geometry = geometry or robotiq_geometry(sweep=PREGRASP_DISTANCE)
         #: Widest object the fingers can pass around with the executor's clearance on each side.
         self.max_width = self.geometry.max_opening - 0.004
@@ -154,6 +162,7 @@ class AntipodalGraspProposer:
         normals: NDArray[np.float64],
         tree: cKDTree,
         samples: NDArray[np.intp],
+        turns: tuple[float, ...] | None = None,
     ) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
         """Closing directions per sampled contact: into the surface, and across the local footprint.
 
@@ -175,7 +184,7 @@ class AntipodalGraspProposer:
         contacts, axes = [samples[has_into]], [into[has_into]]
         # the footprint's narrow direction, then turned by +-60 degrees: in a pile, one of them is
         # usually the direction with room for the fingers
-        for turn in EXTRA_AXIS_TURNS_DEG:
+        for turn in EXTRA_AXIS_TURNS_DEG if turns is None else turns:
             a = math.radians(turn)
             cand = np.c_[
                 math.cos(a) * minor[:, 0] - math.sin(a) * minor[:, 1],
@@ -196,9 +205,41 @@ class AntipodalGraspProposer:
         table_z: float,
         coarse: NDArray[np.float64],
     ) -> list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]]:
-        samples = self._sample_order(points, rng)[: self.num_samples]
+        order = self._sample_order(points, rng)
+        flat_tree, coarse_tree = cKDTree(points[:, :2]), cKDTree(coarse[:, :2])
+        trees = (tree, flat_tree, coarse_tree)
+        out = self._evaluate(points, normals, trees, order[: self.num_samples], table_z, coarse)
+        if self.extra_samples <= 0:
+            return out
+        # second round on what is still bare: contacts sampled only where no grasp centre lies within
+        # GUARANTEE_RADIUS (seen from above), with more closing directions per contact
+        bare = np.ones(len(points), dtype=bool)
+        if out:
+            dist, _ = cKDTree(np.array([c[0][:2] for c in out])).query(
+                points[:, :2], distance_upper_bound=GUARANTEE_RADIUS
+            )
+            bare = ~np.isfinite(dist)
+        bare[order[: self.num_samples]] = False
+        extra = order[bare[order]][: self.extra_samples]
+        if extra.size:
+            out += self._evaluate(points, normals, trees, extra, table_z, coarse, GUARANTEE_AXIS_TURNS_DEG)
+        return out
+
+    def _evaluate(
+        self,
+        points: NDArray[np.float64],
+        normals: NDArray[np.float64],
+        trees: tuple[cKDTree, cKDTree, cKDTree],
+        samples: NDArray[np.intp],
+        table_z: float,
+        coarse: NDArray[np.float64],
+        turns: tuple[float, ...] | None = None,
+        passes: tuple[tuple[float, float], ...] = PASSES,
+    ) -> list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]]:
+        """Collision-free grasps at the sampled contacts: every pass of PASSES, retries only where needed."""
+        tree, flat_tree, coarse_tree = trees
         coarse32 = coarse.astype(np.float32)
-        contacts, axes = self._contact_axes(points, normals, tree, samples)
+        contacts, axes = self._contact_axes(points, normals, tree, samples, turns)
         pts32, nrm32 = points.astype(np.float32), normals.astype(np.float32)
         down = np.array([0.0, 0.0, -1.0])
         approach = down - (axes @ down)[:, None] * axes
@@ -212,10 +253,9 @@ class AntipodalGraspProposer:
         )[1]
         region = region.reshape(-1)
         covered = np.zeros(int(region.max()) + 1 if len(region) else 0, dtype=bool)
-        flat_tree, coarse_tree = cKDTree(points[:, :2]), cKDTree(coarse[:, :2])
-        # ... and the gripper's grid box within this distance of the grasp centre, seen from above
+        # the gripper's grid box within this distance of the grasp centre, seen from above
         grid_radius = math.hypot(GRID_UPPER[0] - GRID_LOWER[0], GRID_UPPER[1] - GRID_LOWER[1]) / 2 + 1e-3
-        for tilt, below_top in PASSES:
+        for tilt, below_top in passes:
             retry: list[NDArray[np.intp]] = []
             for start in range(0, len(todo), CHUNK):
                 chunk = todo[start : start + CHUNK]
@@ -425,8 +465,13 @@ class AntipodalGraspProposer:
         for n, label in enumerate(labels):
             rank[n] = seen.get(int(label), 0)
             seen[int(label)] = rank[n] + 1
-        # kept_arr is already best-first, so a stable sort by rank interleaves the clusters by score
-        return kept_arr[np.argsort(rank, kind="stable")]
+        # in a pile the cloud is one cluster: also count the better grasps already within reach, so every
+        # patch of about an object's size gets its best grasp before any gets a second
+        p = pos[kept_arr]
+        near = np.linalg.norm(p[:, None] - p[None], axis=2) < DIVERSITY_RADIUS
+        local = np.tril(near, k=-1).sum(axis=1)
+        # kept_arr is already best-first, so a stable sort interleaves patches and clusters by score
+        return kept_arr[np.lexsort((rank, local))]
 
 
 def _first_of_duplicates(
