@@ -11,7 +11,6 @@ represented before any gets a second helping.
 
 from __future__ import annotations
 
-import itertools
 import math
 
 import numpy as np
@@ -57,8 +56,6 @@ RETRY_REGION = 0.02
 #: Voxel size (m) of the cloud the collision check uses: fingers and palm are at least 14 mm thick (with the
 #: hulls' inflation), so a surface sampled every 9 mm always leaves a sample inside one that crosses it.
 COLLISION_VOXEL = 0.009
-#: Grasps closer than this (m) compete for the same place in the ranking (see _diverse_order).
-DIVERSITY_RADIUS = 0.03
 #: Candidates evaluated together (bounds the memory of the batched transforms).
 CHUNK = 64
 #: Bins along the closing axis, and the widest gap (in bins) still counted as the same object.
@@ -234,7 +231,7 @@ class AntipodalGraspProposer:
         table_z: float,
         coarse: NDArray[np.float64],
         turns: tuple[float, ...] | None = None,
-        passes: tuple[tuple[float, float], ...] = PASSES,
+        passes: tuple[tuple[float, float], ...] | None = None,
     ) -> list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]]:
         """Collision-free grasps at the sampled contacts: every pass of PASSES, retries only where needed."""
         tree, flat_tree, coarse_tree = trees
@@ -255,7 +252,7 @@ class AntipodalGraspProposer:
         covered = np.zeros(int(region.max()) + 1 if len(region) else 0, dtype=bool)
         # the gripper's grid box within this distance of the grasp centre, seen from above
         grid_radius = math.hypot(GRID_UPPER[0] - GRID_LOWER[0], GRID_UPPER[1] - GRID_LOWER[1]) / 2 + 1e-3
-        for tilt, below_top in passes:
+        for tilt, below_top in PASSES if passes is None else passes:
             retry: list[NDArray[np.intp]] = []
             for start in range(0, len(todo), CHUNK):
                 chunk = todo[start : start + CHUNK]
@@ -465,13 +462,9 @@ class AntipodalGraspProposer:
         for n, label in enumerate(labels):
             rank[n] = seen.get(int(label), 0)
             seen[int(label)] = rank[n] + 1
-        # in a pile the cloud is one cluster: also count the better grasps already within reach, so every
-        # patch of about an object's size gets its best grasp before any gets a second
-        p = pos[kept_arr]
-        near = np.linalg.norm(p[:, None] - p[None], axis=2) < DIVERSITY_RADIUS
-        local = np.tril(near, k=-1).sum(axis=1)
-        # kept_arr is already best-first, so a stable sort interleaves patches and clusters by score
-        return kept_arr[np.lexsort((rank, local))]
+        # kept_arr is already best-first, so a stable sort by rank interleaves the clusters by score
+        # (spreading by patches inside a pile was measured: it lowered the lift rate of the top 10)
+        return kept_arr[np.argsort(rank, kind="stable")]
 
 
 def _first_of_duplicates(
@@ -498,11 +491,13 @@ def _first_of_duplicates(
 def _ball_pairs(
     tree: cKDTree, centres: NDArray[np.float64], radius: float
 ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
-    """(candidate, point) index pairs with the point within ``radius`` of the candidate's centre."""
-    found = tree.query_ball_point(centres, radius, return_sorted=False)
-    counts = np.fromiter((len(f) for f in found), dtype=np.intp, count=len(found))
-    cols = np.fromiter(itertools.chain.from_iterable(found), dtype=np.intp, count=int(counts.sum()))
-    return np.repeat(np.arange(len(found)), counts), cols
+    """(candidate, point) index pairs with the point within ``radius`` of the candidate's centre.
+
+    One tree-against-tree query that returns arrays (no per-candidate Python lists)."""
+    if len(centres) == 0:
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    found = cKDTree(centres).sparse_distance_matrix(tree, radius, output_type="ndarray")
+    return found["i"].astype(np.intp), found["j"].astype(np.intp)
 
 
 #: Discs along the closing axis that together cover a vertical pad lane (see _lane_points_vertical).
