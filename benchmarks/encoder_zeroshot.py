@@ -130,7 +130,9 @@ def evaluate(
     return out
 
 
-def verdict(trained: dict[str, Any], latency: dict[str, float]) -> dict[str, Any]:
+def verdict(
+    trained: dict[str, Any], latency: dict[str, float], one_thread: dict[str, float]
+) -> dict[str, Any]:
     seen = trained["seen_train_templates"]["top1"]
     novel = trained["seen_novel_templates"]["top1"]
     unseen = trained["unseen_objects_unseen_keywords"]
@@ -142,6 +144,7 @@ def verdict(trained: dict[str, Any], latency: dict[str, float]) -> dict[str, Any
         if colour is None
         else bool(colour >= TARGETS["unseen_color_shape_top1_min"]),
         "latency_ok": bool(latency["median_ms"] <= TARGETS["latency_ms_max"]),
+        "latency_one_thread_ok": bool(one_thread["median_ms"] <= TARGETS["latency_ms_max"]),
     }
 
 
@@ -203,7 +206,7 @@ def main(argv: list[str] | None = None) -> int:
         "latency": latency,
         "latency_one_thread": latency_one_thread,
         "targets": TARGETS,
-        "verdict": verdict(trained, latency),
+        "verdict": verdict(trained, latency, latency_one_thread),
     }
     write_atomically(args.out, result)
     if args.json:

@@ -123,8 +123,8 @@ def render(weights: Path, results: Path | None) -> str:
             "",
             f"Latency, 15 crops + a cached instruction through the observation wrapper: median "
             f"{lat['median_ms']:.1f} ms with {lat['torch_threads']} torch threads, "
-            f"{lat1.get('median_ms', float('nan')):.1f} ms with 1 thread (timings are noisy on the shared "
-            "CPU).",
+            f"{lat1.get('median_ms', float('nan')):.1f} ms with 1 thread, 1-minute load average "
+            f"{lat.get('load_average_1min', float('nan')):.1f} on the 2 shared cores (timings are noisy).",
             "",
             f"Verdict against the targets {result['targets']}: {result['verdict']}.",
             "",

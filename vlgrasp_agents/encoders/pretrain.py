@@ -30,6 +30,7 @@ from torch import nn
 from vlgrasp_agents.encoders.data import CropDataset, SceneCrops, SceneRenderer, generate, scene_plan
 from vlgrasp_agents.encoders.embedded import EmbeddedEncoder, EmbeddedEncoderConfig, shared_text_tower
 from vlgrasp_agents.encoders.grounding import grounding_trials, summarise
+from vlgrasp_agents.encoders.image_tower import ImageTowerConfig
 from vlgrasp_agents.encoders.texts import TextBank, build_text_bank, prompts_for
 from vlgrasp_env.language import TRAIN_TEMPLATES
 
@@ -61,7 +62,9 @@ class Recipe:
     #: memorising the five training sentences, so that a reworded instruction lands near its keyword.
     text_variants: int = 6
     word_dropout: float = 0.3
-    text_noise: float = 0.01
+    text_noise: float = 0.0
+    #: Side of the image tower's input (the 64 px crops are resized to it).
+    input_size: int = 48
 
 
 def default_cache(recipe: Recipe) -> Path:
@@ -201,7 +204,9 @@ def _train(
     torch.manual_seed(recipe.seed)
     torch.set_num_threads(recipe.threads)
     rng = np.random.default_rng(recipe.seed)
-    encoder = EmbeddedEncoder(config or EmbeddedEncoderConfig())
+    encoder = EmbeddedEncoder(
+        config or EmbeddedEncoderConfig(image=ImageTowerConfig(input_size=recipe.input_size))
+    )
     variants = text_variants(bank, recipe.text_variants, recipe.word_dropout, recipe.seed)
     tower = shared_text_tower()
     embeddings = torch.stack([tower(list(texts)) for texts in variants])  # (V, T, 384)
@@ -230,8 +235,10 @@ def _train(
             index = np.sort(order[step * recipe.batch_size : (step + 1) * recipe.batch_size])
             pixels = augment(dataset.crops[index], rng)
             image = nn.functional.normalize(encoder.image_features(pixels), dim=-1)
-            pick = torch.from_numpy(rng.integers(len(variants), size=len(bank)))
-            chosen = embeddings[pick, columns]
+            if len(variants) > 1:
+                chosen = embeddings[torch.from_numpy(rng.integers(len(variants), size=len(bank))), columns]
+            else:
+                chosen = embeddings[0]
             if recipe.text_noise > 0:
                 noise = torch.from_numpy(rng.standard_normal(chosen.shape).astype(np.float32))
                 chosen = nn.functional.normalize(chosen + recipe.text_noise * noise, dim=-1)
@@ -312,6 +319,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--max-train-minutes", type=float, default=defaults.max_train_minutes)
     parser.add_argument("--text-variants", type=int, default=defaults.text_variants)
     parser.add_argument("--text-noise", type=float, default=defaults.text_noise)
+    parser.add_argument("--input-size", type=int, default=defaults.input_size, help="image tower input (px)")
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     return parser
 
@@ -332,6 +340,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         max_train_minutes=args.max_train_minutes,
         text_variants=args.text_variants,
         text_noise=args.text_noise,
+        input_size=args.input_size,
     )
     summary = run(recipe, args.out, args.data, progress=True)
     if args.json:
