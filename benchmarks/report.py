@@ -26,9 +26,12 @@ START, END = "<!-- benchmarks:start -->", "<!-- benchmarks:end -->"
 def _get(data: dict[str, Any], dotted: str) -> Any:
     node: Any = data
     for key in dotted.split("."):
-        if not isinstance(node, dict) or key not in node:
+        if isinstance(node, list) and key.isdigit() and int(key) < len(node):
+            node = node[int(key)]
+        elif isinstance(node, dict) and key in node:
+            node = node[key]
+        else:
             return None
-        node = node[key]
     return node
 
 
@@ -141,6 +144,48 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                 "latency.median_ms",
                 num(".1f"),
                 "<= 15 ms",
+            ),
+        ],
+    ),
+    "Discrete SAC on the synthetic grounding task (no simulator, 20k env steps)": (
+        "python -m benchmarks.synthetic_grounding --json",
+        [
+            ("DiscreteSAC success", "synthetic_grounding", "algorithms.sac.success_rate", pct, ">= 95%"),
+            (
+                "DiscreteSAC env steps to 95%",
+                "synthetic_grounding",
+                "algorithms.sac.steps_to_95pct_success",
+                num(".0f"),
+                "<= 20000",
+            ),
+            ("MaskablePPO success", "synthetic_grounding", "algorithms.ppo.success_rate", pct, ""),
+            (
+                "DQN success (no masks: invalid index = failed pick)",
+                "synthetic_grounding",
+                "algorithms.dqn.success_rate",
+                pct,
+                "",
+            ),
+            (
+                "random valid policy success",
+                "synthetic_grounding",
+                "random_valid_policy.success_rate",
+                pct,
+                "",
+            ),
+            (
+                "SAC update, batch 64, N 20, K 100, width 512 (s)",
+                "synthetic_grounding",
+                "update_timing.0.median_update_s",
+                num(".2f"),
+                "",
+            ),
+            (
+                "SAC update, same at width 256 (s)",
+                "synthetic_grounding",
+                "update_timing.1.median_update_s",
+                num(".2f"),
+                "",
             ),
         ],
     ),
