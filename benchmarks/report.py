@@ -139,9 +139,16 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                 "",
             ),
             (
-                "latency, 15 crops + cached text (ms)",
+                "latency, 15 crops + cached text, 2 torch threads (ms)",
                 "encoder_zeroshot",
                 "latency.median_ms",
+                num(".1f"),
+                "<= 15 ms",
+            ),
+            (
+                "latency, same, 1 torch thread (ms)",
+                "encoder_zeroshot",
+                "latency_one_thread.median_ms",
                 num(".1f"),
                 "<= 15 ms",
             ),
