@@ -525,16 +525,19 @@ def _lane_points_vertical(
     centres = origins[:, None, :2] + offsets[None, :, None] * x_xy[:, None, :]
     r_disc, col = _ball_pairs(tree, centres.reshape(-1, 2), math.hypot(0.5 * seg, PAD_HALF_WIDTH) + 1e-4)
     r, disc = np.divmod(r_disc, LANE_DISCS)
-    d = points[col] - origins[r]
-    x, y = rot[r, :, 0], rot[r, :, 1]
-    u = d[:, 0] * x[:, 0] + d[:, 1] * x[:, 1]
-    v = d[:, 0] * y[:, 0] + d[:, 1] * y[:, 1]
-    lo = offsets[disc] - 0.5 * seg
+    # 1-D gathers of single floats (x and y are horizontal here)
+    pts_t, org_t = np.ascontiguousarray(points.T), np.ascontiguousarray(origins.T)
+    rot_t = np.ascontiguousarray(rot.reshape(-1, 9).T)  # row 3 * j + c: rot[:, j, c]
+    dx, dy = pts_t[0][col] - org_t[0][r], pts_t[1][col] - org_t[1][r]
+    u = dx * rot_t[0][r] + dy * rot_t[3][r]
+    v = dx * rot_t[1][r] + dy * rot_t[4][r]
+    lo = (offsets[disc] - 0.5 * seg).astype(np.float32)
     keep = (np.abs(v) < PAD_HALF_WIDTH) & (u >= lo) & (u < lo + seg) & (np.abs(u) < max_width)
     order = np.argsort(r[keep], kind="stable")
     sel = np.flatnonzero(keep)[order]
     r, col = r[sel], col[sel]
-    w = np.einsum("pj,pj->p", d[sel], rot[r, :, 2])
+    dz = pts_t[2][col] - org_t[2][r]
+    w = dx[sel] * rot_t[2][r] + dy[sel] * rot_t[5][r] + dz * rot_t[8][r]
     return _padded(c, r, np.c_[u[sel], v[sel], w].astype(np.float32), normals[col])
 
 

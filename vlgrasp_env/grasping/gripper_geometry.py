@@ -154,26 +154,28 @@ class GripperGeometry:
         rot = np.asarray(frame, dtype=np.float32)
         origin = np.asarray(base, dtype=np.float32)
         hit = np.zeros(len(index), dtype=bool)
+        pts_t = np.ascontiguousarray(points.T)
+        org_t = np.ascontiguousarray(origin.T)
+        rot_t = np.ascontiguousarray(rot.reshape(-1, 9).T)  # row 3 * j + c: rot[:, j, c]
         if pairs is None:
-            # every point in every base frame: (M, 3) @ (3, 3C) -> (M, C, 3), as broadcast multiply-adds
-            c = len(index)
-            matrix = rot.transpose(1, 0, 2).reshape(3, 3 * c)
-            local = points[:, 0:1] * matrix[0]
-            local += points[:, 1:2] * matrix[1]
-            local += points[:, 2:3] * matrix[2]
-            local = local.reshape(-1, c, 3)
-            local -= np.einsum("cj,cjm->cm", origin, rot)[None]
-            y = local[:, :, 1]
-            m, k = np.nonzero((y >= lo[1]) & (y < hi[1]))
-            q = local[m, k]
+            # the base-frame y of every point for every candidate (broadcast multiply-adds, no BLAS)
+            y_all = pts_t[0][:, None] * rot_t[1] + pts_t[1][:, None] * rot_t[4] + pts_t[2][:, None] * rot_t[7]
+            y_all -= org_t[0] * rot_t[1] + org_t[1] * rot_t[4] + org_t[2] * rot_t[7]
+            m, k = np.nonzero((y_all >= lo[1]) & (y_all < hi[1]))
+            d = [pts_t[j][m] - org_t[j][k] for j in range(3)]
+            y = y_all[m, k]
         else:
+            # per-pair arithmetic on 1-D arrays (gathers of single floats, no (P, 3, 3) copies)
             k, m = pairs
-            d = points[m] - origin[k]
+            d = [pts_t[j][m] - org_t[j][k] for j in range(3)]
             # the narrow y extent first, on one coordinate; the full transform only for the pairs left
-            y = np.einsum("pj,pj->p", d, rot[k, :, 1])
-            near = (y >= lo[1]) & (y < hi[1])
-            k, d = k[near], d[near]
-            q = np.einsum("pj,pjm->pm", d, rot[k])
+            y = d[0] * rot_t[1][k] + d[1] * rot_t[4][k] + d[2] * rot_t[7][k]
+            near = np.flatnonzero((y >= lo[1]) & (y < hi[1]))
+            k, y = k[near], y[near]
+            d = [dj[near] for dj in d]
+        x = d[0] * rot_t[0][k] + d[1] * rot_t[3][k] + d[2] * rot_t[6][k]
+        z = d[0] * rot_t[2][k] + d[1] * rot_t[5][k] + d[2] * rot_t[8][k]
+        q = np.stack([x, y, z], axis=1)
         if k.size == 0:
             return hit
         keep = np.all((q >= lo) & (q < hi), axis=1)
