@@ -555,14 +555,16 @@ def _lane_points(
     local points, their world normals (C, L, 3) and the (C, L) mask of real entries.
     """
     c = len(origins)
-    # one product for all candidates: (N, 3) @ (3, 2C), then (C, N, 2)
-    axes = np.ascontiguousarray(rot[:, :, :2].transpose(1, 0, 2).reshape(3, 2 * c))
-    uv = _product(points, axes).reshape(len(points), c, 2).transpose(1, 0, 2)
-    uv = uv - np.einsum("cj,cjm->cm", origins, rot[:, :, :2])[:, None, :]
-    lane = (np.abs(uv[..., 1]) < PAD_HALF_WIDTH) & (np.abs(uv[..., 0]) < max_width)
-    r, col = np.nonzero(lane)
-    w = np.einsum("pj,pj->p", points[col] - origins[r], rot[r, :, 2])
-    return _padded(c, r, np.c_[uv[r, col], w].astype(np.float32), normals[col])
+    rot_t = np.ascontiguousarray(rot.reshape(-1, 9).T)  # row 3 * j + c: rot[:, j, c]
+    # u and v of every point for every candidate, (N, C) each (broadcast multiply-adds, no BLAS)
+    u = _product(points, rot_t[0::3]) - np.einsum("cj,jc->c", origins, rot_t[0::3])
+    v = _product(points, rot_t[1::3]) - np.einsum("cj,jc->c", origins, rot_t[1::3])
+    lane = (np.abs(v) < PAD_HALF_WIDTH) & (np.abs(u) < max_width)
+    r, col = np.nonzero(lane.T)
+    pts_t, org_t = np.ascontiguousarray(points.T), np.ascontiguousarray(origins.T)
+    d = [pts_t[j][col] - org_t[j][r] for j in range(3)]
+    w = d[0] * rot_t[2][r] + d[1] * rot_t[5][r] + d[2] * rot_t[8][r]
+    return _padded(c, r, np.c_[u[col, r], v[col, r], w].astype(np.float32), normals[col])
 
 
 def _padded(
