@@ -64,13 +64,14 @@ class Tally:
 class Bench:
     """One simulator with a scene, the env's cameras, the proposer and the floating gripper."""
 
-    def __init__(self, catalog: ObjectCatalog, seed: int) -> None:
+    def __init__(self, catalog: ObjectCatalog, seed: int, extra_samples: int | None = None) -> None:
         self.sim = Sim()
         self.scene = Scene(self.sim, catalog)
         self.robot = FloatingGripper(self.sim.client)
         self.robot.reset()
         self.cameras = [cam.top_down_camera(DEFAULT_WORKSPACE), *cam.oblique_cameras(DEFAULT_WORKSPACE)]
-        self.proposer = AntipodalGraspProposer(seed=seed)
+        options = {} if extra_samples is None else {"extra_samples": extra_samples}
+        self.proposer = AntipodalGraspProposer(seed=seed, **options)
         self.rng = np.random.default_rng(seed)
 
     def observe(self) -> tuple[PointCloud, cam.CameraImage]:
@@ -313,6 +314,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--poses", type=int, default=3, help="random poses per object (default 3)")
     parser.add_argument("--scenes", type=int, default=20, help="cluttered scenes (default 20)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--extra-samples",
+        type=int,
+        default=None,
+        help="the proposer's second-round contacts (default: the proposer's default; 0 = first round only)",
+    )
     parser.add_argument("--name", default=None, help="result file name (default grasp_quality[_quick])")
     parser.add_argument(
         "--figures",
@@ -323,6 +330,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.poses < 1 or args.scenes < 0:
         parser.error("--poses must be >= 1 and --scenes >= 0")
+    if args.extra_samples is not None and args.extra_samples < 0:
+        parser.error(f"--extra-samples must be >= 0, got {args.extra_samples}")
 
     catalog = ObjectCatalog.default()
     names = catalog.names("seen") + catalog.names("unseen")
@@ -331,7 +340,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         names = list(np.random.default_rng(args.seed).choice(names, size=min(12, len(names)), replace=False))
         poses, scenes = 1, min(scenes, 3)
     progress = not args.json or sys.stderr.isatty()
-    bench = Bench(catalog, args.seed)
+    bench = Bench(catalog, args.seed, args.extra_samples)
     tally = Tally()
     start = time.perf_counter()
     run_singles(bench, names, poses, tally, progress)
@@ -366,6 +375,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "clutter_missed_objects": dict(sorted(Counter(tally.missed).items())),
         "failed_top1_objects": sorted(n for n, hits in tally.per_object.items() if not all(hits)),
         "max_grasps": bench.proposer.max_grasps,
+        "extra_samples": bench.proposer.extra_samples,
         "targets": TARGETS,
         "wall_s": round(time.perf_counter() - start, 1),
     }
