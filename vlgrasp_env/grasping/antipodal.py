@@ -601,13 +601,6 @@ def _voxel_centres(points: NDArray[np.float64], voxel: float) -> NDArray[np.floa
     return sums / counts[:, None]
 
 
-def _to_frames(
-    points: NDArray[np.float32], origins: NDArray[np.float32], rot: NDArray[np.float32]
-) -> NDArray[np.float32]:
-    """Every point in every frame: (C, N, 3) = (points - origin_c) @ rot_c."""
-    return np.asarray(np.matmul(points[None], rot) - np.matmul(origins[:, None, :], rot))
-
-
 def _frames(axes: NDArray[np.float64], approach: NDArray[np.float64], tilt: float) -> NDArray[np.float64]:
     """Rotations (C, 3, 3) with columns (closing x, y = z cross x, approach z), approach turned by tilt."""
     approach = approach / np.linalg.norm(approach, axis=1, keepdims=True)

@@ -194,31 +194,6 @@ class GripperGeometry:
         cells = np.clip(cells, 0, np.array(self.swept.shape[1:]) - 1)
         return np.asarray(self.swept[index, cells[:, 0], cells[:, 1], cells[:, 2]])
 
-    def sweep_hits_batch(
-        self,
-        index: NDArray[np.intp],
-        points: NDArray[np.floating],
-        rows: NDArray[np.intp],
-        shift: NDArray[np.floating],
-    ) -> NDArray[np.bool_]:
-        """Per candidate k: whether any point of ``points[rows[k]]`` (M, 3) minus ``shift[k]`` (its base
-        frame) lies in the volume of opening ``index[k]``. The narrow y extent is tested first, on one
-        coordinate, so most points cost a single compare and nothing is copied in full."""
-        lo, hi = GRID_LOWER.astype(np.float32), GRID_UPPER.astype(np.float32)
-        off = shift.astype(np.float32)
-        y = points[rows, :, 1] - off[:, 1:2]
-        k, m = np.nonzero((y >= lo[1]) & (y < hi[1]))
-        hit = np.zeros(len(rows), dtype=bool)
-        if k.size == 0:
-            return hit
-        q = points[rows[k], m] - off[k]
-        keep = np.all((q >= lo) & (q < hi), axis=1)
-        k, q = k[keep], q[keep]
-        cells = np.minimum(((q - lo) / GRID_RESOLUTION).astype(np.int64), np.array(self.swept.shape[1:]) - 1)
-        occupied = self.swept[index[k], cells[:, 0], cells[:, 1], cells[:, 2]]
-        hit[k[occupied]] = True
-        return hit
-
     def sweep_hits(self, index: int, points: NDArray[np.float64]) -> bool:
         """Whether any base-frame point lies in the swept volume of opening ``index``."""
         cells = np.floor((points - GRID_LOWER) / GRID_RESOLUTION).astype(np.int64)
