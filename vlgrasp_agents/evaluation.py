@@ -80,6 +80,7 @@ def run_episode(
 ) -> EpisodeResult:
     """One episode of ``policy`` in a native-observation env; frames go to ``frame_sink`` if given."""
     observation, info = env.reset(seed=seed, options=options)
+    targets = tuple(info.get("targets", ()))  # the env lists targets still in the scene: keep the reset's
     policy.reset(seed)
     if frame_sink is not None:
         frame_sink(env.render())
@@ -99,7 +100,7 @@ def run_episode(
         success=bool(info.get("is_success", False)),
         grasps=int(info.get("num_grasps", len(grasped))),
         instruction=str(observation.get("instruction", info.get("instruction", ""))),
-        targets=tuple(info.get("targets", ())),
+        targets=targets,
         grasped=tuple(grasped),
         total_reward=total_reward,
     )
