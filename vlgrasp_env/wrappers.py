@@ -36,10 +36,21 @@ def encode_instruction(text: str, length: int = INSTRUCTION_BYTES) -> NDArray[np
     return out
 
 
-def decode_instruction(values: NDArray[np.integer]) -> str:
-    """Inverse of :func:`encode_instruction` (trailing zeros dropped)."""
-    raw = bytes(np.asarray(values, dtype=np.uint8).tolist()).rstrip(b"\x00")
-    return raw.decode("utf-8", errors="replace")
+def decode_instruction(values: NDArray[np.integer] | str) -> str:
+    """Inverse of :func:`encode_instruction` (trailing zeros dropped); a str passes through unchanged.
+
+    The one decoder of the padded layout: the agents package reads instructions back through it too.
+    """
+    if isinstance(values, str):
+        return values
+    array = np.asarray(values)
+    if array.ndim != 1:
+        raise ValueError(f"instruction bytes must be 1-D, got shape {array.shape}")
+    raw = array.astype(np.uint8).tobytes().rstrip(b"\x00")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ValueError(f"instruction bytes are not valid UTF-8: {raw!r}") from error
 
 
 class FixedSizeObservation(gym.Wrapper[dict[str, Any], np.int64, dict[str, Any], Any]):

@@ -19,23 +19,10 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from vlgrasp_agents.encoders.base import VisionLanguageEncoder
+from vlgrasp_env.wrappers import decode_instruction
 
 ENCODED_KEYS = ("box_features", "text_feature")
 _REPLACED = ("crops", "instruction")
-
-
-def decode_instruction(data: NDArray[np.uint8] | str) -> str:
-    """The instruction text from the padded layout's zero-padded UTF-8 bytes (a str passes through)."""
-    if isinstance(data, str):
-        return data
-    array = np.asarray(data)
-    if array.ndim != 1:
-        raise ValueError(f"instruction bytes must be 1-D, got shape {array.shape}")
-    raw = array.astype(np.uint8).tobytes().rstrip(b"\x00")
-    try:
-        return raw.decode("utf-8")
-    except UnicodeDecodeError as error:
-        raise ValueError(f"instruction bytes are not valid UTF-8: {raw!r}") from error
 
 
 def encoded_space(space: spaces.Space[Any], dim: int) -> spaces.Dict:
