@@ -24,7 +24,6 @@ import argparse
 import json
 import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -38,6 +37,7 @@ from vlgrasp_agents.encoders.grounding import grounding_trials, summarise
 from vlgrasp_agents.encoders.observation import ObservationEncoder
 from vlgrasp_agents.encoders.pretrain import BENCHMARK_SEED_START, render_scenes
 from vlgrasp_agents.encoders.texts import prompts_for
+from vlgrasp_env.atomic import write_json_atomic
 from vlgrasp_env.language import NOVEL_TEMPLATES, TRAIN_TEMPLATES
 from vlgrasp_env.objects import ObjectCatalog
 
@@ -148,14 +148,6 @@ def verdict(
     }
 
 
-def write_atomically(path: Path, payload: dict[str, Any]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    with os.fdopen(handle, "w") as stream:
-        json.dump(payload, stream, indent=2)
-    os.replace(temp, path)
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.encoder_zeroshot", description=__doc__)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -208,7 +200,7 @@ def main(argv: list[str] | None = None) -> int:
         "targets": TARGETS,
         "verdict": verdict(trained, latency, latency_one_thread),
     }
-    write_atomically(args.out, result)
+    write_json_atomic(args.out, result)
     if args.json:
         print(json.dumps(result))
     else:

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from benchmarks.oracle import write_result
+from benchmarks.common import write_result
 from vlgrasp_env.env import VLGraspClutterEnv
 
 BARS = {"floating": {"step_s": 0.35, "reset_s": 1.0}, "ur5e": {"step_s": 1.0}}

@@ -18,7 +18,6 @@ import itertools
 import json
 import os
 import sys
-import tempfile
 import time
 from collections import Counter
 from collections.abc import Sequence
@@ -29,6 +28,7 @@ import numpy as np
 import pybullet as pb
 from tqdm import tqdm
 
+from benchmarks.common import write_result
 from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping import AntipodalGraspProposer, GraspSet, PointCloud
 from vlgrasp_env.objects import ObjectCatalog
@@ -37,7 +37,6 @@ from vlgrasp_env.scene import Scene
 from vlgrasp_env.sim import Sim
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
 
-RESULTS = Path(__file__).parent / "results"
 TOP_K = 10
 MIN_VISIBLE_PIXELS = 15 * 15
 CLUTTER_OBJECTS = 15
@@ -291,18 +290,6 @@ def draw_grasp_frame(path: Path, size: int = 520) -> None:
         iio.imwrite(path, image)
     finally:
         pb.disconnect(client)
-
-
-def write_result(name: str, result: dict) -> Path:
-    """Write ``results/<name>.json`` atomically (temp file, then rename)."""
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    path = RESULTS / f"{name}.json"
-    fd, tmp = tempfile.mkstemp(dir=RESULTS, prefix=f".{name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        json.dump(result, f, indent=2, sort_keys=True)
-        f.write("\n")
-    os.replace(tmp, path)
-    return path
 
 
 def main(argv: Sequence[str] | None = None) -> int:

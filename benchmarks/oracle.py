@@ -14,35 +14,20 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import tempfile
 import time
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
+from benchmarks.common import write_result
 from vlgrasp_env.env import VLGraspClutterEnv
 from vlgrasp_env.testcases import list_test_cases, load_test_case
 
-RESULTS = Path(__file__).parent / "results"
 SUCCESS_BAR = 0.90
 MOTION_BAR = 2.5
-
-
-def write_result(name: str, result: dict[str, Any]) -> Path:
-    """Write ``benchmarks/results/<name>.json`` atomically (temporary file, then rename)."""
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    path = RESULTS / f"{name}.json"
-    fd, tmp = tempfile.mkstemp(dir=RESULTS, prefix=f".{name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as handle:
-        json.dump(result, handle, indent=2, sort_keys=True)
-        handle.write("\n")
-    os.replace(tmp, path)
-    return path
 
 
 def oracle_action(env: VLGraspClutterEnv, obs: dict[str, Any]) -> tuple[int, str]:

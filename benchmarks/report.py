@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import re
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+from vlgrasp_env.atomic import write_text_atomic
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "benchmarks" / "results"
@@ -230,10 +230,7 @@ def update_readme(text: str) -> None:
     if not pattern.search(readme):
         raise SystemExit(f"{README} has no {START} ... {END} block to update")
     new = pattern.sub(lambda _: f"{START}\n{text}{END}", readme)
-    fd, tmp = tempfile.mkstemp(dir=README.parent, prefix=".README.", suffix=".tmp")
-    with os.fdopen(fd, "w") as handle:
-        handle.write(new)
-    os.replace(tmp, README)
+    write_text_atomic(README, new)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -20,7 +20,7 @@ import numpy as np
 import pybullet as pb
 from tqdm import tqdm
 
-from benchmarks.grasp_quality import write_result
+from benchmarks.common import write_result
 from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping import AntipodalGraspProposer
 from vlgrasp_env.objects import ObjectCatalog

@@ -22,7 +22,6 @@ import argparse
 import json
 import os
 import platform
-import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -37,11 +36,13 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv
 from tqdm import tqdm
 
+from benchmarks.common import RESULTS
 from vlgrasp_agents.common.synthetic import SyntheticGroundingEnv
 from vlgrasp_agents.sac import DiscreteSAC
+from vlgrasp_env.atomic import write_json_atomic
 
 NAME = "synthetic_grounding"
-RESULTS = Path(__file__).parent / "results"
+
 ALGOS = ("sac", "ppo", "dqn")
 
 
@@ -265,15 +266,6 @@ def random_baseline(episodes: int) -> dict[str, float]:
     return evaluate(lambda obs, env: int(rng.choice(np.flatnonzero(env.action_masks()))), episodes, 10_000)
 
 
-def write_result(result: dict[str, Any], path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(result, fh, indent=2)
-    os.chmod(tmp, 0o644)  # mkstemp creates 0600; results are meant to be read by everyone
-    os.replace(tmp, path)
-
-
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--json", action="store_true", help="print one JSON object")
@@ -369,7 +361,7 @@ def main(argv: list[str] | None = None) -> int:
             )
             for w in args.timing_widths
         ]
-    write_result(result, args.out)
+    write_json_atomic(args.out, result)
     if args.json:
         print(json.dumps(result))
     else:

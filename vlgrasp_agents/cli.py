@@ -57,7 +57,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     import gymnasium as gym
 
     import vlgrasp_env  # noqa: F401  (registers the envs)
-    from vlgrasp_agents.evaluation import EvaluationReport, evaluate, write_json_atomic
+    from vlgrasp_agents.evaluation import EvaluationReport, evaluate
+    from vlgrasp_env.atomic import write_json_atomic
 
     cases = resolve_cases(args.cases)
     policy = make_policy(args.policy, args.seed)
@@ -85,7 +86,8 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     import imageio.v2 as imageio
 
     import vlgrasp_env
-    from vlgrasp_agents.evaluation import run_episode, write_json_atomic
+    from vlgrasp_agents.evaluation import run_episode
+    from vlgrasp_env.atomic import write_json_atomic
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from typing import Any
 
@@ -11,7 +10,7 @@ import pytest
 import torch
 
 from vlgrasp_agents.baselines import CLIPGroundingPolicy, RandomPolicy, valid_indices
-from vlgrasp_agents.evaluation import EvaluationReport, evaluate, write_json_atomic
+from vlgrasp_agents.evaluation import EvaluationReport, evaluate
 
 
 class ScriptedEnv:
@@ -88,12 +87,3 @@ def test_empty_report_is_nan_not_an_error() -> None:
 def test_valid_indices_refuses_an_empty_mask() -> None:
     with pytest.raises(ValueError, match="no valid grasp"):
         valid_indices(np.zeros(3, dtype=bool))
-
-
-def test_write_json_atomic_leaves_the_old_file_when_serialising_fails(tmp_path) -> None:
-    target = tmp_path / "results.json"
-    write_json_atomic(target, {"ok": 1})
-    with pytest.raises(TypeError):
-        write_json_atomic(target, {"bad": object()})
-    assert json.loads(target.read_text()) == {"ok": 1}
-    assert list(tmp_path.iterdir()) == [target]

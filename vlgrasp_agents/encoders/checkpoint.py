@@ -6,12 +6,12 @@ A checkpoint is a plain ``torch.save`` dict (loaded with ``weights_only=True``, 
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import torch
+
+from vlgrasp_env.atomic import atomic_path
 
 CHECKPOINT_FORMAT = "vlgrasp-embedded-encoder"
 CHECKPOINT_VERSION = 1
@@ -25,15 +25,8 @@ class CheckpointError(ValueError):
 def write_checkpoint(path: str | Path, payload: dict[str, Any]) -> Path:
     """Save atomically (temp file in the same folder, then ``os.replace``) so a crash leaves no half file."""
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    handle, temp_name = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
-    os.close(handle)
-    try:
-        torch.save(payload, temp_name)
-        os.replace(temp_name, target)
-    finally:
-        if os.path.exists(temp_name):
-            os.unlink(temp_name)
+    with atomic_path(target) as temp:
+        torch.save(payload, temp)
     return target
 
 

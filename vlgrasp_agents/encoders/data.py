@@ -12,8 +12,6 @@ object satisfies. A dataset is cached as one ``.npz`` next to a JSON description
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -22,6 +20,8 @@ from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
+
+from vlgrasp_env.atomic import atomic_path
 
 LAYOUTS = ("scattered", "cluttered")
 #: Objects per scene in the env's two stages (DESIGN.md §3).
@@ -67,10 +67,7 @@ class CropDataset:
     def save(self, path: str | Path) -> Path:
         """Write atomically (temp file, then ``os.replace``)."""
         target = Path(path)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        handle, temp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".npz", dir=target.parent)
-        os.close(handle)
-        try:
+        with atomic_path(target, suffix=".npz") as temp:
             np.savez_compressed(
                 temp,
                 crops=self.crops,
@@ -79,10 +76,6 @@ class CropDataset:
                 layouts=self.layouts,
                 info=np.array(json.dumps(self.info, sort_keys=True)),
             )
-            os.replace(temp, target)
-        finally:
-            if os.path.exists(temp):
-                os.unlink(temp)
         return target
 
     @staticmethod

@@ -10,14 +10,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from vlgrasp_agents.encoders.checkpoint import read_checkpoint
 from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS
 from vlgrasp_agents.encoders.text_tower import MINILM_SHA256, sha256_of
+from vlgrasp_env.atomic import write_text_atomic
 
 DEFAULT_RESULTS = Path(__file__).resolve().parents[2] / "benchmarks" / "results" / "encoder_zeroshot.json"
 DEFAULT_CARD = Path(__file__).with_name("MODEL_CARD.md")
@@ -146,10 +145,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=DEFAULT_CARD)
     args = parser.parse_args(argv)
     text = render(args.weights, args.results)
-    handle, temp = tempfile.mkstemp(prefix=f".{args.out.name}.", dir=args.out.parent)
-    with os.fdopen(handle, "w") as stream:
-        stream.write(text)
-    os.replace(temp, args.out)
+    write_text_atomic(args.out, text)
     print(f"wrote {args.out}")
     return 0
 

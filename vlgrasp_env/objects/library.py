@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import functools
 import json
-import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from vlgrasp_env.atomic import write_json_atomic
 from vlgrasp_env.objects.catalog import CATALOG_VERSION, ObjectCatalog, cache_root, generator_hash
 from vlgrasp_env.objects.spec import ObjectSpec
 
@@ -337,11 +337,7 @@ def _cached_extents() -> dict[str, tuple[float, float, float]]:
         pass
     out = {name: _extents(name) for name in sorted(_DEFS_BY_NAME)}
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".extents-", suffix=".json")
-        with os.fdopen(fd, "w") as f:
-            json.dump(out, f, indent=1, sort_keys=True)
-        os.replace(tmp, path)
+        write_json_atomic(path, out, indent=1, sort_keys=True)
     except OSError:  # a read-only cache still gives a working catalog
         pass
     return out

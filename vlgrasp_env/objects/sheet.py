@@ -111,13 +111,11 @@ def write_sheet(
     catalog: ObjectCatalog, out: Path, progress: bool = True, tile: int = 160, columns: int = 10
 ) -> Path:
     """Render the sheet and write it as PNG (temp file, then rename)."""
-    import os
-
     import imageio.v3 as iio
 
+    from vlgrasp_env.atomic import atomic_path
+
     image = contact_sheet(catalog, tile=tile, columns=columns, progress=progress)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp.png")
-    iio.imwrite(tmp, image)
-    os.replace(tmp, out)
+    with atomic_path(out, suffix=".png") as tmp:
+        iio.imwrite(tmp, image)
     return out

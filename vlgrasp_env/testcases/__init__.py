@@ -17,12 +17,12 @@ from __future__ import annotations
 import math
 import os
 import re
-import tempfile
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from vlgrasp_env.atomic import write_text_atomic
 from vlgrasp_env.scene import Pose
 
 HERE = Path(__file__).parent
@@ -176,18 +176,7 @@ def format_test_case(case: TestCase) -> str:
 
 def save_test_case(case: TestCase, path: str | os.PathLike[str]) -> Path:
     """Write ``case`` atomically (temporary file, then rename)."""
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(format_test_case(case))
-        os.replace(tmp, p)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return p
+    return write_text_atomic(path, format_test_case(case))
 
 
 def list_test_cases(split: str) -> list[Path]:

@@ -1,0 +1,47 @@
+"""Atomic file writes: a reader, or a crash, never leaves a half-written checkpoint, result or asset.
+
+Everything the project writes goes through :func:`atomic_path`: the writer fills a temporary file in the
+target's own folder (same file system, so the final ``os.replace`` is atomic), and the target appears only
+once the writer has finished without an exception.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+
+@contextmanager
+def atomic_path(path: str | os.PathLike[str], suffix: str = ".tmp") -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; on success it replaces ``path``, on failure it is deleted.
+
+    ``suffix`` lets writers that pick a format from the file name (imageio, ``np.savez``) see the right one.
+    """
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    handle, name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=suffix)
+    os.close(handle)
+    temp = Path(name)
+    try:
+        yield temp
+        os.chmod(temp, 0o644)  # mkstemp makes 0600 files; results and assets are meant to be shared
+        os.replace(temp, target)
+    finally:
+        temp.unlink(missing_ok=True)
+
+
+def write_text_atomic(path: str | os.PathLike[str], text: str) -> Path:
+    with atomic_path(path) as temp:
+        temp.write_text(text, encoding="utf-8")
+    return Path(path)
+
+
+def write_json_atomic(path: str | os.PathLike[str], data: Any, **dump_kwargs: Any) -> Path:
+    """JSON with a trailing newline; ``dump_kwargs`` go to :func:`json.dumps` (default: indent=2)."""
+    dump_kwargs.setdefault("indent", 2)
+    return write_text_atomic(path, json.dumps(data, **dump_kwargs) + "\n")
