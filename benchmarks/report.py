@@ -155,7 +155,7 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
         ],
     ),
     "Discrete SAC on the synthetic grounding task (no simulator, 20k env steps)": (
-        "python -m benchmarks.synthetic_grounding --json",
+        "python -m benchmarks.synthetic_grounding --json (update times: --timing-only, 1 torch thread)",
         [
             ("DiscreteSAC success", "synthetic_grounding", "algorithms.sac.success_rate", pct, ">= 95%"),
             (
@@ -182,14 +182,14 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ),
             (
                 "SAC update, batch 64, N 20, K 100, width 512 (s)",
-                "synthetic_grounding",
+                "synthetic_grounding_timing",
                 "update_timing.0.median_update_s",
                 num(".2f"),
                 "",
             ),
             (
                 "SAC update, same at width 256 (s)",
-                "synthetic_grounding",
+                "synthetic_grounding_timing",
                 "update_timing.1.median_update_s",
                 num(".2f"),
                 "",
