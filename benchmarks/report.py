@@ -157,10 +157,23 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
     "Discrete SAC on the synthetic grounding task (no simulator, 20k env steps)": (
         "python -m benchmarks.synthetic_grounding --json (update times: --timing-only, 1 torch thread)",
         [
-            ("DiscreteSAC success", "synthetic_grounding", "algorithms.sac.success_rate", pct, ">= 95%"),
+            (
+                "DiscreteSAC success (grasp-position encoding in the queries)",
+                "synthetic_grounding",
+                "algorithms.sac.success_rate",
+                pct,
+                ">= 95%",
+            ),
             (
                 "DiscreteSAC env steps to 95%",
                 "synthetic_grounding",
+                "algorithms.sac.steps_to_95pct_success",
+                num(".0f"),
+                "<= 20000",
+            ),
+            (
+                "DiscreteSAC env steps to 95%, paper's query MLP (--no-query-pe)",
+                "synthetic_grounding_paper_query",
                 "algorithms.sac.steps_to_95pct_success",
                 num(".0f"),
                 "<= 20000",
