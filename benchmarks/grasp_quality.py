@@ -17,7 +17,9 @@ import argparse
 import itertools
 import json
 import os
+import subprocess
 import sys
+import tempfile
 import time
 from collections import Counter
 from collections.abc import Sequence
@@ -189,6 +191,32 @@ def run_clutter(
     return coverage, top1
 
 
+_KERNEL_TIMER = """
+import json, time
+from vlgrasp_env.grasping import antipodal
+from vlgrasp_env.grasping.gripper_geometry import robotiq_geometry
+from vlgrasp_env.robots.primitive import PREGRASP_DISTANCE
+robotiq_geometry(sweep=PREGRASP_DISTANCE)
+start = time.perf_counter()
+antipodal.compile_kernels()
+print(json.dumps({"seconds": time.perf_counter() - start}))
+"""
+
+
+def kernel_first_call_s() -> dict[str, float]:
+    """Seconds a fresh process spends readying the proposer's compiled kernels: with an empty numba cache
+    (the compile, once per install) and then with that cache filled (every later process)."""
+    out: dict[str, float] = {}
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        for key in ("compile_empty_cache", "load_from_cache"):
+            run = subprocess.run(
+                [sys.executable, "-c", _KERNEL_TIMER], env=env, capture_output=True, text=True, check=True
+            )
+            out[key] = round(float(json.loads(run.stdout.strip().splitlines()[-1])["seconds"]), 3)
+    return out
+
+
 def _score_colour(score: float) -> tuple[int, int, int]:
     """Red (low) to green (high), RGB."""
     t = float(np.clip(score, 0.0, 1.0))
@@ -337,6 +365,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         draw_grasp_frame(args.figures / "grasp_frame.png")
     figure = None if args.figures is None else args.figures / "grasp_candidates.png"
     coverage, clutter_top1 = run_clutter(bench, catalog.names("seen"), scenes, tally, progress, figure)
+    first_call = kernel_first_call_s()
     clutter_ms = tally.proposal_ms[len(single_ms) :]
     clutter_cpu = tally.proposal_cpu_ms[len(single_cpu) :]
     result = {
@@ -357,6 +386,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "median_proposal_ms_clutter": float(np.median(clutter_ms)) if clutter_ms else None,
         "median_proposal_cpu_ms_single": float(np.median(single_cpu)) if single_cpu else None,
         "median_proposal_cpu_ms_clutter": float(np.median(clutter_cpu)) if clutter_cpu else None,
+        "kernel_first_call_s": first_call,
         "load_average_1min": round(os.getloadavg()[0], 2),
         "no_candidate_objects": sorted(set(tally.no_candidates)),
         "clutter_missed_objects": dict(sorted(Counter(tally.missed).items())),

@@ -244,3 +244,68 @@ def test_the_second_round_covers_places_the_first_left_bare(world: World) -> Non
     both = AntipodalGraspProposer(num_samples=2, extra_samples=60, seed=1).propose(world.cloud)
     assert len(_owners(world.cloud, first)) < len(world.bodies)
     assert _owners(world.cloud, both) == set(world.bodies)
+
+
+def _tilted_frames(n: int, rng: np.random.Generator) -> np.ndarray:
+    """Random proper rotations (any approach): the compiled checks must not assume a vertical one."""
+    return Rotation.random(n, random_state=int(rng.integers(1 << 30))).as_matrix()
+
+
+def _lane_sets(lanes: tuple[np.ndarray, np.ndarray, np.ndarray]) -> list[np.ndarray]:
+    """Per candidate, its lane rows (local point and normal) in a canonical order."""
+    local, nrm, mask = lanes
+    rows = [np.c_[local[k][mask[k]], nrm[k][mask[k]]] for k in range(len(mask))]
+    return [r[np.lexsort(r.T[::-1])] for r in rows]
+
+
+def test_the_compiled_lane_searches_find_exactly_the_numpy_points(world: World) -> None:
+    from scipy.spatial import cKDTree
+
+    from vlgrasp_env.grasping import antipodal
+
+    pts = world.cloud.points.astype(np.float32)
+    rng = np.random.default_rng(11)
+    nrm = rng.normal(size=pts.shape).astype(np.float32)
+    origins = pts[rng.choice(len(pts), 20, replace=False)]
+    vertical = _vertical_frames(20, rng).astype(np.float32)
+    reference = antipodal._lane_points_vertical(cKDTree(pts[:, :2]), pts, nrm, origins, vertical, 0.081)
+    grid = antipodal._Grid.build(pts, nrm)
+    compiled = antipodal._lane_points_vertical_compiled(grid, origins, vertical, 0.081)
+    assert reference[2].sum() > 20
+    for a, b in zip(_lane_sets(reference), _lane_sets(compiled), strict=True):
+        np.testing.assert_array_equal(a, b)  # bit for bit: the same float32 arithmetic
+    tilted = _tilted_frames(20, rng).astype(np.float32)
+    reference = antipodal._lane_points(pts, nrm, origins, tilted, 0.081)
+    compiled = antipodal._lane_points_compiled(pts, nrm, origins, tilted, 0.081)
+    assert reference[2].sum() > 20
+    for a, b in zip(_lane_sets(reference), _lane_sets(compiled), strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("vertical", [True, False])
+def test_the_compiled_collision_check_matches_the_numpy_check(world: World, vertical: bool) -> None:
+    from vlgrasp_env.grasping import antipodal, kernels
+
+    geo = AntipodalGraspProposer().geometry
+    pts = world.cloud.points.astype(np.float32)
+    rng = np.random.default_rng(7)
+    n = 60
+    base = pts[rng.choice(len(pts), n)].astype(np.float64) + rng.uniform(-0.02, 0.08, (n, 3))
+    frames = _vertical_frames(n, rng) if vertical else _tilted_frames(n, rng)
+    index = rng.integers(0, len(geo.gaps), n)
+    radius = float(np.hypot(*(antipodal.GRID_UPPER[:2] - antipodal.GRID_LOWER[:2]))) / 2 + 1e-3
+    expected = geo.cloud_hits(index, pts, base, frames)
+    assert expected.any() and not expected.all()  # the case tests both outcomes
+    got = kernels.swept_hits(
+        index,
+        pts,
+        base.astype(np.float32),
+        frames.astype(np.float32),
+        geo.swept,
+        antipodal.GRID_LOWER.astype(np.float32),
+        antipodal.GRID_UPPER.astype(np.float32),
+        np.float32(antipodal.GRID_RESOLUTION),
+        not vertical,
+        radius * radius if vertical else -1.0,
+    )
+    np.testing.assert_array_equal(expected, got)

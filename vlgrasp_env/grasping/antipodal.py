@@ -12,6 +12,7 @@ represented before any gets a second helping.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,10 +21,12 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
+from vlgrasp_env.grasping import kernels
 from vlgrasp_env.grasping.base import GraspSet, PointCloud
 from vlgrasp_env.grasping.cloud import clean_points, downsample_with_normals, orient_outwards
 from vlgrasp_env.grasping.gripper_geometry import (
     GRID_LOWER,
+    GRID_RESOLUTION,
     GRID_UPPER,
     GripperGeometry,
     robotiq_geometry,
@@ -203,9 +206,7 @@ class AntipodalGraspProposer:
         coarse: NDArray[np.float64],
     ) -> list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]]:
         order = self._sample_order(points, rng)
-        flat_tree, coarse_tree = cKDTree(points[:, :2]), cKDTree(coarse[:, :2])
-        trees = (tree, flat_tree, coarse_tree)
-        out = self._evaluate(points, normals, trees, order[: self.num_samples], table_z, coarse)
+        out = self._evaluate(points, normals, tree, order[: self.num_samples], table_z, coarse)
         if self.extra_samples <= 0:
             return out
         # second round on what is still bare: contacts sampled only where no grasp centre lies within
@@ -219,14 +220,14 @@ class AntipodalGraspProposer:
         bare[order[: self.num_samples]] = False
         extra = order[bare[order]][: self.extra_samples]
         if extra.size:
-            out += self._evaluate(points, normals, trees, extra, table_z, coarse, GUARANTEE_AXIS_TURNS_DEG)
+            out += self._evaluate(points, normals, tree, extra, table_z, coarse, GUARANTEE_AXIS_TURNS_DEG)
         return out
 
     def _evaluate(
         self,
         points: NDArray[np.float64],
         normals: NDArray[np.float64],
-        trees: tuple[cKDTree, cKDTree, cKDTree],
+        tree: cKDTree,
         samples: NDArray[np.intp],
         table_z: float,
         coarse: NDArray[np.float64],
@@ -234,10 +235,10 @@ class AntipodalGraspProposer:
         passes: tuple[tuple[float, float], ...] | None = None,
     ) -> list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]]:
         """Collision-free grasps at the sampled contacts: every pass of PASSES, retries only where needed."""
-        tree, flat_tree, coarse_tree = trees
         coarse32 = coarse.astype(np.float32)
         contacts, axes = self._contact_axes(points, normals, tree, samples, turns)
         pts32, nrm32 = points.astype(np.float32), normals.astype(np.float32)
+        grid = _Grid.build(pts32, nrm32)
         down = np.array([0.0, 0.0, -1.0])
         approach = down - (axes @ down)[:, None] * axes
         out: list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]] = []
@@ -263,13 +264,13 @@ class AntipodalGraspProposer:
                 margin = 0.11 + 0.22 * math.sin(math.radians(abs(tilt)))
                 lo_xy, hi_xy = at[:, :2].min(axis=0) - margin, at[:, :2].max(axis=0) + margin
                 if tilt == 0.0:
-                    # approach straight down: each lane is a vertical slab, found with a few small discs
-                    local, lane_nrm, lane = _lane_points_vertical(
-                        flat_tree, pts32, nrm32, at.astype(np.float32), rot, self.max_width
+                    # approach straight down: each lane is a vertical slab
+                    local, lane_nrm, lane = _lane_points_vertical_compiled(
+                        grid, at.astype(np.float32), rot, self.max_width
                     )
                 else:
                     near = np.all((points[:, :2] >= lo_xy) & (points[:, :2] <= hi_xy), axis=1)
-                    local, lane_nrm, lane = _lane_points(
+                    local, lane_nrm, lane = _lane_points_compiled(
                         pts32[near], nrm32[near], at.astype(np.float32), rot, self.max_width
                     )
                 centre, width, quality, ok = self._fit(at, frames, local, lane_nrm, lane, table_z, below_top)
@@ -278,15 +279,14 @@ class AntipodalGraspProposer:
                 if ok.any():
                     # collisions are checked on a coarser cloud: a finger cannot pass between its samples
                     if tilt == 0.0:
-                        cloud_c = coarse32
-                        pairs_c: tuple[NDArray[np.intp], NDArray[np.intp]] | None = _ball_pairs(
-                            coarse_tree, centre[ok, :2], grid_radius
-                        )
+                        # vertical approach: only points within grid_radius of the axis (seen from
+                        # above) can reach the gripper's grid box
+                        cloud_c, reach = coarse32, grid_radius
                     else:
                         near_c = np.all((coarse[:, :2] >= lo_xy) & (coarse[:, :2] <= hi_xy), axis=1)
-                        cloud_c, pairs_c = coarse32[near_c], None
+                        cloud_c, reach = coarse32[near_c], None
                     free[ok] = self._collision_free(
-                        cloud_c, pairs_c, at[ok], centre[ok], frames[ok], width[ok], table_z
+                        cloud_c, reach, at[ok], centre[ok], frames[ok], width[ok], table_z
                     )
                 tilt_cos = -frames[:, 2, 2]  # cosine of the approach's angle to gravity
                 for k in np.flatnonzero(free):
@@ -353,8 +353,8 @@ class AntipodalGraspProposer:
         # two bins, the gap between two objects of different heights leaves it empty)
         top_bin = np.full((c, nbins), np.inf)
         bottom_bin = np.full((c, nbins), -np.inf)
-        np.minimum.at(top_bin, (rows, bins), w[rows, cols])
-        np.maximum.at(bottom_bin, (rows, bins), w[rows, cols])
+        kernels.scatter_extreme_2d(top_bin, rows, bins, w[rows, cols], False)
+        kernels.scatter_extreme_2d(bottom_bin, rows, bins, w[rows, cols], True)
         prev = np.maximum.accumulate(np.where(occ, idx, -1), axis=1)
         prev = np.concatenate([np.full((c, 1), -1), prev[:, :-1]], axis=1)
         prev_top = np.take_along_axis(top_bin, np.maximum(prev, 0), axis=1)
@@ -390,7 +390,7 @@ class AntipodalGraspProposer:
                 across = np.hypot(n_local[:, 0], n_local[:, 1])
                 side = across > 0.3
                 seen[r[side]] = True
-                np.maximum.at(best, r[side], n_local[side, 0] * outward / across[side])
+                kernels.scatter_max_1d(best, r[side], n_local[side, 0] * outward / across[side])
             # an end whose observed normals all leave the friction cone is most often a neighbour's
             # surface or a noisy normal at a crease: kept, but ranked well below sound grasps
             in_cone = best >= self.cos_cone
@@ -401,7 +401,7 @@ class AntipodalGraspProposer:
     def _collision_free(
         self,
         cloud: NDArray[np.float32],
-        pairs: tuple[NDArray[np.intp], NDArray[np.intp]] | None,
+        reach: float | None,
         contact: NDArray[np.float64],
         centre: NDArray[np.float64],
         frame: NDArray[np.float64],
@@ -409,8 +409,8 @@ class AntipodalGraspProposer:
         table_z: float,
     ) -> NDArray[np.bool_]:
         """Per candidate: the open gripper misses the (coarse) cloud at the grasp and on the approach, and
-        the table. ``pairs`` (candidate, point) lists the cloud points that may reach each gripper
-        (None: all of them)."""
+        the table. ``reach``: only cloud points within this horizontal distance of the gripper base can
+        touch it (valid for a vertical approach; None: test every point)."""
         geo = self.geometry
         free = np.ones(len(centre), dtype=bool)
         if len(centre) == 0:
@@ -425,13 +425,18 @@ class AntipodalGraspProposer:
             free[sel] &= corners_z.min(axis=1) >= table_z + self.table_clearance - 0.002
         sel = np.flatnonzero(free)
         if sel.size:
-            if pairs is not None:
-                remap = np.full(len(centre), -1, dtype=np.intp)
-                remap[sel] = np.arange(len(sel))
-                k = remap[pairs[0]]
-                use = k >= 0
-                pairs = (k[use], pairs[1][use])
-            free[sel] = ~geo.cloud_hits(index[sel], cloud, base[sel], frame[sel], pairs)
+            free[sel] = ~kernels.swept_hits(
+                index[sel],
+                np.ascontiguousarray(cloud, dtype=np.float32),
+                np.ascontiguousarray(base[sel], dtype=np.float32),
+                np.ascontiguousarray(frame[sel], dtype=np.float32),
+                geo.swept,
+                GRID_LOWER.astype(np.float32),
+                GRID_UPPER.astype(np.float32),
+                np.float32(GRID_RESOLUTION),
+                reach is None,
+                -1.0 if reach is None else reach * reach,
+            )
         return free
 
     def _diverse_order(
@@ -567,6 +572,107 @@ def _lane_points(
     return _padded(c, r, np.c_[u[col, r], v[col, r], w].astype(np.float32), normals[col])
 
 
+@dataclass(frozen=True)
+class _Grid:
+    """The cloud sorted by cell of a 2-D (xy) grid, for the compiled vertical lane search."""
+
+    points: NDArray[np.float32]
+    normals: NDArray[np.float32]
+    cell_start: NDArray[np.int64]
+    origin: NDArray[np.float64]
+    cell: float
+    shape: NDArray[np.int64]
+
+    @staticmethod
+    def build(points: NDArray[np.float32], normals: NDArray[np.float32], cell: float = 0.01) -> _Grid:
+        xy = points[:, :2].astype(np.float64)
+        origin = xy.min(axis=0) if len(xy) else np.zeros(2)
+        idx = np.floor((xy - origin) / cell).astype(np.int64)
+        shape = idx.max(axis=0) + 1 if len(xy) else np.ones(2, dtype=np.int64)
+        key = idx[:, 0] * shape[1] + idx[:, 1]
+        order = np.argsort(key, kind="stable")
+        cell_start = np.searchsorted(key[order], np.arange(int(shape[0] * shape[1]) + 1)).astype(np.int64)
+        return _Grid(
+            np.ascontiguousarray(points[order]),
+            np.ascontiguousarray(normals[order]),
+            cell_start,
+            origin,
+            cell,
+            shape.astype(np.int64),
+        )
+
+
+def _lane_points_vertical_compiled(
+    grid: _Grid,
+    origins: NDArray[np.float32],
+    rot: NDArray[np.float32],
+    max_width: float,
+) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.bool_]]:
+    """:func:`_lane_points_vertical` as one compiled loop per candidate (the same points; their order
+    within a lane differs, which the fit does not depend on)."""
+    seg = 2.0 * max_width / LANE_DISCS
+    offsets = (np.arange(LANE_DISCS) + 0.5) * seg - max_width
+    seg_lo = (offsets - 0.5 * seg).astype(np.float32)
+    seg_hi = seg_lo + seg  # float32, as the numpy test computes it
+    c, n = len(origins), len(grid.points)
+    out = np.empty((c, max(n, 1), 3), dtype=np.float32)
+    out_nrm = np.empty((c, max(n, 1), 3), dtype=np.float32)
+    counts = kernels.lane_points_vertical(
+        grid.points,
+        grid.normals,
+        grid.cell_start,
+        grid.origin,
+        grid.cell,
+        grid.shape,
+        np.ascontiguousarray(origins),
+        np.ascontiguousarray(rot),
+        seg_lo,
+        seg_hi,
+        np.float32(PAD_HALF_WIDTH),
+        np.float32(max_width),
+        out,
+        out_nrm,
+    )
+    return _trimmed(counts, out, out_nrm)
+
+
+def _lane_points_compiled(
+    points: NDArray[np.float32],
+    normals: NDArray[np.float32],
+    origins: NDArray[np.float32],
+    rot: NDArray[np.float32],
+    max_width: float,
+) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.bool_]]:
+    """:func:`_lane_points` as one compiled loop per candidate (the same points, in point order)."""
+    rot_t = np.ascontiguousarray(rot.reshape(-1, 9).T)
+    args = (
+        np.ascontiguousarray(points),
+        np.ascontiguousarray(origins),
+        np.ascontiguousarray(rot),
+        np.einsum("cj,jc->c", origins, rot_t[0::3]).astype(np.float32),
+        np.einsum("cj,jc->c", origins, rot_t[1::3]).astype(np.float32),
+        np.float32(PAD_HALF_WIDTH),
+        np.float32(max_width),
+    )
+    c, n = len(origins), len(points)
+    out = np.empty((c, max(n, 1), 3), dtype=np.float32)
+    out_nrm = np.empty((c, max(n, 1), 3), dtype=np.float32)
+    counts = kernels.lane_points_general(*args, np.ascontiguousarray(normals), out, out_nrm)
+    return _trimmed(counts, out, out_nrm)
+
+
+def _trimmed(
+    counts: NDArray[np.int64], out: NDArray[np.float32], out_nrm: NDArray[np.float32]
+) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.bool_]]:
+    """Per-candidate rows filled from slot 0 (``counts`` each) as the padded arrays of :func:`_padded`."""
+    width = max(int(counts.max()) if len(counts) else 0, 1)
+    mask = np.arange(width)[None, :] < counts[:, None]
+    local, lane_nrm = out[:, :width].copy(), out_nrm[:, :width].copy()
+    local[~mask] = 1.0e3  # far outside every test
+    lane_nrm[~mask] = 0.0
+    return local, lane_nrm, mask
+
+
 def _padded(
     c: int, r: NDArray[np.intp], local: NDArray[np.float32], normals: NDArray[np.float32]
 ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.bool_]]:
@@ -617,3 +723,49 @@ def _clusters(points: NDArray[np.float64], tree: cKDTree, radius: float) -> NDAr
     graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
     _, labels = connected_components(graph, directed=False)
     return np.asarray(labels, dtype=np.intp)
+
+
+def compile_kernels() -> None:
+    """Compile (or load from numba's cache) every kernel the proposer calls, with the argument types of
+    the real calls, so that the first proposal pays nothing extra. Cheap once the cache exists."""
+    rng = np.random.default_rng(0)
+    pts = rng.uniform(-0.05, 0.05, (32, 3)).astype(np.float32)
+    nrm = np.tile(np.float32([0.0, 0.0, 1.0]), (32, 1))
+    origins = pts[:4].copy()
+    x = np.c_[np.ones(4), np.zeros(4), np.zeros(4)]
+    z = np.tile([0.0, 0.0, -1.0], (4, 1))
+    rot = np.stack([x, np.cross(z, x), z], axis=2).astype(np.float32)
+    _lane_points_vertical_compiled(_Grid.build(pts, nrm), origins, rot, 0.08)
+    _lane_points_compiled(pts, nrm, origins, rot, 0.08)
+    geo = robotiq_geometry(sweep=PREGRASP_DISTANCE)
+    for reach in (0.1, None):
+        kernels.swept_hits(
+            np.zeros(4, dtype=np.intp),
+            pts,
+            origins,
+            rot,
+            geo.swept,
+            GRID_LOWER.astype(np.float32),
+            GRID_UPPER.astype(np.float32),
+            np.float32(GRID_RESOLUTION),
+            reach is None,
+            -1.0 if reach is None else reach * reach,
+        )
+    # layouts as in the fit: rows straight from np.nonzero (strided), bins and selections contiguous
+    rows, cols = np.nonzero(np.ones((2, 3), dtype=bool))
+    target = np.zeros((2, 3))
+    kernels.scatter_extreme_2d(target, rows, cols.copy(), pts[:6, 0].copy(), False)
+    kernels.scatter_max_1d(target[0].copy(), rows.copy(), pts[:6, 0].copy())
+
+
+def kernel_signatures() -> int:
+    """How many compiled specialisations the kernels hold (a proposal after :func:`compile_kernels`
+    that adds one would have compiled during the proposal)."""
+    dispatchers = (
+        kernels.lane_points_vertical,
+        kernels.lane_points_general,
+        kernels.swept_hits,
+        kernels.scatter_extreme_2d,
+        kernels.scatter_max_1d,
+    )
+    return sum(len(d.signatures) for d in dispatchers)
