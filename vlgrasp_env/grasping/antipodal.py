@@ -730,7 +730,7 @@ def compile_kernels() -> None:
     the real calls, so that the first proposal pays nothing extra. Cheap once the cache exists."""
     rng = np.random.default_rng(0)
     pts = rng.uniform(-0.05, 0.05, (32, 3)).astype(np.float32)
-    nrm = np.tile(np.float32([0.0, 0.0, 1.0]), (32, 1))
+    nrm = np.tile(np.array([0.0, 0.0, 1.0], dtype=np.float32), (32, 1))
     origins = pts[:4].copy()
     x = np.c_[np.ones(4), np.zeros(4), np.zeros(4)]
     z = np.tile([0.0, 0.0, -1.0], (4, 1))
