@@ -3,11 +3,12 @@
     python -m benchmarks.oracle --cases seen,unseen --runs 3 --json
 
 The oracle knows which objects are targets: it takes the best grasp assigned to a target box, else the best
-grasp of the box nearest a target (clearing the way), else the best grasp overall. The random policy picks
-uniformly among the valid grasps. Success = a target grasped within the 8 attempts; motions = the mean
-number of grasps of the successful runs (the paper's Table I measures). Per episode the script also
-records why each attempt ended, so a shortfall can be traced to the proposer (no grasp on a visible
-target), the robot (grasps on the target that fail) or the arrangement (target not visible).
+grasp lying on a target, else the best grasp of the box nearest a target (clearing the way), else the best
+grasp overall, passing over grasps like one that already failed (see :func:`oracle_action`). The random
+policy picks uniformly among the valid grasps. Success = a target grasped within the 8 attempts;
+motions = the mean number of grasps of the successful runs (the paper's Table I measures). Per episode
+the script also records why each attempt ended, so a shortfall can be traced to the proposer (no grasp
+on a visible target), the robot (grasps on the target that fail) or the arrangement (target hidden).
 """
 
 from __future__ import annotations
@@ -30,25 +31,67 @@ SUCCESS_BAR = 0.90
 MOTION_BAR = 2.5
 
 
-def oracle_action(env: VLGraspClutterEnv, obs: dict[str, Any]) -> tuple[int, str]:
-    """The scripted choice and which rule made it ("target", "nearest", "any")."""
+#: A candidate this close to a grasp that already failed (position, rotation) would fail the same way.
+SAME_GRASP_M = 0.015
+SAME_GRASP_COS_HALF_ANGLE = float(np.cos(np.radians(20.0) / 2))
+
+
+def untried(grasps: Any, failed: Sequence[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
+    """(K,) bool: True for candidates unlike every grasp that already failed in this episode."""
+    fresh = np.ones(len(grasps), dtype=bool)
+    for position, quaternion in failed:
+        close = np.linalg.norm(grasps.positions - position, axis=1) < SAME_GRASP_M
+        aligned = np.abs(grasps.quaternions @ quaternion) > SAME_GRASP_COS_HALF_ANGLE
+        fresh &= ~(close & aligned)
+    return fresh
+
+
+def oracle_action(
+    env: VLGraspClutterEnv, obs: dict[str, Any], failed: Sequence[tuple[np.ndarray, np.ndarray]] = ()
+) -> tuple[int, str]:
+    """The scripted choice and which rule made it ("target", "owner", "nearest", "any").
+
+    Rules, in order: the best grasp that lies on a target (its nearest cloud point belongs to one) and is
+    assigned to a target box; the best grasp on a target that the box-grasp map leaves out (farther than d
+    from the box centre: a policy may still choose it); the best grasp assigned to a target box (it may
+    lie on a neighbour inside d); the best grasp of the box nearest a target
+    (clearing the way); the best grasp overall. Within each rule, grasps like one that already failed in
+    this episode are passed over while others remain.
+    """
     bodies = env.box_bodies
     bgm = np.asarray(obs["box_grasp_map"], dtype=bool)
     k = bgm.shape[1]
     scores = env.grasp_set.scores
+    fresh = untried(env.grasp_set, failed)
     targets = env.target_bodies
+
+    def best(candidates: np.ndarray) -> int | None:
+        candidates = np.asarray(candidates, dtype=np.intp)
+        if candidates.size == 0:
+            return None
+        pool = candidates[fresh[candidates]] if fresh[candidates].any() else candidates
+        return int(pool[np.argmax(scores[pool])])
+
     rows = [i for i, b in enumerate(bodies) if b in targets]
-    on_target = np.flatnonzero(bgm[rows].any(axis=0)) if rows else np.zeros(0, dtype=np.intp)
-    if len(on_target):
-        return int(on_target[np.argmax(scores[on_target])]), "target"
+    on_target = np.isin(env.grasp_owners(), list(targets))
+    assigned = bgm[rows].any(axis=0) if rows else np.zeros(k, dtype=bool)
+    choice = best(np.flatnonzero(on_target & assigned))
+    if choice is not None:
+        return choice, "target"
+    choice = best(np.flatnonzero(on_target))
+    if choice is not None:
+        return choice, "owner"
+    choice = best(np.flatnonzero(assigned))
+    if choice is not None:
+        return choice, "target"
     target_pos = np.array([env.body_position(b) for b in targets if env.scene and b in env.scene.bodies])
     with_grasps = [i for i in range(len(bodies)) if bgm[i].any()]
     if len(target_pos) and with_grasps:
         dist = [np.min(np.linalg.norm(target_pos - obs["box_positions"][i], axis=1)) for i in with_grasps]
-        row = with_grasps[int(np.argmin(dist))]
-        cols = np.flatnonzero(bgm[row])
-        return int(cols[np.argmax(scores[cols])]), "nearest"
-    return int(np.argmax(scores[:k])) if k else 0, "any"
+        choice = best(np.flatnonzero(bgm[with_grasps[int(np.argmin(dist))]]))
+        if choice is not None:
+            return choice, "nearest"
+    return (best(np.arange(k)) or 0) if k else 0, "any"
 
 
 def random_action(env: VLGraspClutterEnv, rng: np.random.Generator) -> int:
@@ -59,12 +102,13 @@ def run_episode(env: VLGraspClutterEnv, case: Any, seed: int, policy: str) -> di
     obs, info = env.reset(seed=seed, options={"test_case": case})
     rng = np.random.default_rng([seed, 7])
     attempts: list[dict[str, Any]] = []
+    failed: list[tuple[np.ndarray, np.ndarray]] = []
     terminated = truncated = False
     while not (terminated or truncated):
         if len(env.grasp_set) == 0:
             break
         if policy == "oracle":
-            action, rule = oracle_action(env, obs)
+            action, rule = oracle_action(env, obs, failed)
         else:
             action, rule = random_action(env, rng), "random"
         target_visible = bool(set(env.box_bodies.tolist()) & env.target_bodies)
@@ -72,7 +116,10 @@ def run_episode(env: VLGraspClutterEnv, case: Any, seed: int, policy: str) -> di
         on_target = int(np.isin(owners, list(env.target_bodies)).sum())
         rows = [i for i, b in enumerate(env.box_bodies) if b in env.target_bodies]
         assigned = int(np.asarray(obs["box_grasp_map"])[rows].any(axis=0).sum()) if rows else 0
+        tried = (env.grasp_set.positions[action].copy(), env.grasp_set.quaternions[action].copy())
         obs, _, terminated, truncated, info = env.step(action)
+        if info["outcome"] == "failed":
+            failed.append(tried)
         attempts.append(
             {
                 "rule": rule,
@@ -96,7 +143,7 @@ def run_episode(env: VLGraspClutterEnv, case: Any, seed: int, policy: str) -> di
 def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
     wins = [e for e in episodes if e["success"]]
     attempts = [a for e in episodes for a in e["attempts"]]
-    on_target = [a for a in attempts if a["rule"] == "target"]
+    on_target = [a for a in attempts if a["rule"] in ("target", "owner")]
     return {
         "episodes": len(episodes),
         "success_rate": len(wins) / len(episodes) if episodes else 0.0,
@@ -107,7 +154,9 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "target_rule_success": (
             sum(a["outcome"] == "target" for a in on_target) / len(on_target) if on_target else None
         ),
-        "no_grasp_on_visible_target": sum(a["rule"] != "target" and a["target_visible"] for a in attempts),
+        "no_grasp_on_visible_target": sum(
+            a["rule"] not in ("target", "owner") and a["target_visible"] for a in attempts
+        ),
         # Where the missing target grasps went: none proposed near the target's points (proposer), or
         # proposed on it but farther than d from its box centre (assignment), or the target not visible.
         "target_hidden": sum(not a["target_visible"] for a in attempts),
