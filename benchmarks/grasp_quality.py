@@ -9,6 +9,8 @@ the env's cameras (``vlgrasp_env.camera``), the candidates from the default prop
 pixels in the top view, the env's box rule) with at least one candidate, a candidate belonging to the object
 whose cloud points are nearest its centre; the top 10 of each scene are executed and their lift rate is
 reported per score bucket. Every proposal is timed (wall clock and process CPU time, with the load).
+Each pile's candidates are compared with those of the numpy reference path (``compiled=False``, untimed),
+and a fresh process's cost of readying the compiled kernels is measured with an empty and a filled cache.
 """
 
 from __future__ import annotations
@@ -60,6 +62,7 @@ class Tally:
     per_object: dict[str, list[bool]] = field(default_factory=dict)
     missed: list[str] = field(default_factory=list)
     clutter_by_score: list[tuple[float, bool]] = field(default_factory=list)
+    identical_to_numpy: list[bool] = field(default_factory=list)
 
 
 class Bench:
@@ -73,6 +76,8 @@ class Bench:
         self.cameras = [cam.top_down_camera(DEFAULT_WORKSPACE), *cam.oblique_cameras(DEFAULT_WORKSPACE)]
         options = {} if extra_samples is None else {"extra_samples": extra_samples}
         self.proposer = AntipodalGraspProposer(seed=seed, **options)
+        #: the numpy reference of the compiled loops, run (untimed) on every pile to check equality
+        self.reference = AntipodalGraspProposer(seed=seed, compiled=False, **options)
         self.rng = np.random.default_rng(seed)
 
     def observe(self) -> tuple[PointCloud, cam.CameraImage]:
@@ -145,6 +150,19 @@ def grasp_owners(cloud: PointCloud, grasps: GraspSet) -> np.ndarray:
     return np.asarray(cloud.object_ids)[idx]
 
 
+def same_grasps(a: GraspSet, b: GraspSet) -> bool:
+    """Bit-for-bit equal grasp sets (positions, quaternions, widths, scores, in the same order)."""
+    return all(
+        np.array_equal(x, y)
+        for x, y in (
+            (a.positions, b.positions),
+            (a.quaternions, b.quaternions),
+            (a.widths, b.widths),
+            (a.scores, b.scores),
+        )
+    )
+
+
 def run_clutter(
     bench: Bench,
     names: Sequence[str],
@@ -162,6 +180,7 @@ def run_clutter(
         bench.scene.remove_fallen()
         cloud, top = bench.observe()
         grasps = bench.propose(cloud, tally)
+        tally.identical_to_numpy.append(same_grasps(grasps, bench.reference.propose(cloud)))
         if figure is not None and not coverage:
             draw_candidates(bench, grasps, figure)
         ids, counts = np.unique(top.segmentation, return_counts=True)
@@ -387,6 +406,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         "median_proposal_cpu_ms_single": float(np.median(single_cpu)) if single_cpu else None,
         "median_proposal_cpu_ms_clutter": float(np.median(clutter_cpu)) if clutter_cpu else None,
         "kernel_first_call_s": first_call,
+        "clutter_identical_to_numpy": (
+            float(np.mean(tally.identical_to_numpy)) if tally.identical_to_numpy else None
+        ),
         "load_average_1min": round(os.getloadavg()[0], 2),
         "no_candidate_objects": sorted(set(tally.no_candidates)),
         "clutter_missed_objects": dict(sorted(Counter(tally.missed).items())),

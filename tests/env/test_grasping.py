@@ -309,3 +309,13 @@ def test_the_compiled_collision_check_matches_the_numpy_check(world: World, vert
         radius * radius if vertical else -1.0,
     )
     np.testing.assert_array_equal(expected, got)
+
+
+def test_the_compiled_proposer_gives_the_numpy_reference_candidates(world: World) -> None:
+    compiled = AntipodalGraspProposer(seed=4).propose(world.cloud)
+    reference = AntipodalGraspProposer(seed=4, compiled=False).propose(world.cloud)
+    assert len(compiled) > 5
+    np.testing.assert_array_equal(compiled.positions, reference.positions)
+    np.testing.assert_array_equal(compiled.quaternions, reference.quaternions)
+    np.testing.assert_array_equal(compiled.widths, reference.widths)
+    np.testing.assert_array_equal(compiled.scores, reference.scores)

@@ -86,6 +86,7 @@ class AntipodalGraspProposer:
         suppression_radius: float = 0.012,
         extra_samples: int = 100,
         geometry: GripperGeometry | None = None,
+        compiled: bool = True,
     ) -> None:
         if max_grasps < 0:
             raise ValueError(f"max_grasps must be >= 0, got {max_grasps}")
@@ -105,6 +106,8 @@ class AntipodalGraspProposer:
         self.suppression_radius = suppression_radius
         self.extra_samples = int(extra_samples)
         self.geometry = geometry or robotiq_geometry(sweep=PREGRASP_DISTANCE)
+        #: False runs the numpy reference of every compiled loop (the same candidates, slower): a check.
+        self.compiled = bool(compiled)
         #: Widest object the fingers can pass around with the executor's clearance on each side.
         self.max_width = self.geometry.max_opening - 0.004
 
@@ -265,12 +268,18 @@ class AntipodalGraspProposer:
                 lo_xy, hi_xy = at[:, :2].min(axis=0) - margin, at[:, :2].max(axis=0) + margin
                 if tilt == 0.0:
                     # approach straight down: each lane is a vertical slab
-                    local, lane_nrm, lane = _lane_points_vertical_compiled(
-                        grid, at.astype(np.float32), rot, self.max_width
-                    )
+                    if self.compiled:
+                        local, lane_nrm, lane = _lane_points_vertical_compiled(
+                            grid, at.astype(np.float32), rot, self.max_width
+                        )
+                    else:
+                        local, lane_nrm, lane = _lane_points_vertical(
+                            cKDTree(points[:, :2]), pts32, nrm32, at.astype(np.float32), rot, self.max_width
+                        )
                 else:
                     near = np.all((points[:, :2] >= lo_xy) & (points[:, :2] <= hi_xy), axis=1)
-                    local, lane_nrm, lane = _lane_points_compiled(
+                    lane_search = _lane_points_compiled if self.compiled else _lane_points
+                    local, lane_nrm, lane = lane_search(
                         pts32[near], nrm32[near], at.astype(np.float32), rot, self.max_width
                     )
                 centre, width, quality, ok = self._fit(at, frames, local, lane_nrm, lane, table_z, below_top)
@@ -353,8 +362,12 @@ class AntipodalGraspProposer:
         # two bins, the gap between two objects of different heights leaves it empty)
         top_bin = np.full((c, nbins), np.inf)
         bottom_bin = np.full((c, nbins), -np.inf)
-        kernels.scatter_extreme_2d(top_bin, rows, bins, w[rows, cols], False)
-        kernels.scatter_extreme_2d(bottom_bin, rows, bins, w[rows, cols], True)
+        if self.compiled:
+            kernels.scatter_extreme_2d(top_bin, rows, bins, w[rows, cols], False)
+            kernels.scatter_extreme_2d(bottom_bin, rows, bins, w[rows, cols], True)
+        else:
+            np.minimum.at(top_bin, (rows, bins), w[rows, cols])
+            np.maximum.at(bottom_bin, (rows, bins), w[rows, cols])
         prev = np.maximum.accumulate(np.where(occ, idx, -1), axis=1)
         prev = np.concatenate([np.full((c, 1), -1), prev[:, :-1]], axis=1)
         prev_top = np.take_along_axis(top_bin, np.maximum(prev, 0), axis=1)
@@ -390,7 +403,10 @@ class AntipodalGraspProposer:
                 across = np.hypot(n_local[:, 0], n_local[:, 1])
                 side = across > 0.3
                 seen[r[side]] = True
-                kernels.scatter_max_1d(best, r[side], n_local[side, 0] * outward / across[side])
+                if self.compiled:
+                    kernels.scatter_max_1d(best, r[side], n_local[side, 0] * outward / across[side])
+                else:
+                    np.maximum.at(best, r[side], n_local[side, 0] * outward / across[side])
             # an end whose observed normals all leave the friction cone is most often a neighbour's
             # surface or a noisy normal at a crease: kept, but ranked well below sound grasps
             in_cone = best >= self.cos_cone
@@ -425,6 +441,12 @@ class AntipodalGraspProposer:
             free[sel] &= corners_z.min(axis=1) >= table_z + self.table_clearance - 0.002
         sel = np.flatnonzero(free)
         if sel.size:
+            if not self.compiled:
+                pairs = None
+                if reach is not None:
+                    pairs = _ball_pairs(cKDTree(cloud[:, :2].astype(np.float64)), base[sel, :2], reach)
+                free[sel] = ~geo.cloud_hits(index[sel], cloud, base[sel], frame[sel], pairs)
+                return free
             free[sel] = ~kernels.swept_hits(
                 index[sel],
                 np.ascontiguousarray(cloud, dtype=np.float32),
