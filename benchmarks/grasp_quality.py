@@ -16,6 +16,7 @@ and a fresh process's cost of readying the compiled kernels is measured with an 
 from __future__ import annotations
 
 import argparse
+import copy
 import itertools
 import json
 import os
@@ -179,8 +180,10 @@ def run_clutter(
         bench.scene.drop_cluttered(chosen, bench.rng)
         bench.scene.remove_fallen()
         cloud, top = bench.observe()
+        rng_before = copy.deepcopy(bench.rng)  # the reference draws the same samples
         grasps = bench.propose(cloud, tally)
-        tally.identical_to_numpy.append(same_grasps(grasps, bench.reference.propose(cloud)))
+        reference = bench.reference.propose(cloud, DEFAULT_WORKSPACE, rng_before)
+        tally.identical_to_numpy.append(same_grasps(grasps, reference))
         if figure is not None and not coverage:
             draw_candidates(bench, grasps, figure)
         ids, counts = np.unique(top.segmentation, return_counts=True)
