@@ -70,13 +70,21 @@ def demo(session: nox.Session) -> None:
     session.run("vlgrasp", "demo", "--out", "demo_out", *session.posargs, env=OFFLINE)
 
 
-BENCHMARKS = ("env_speed", "oracle", "grasp_quality", "encoder_zeroshot", "synthetic_grounding", "table1")
+BENCHMARKS = (
+    "env_speed",
+    "robot_agreement",
+    "oracle",
+    "grasp_quality",
+    "encoder_zeroshot",
+    "synthetic_grounding",
+)
 
 
 @nox.session
 def bench(session: nox.Session) -> None:
-    """Every benchmark script under benchmarks/ that exists; results go to benchmarks/results/."""
+    """Every benchmark (or those named after --); results go to benchmarks/results/, tables to README."""
     _install(session)
     names = session.posargs or [name for name in BENCHMARKS if (ROOT / "benchmarks" / f"{name}.py").exists()]
     for name in names:
         session.run("python", "-m", f"benchmarks.{name}", "--json", env={**OFFLINE, **os.environ})
+    session.run("python", "-m", "benchmarks.report", "--update")
