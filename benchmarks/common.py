@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
@@ -13,3 +14,16 @@ RESULTS = Path(__file__).resolve().parent / "results"
 def write_result(name: str, result: dict[str, Any]) -> Path:
     """Write ``benchmarks/results/<name>.json`` atomically (sorted keys, so diffs stay small)."""
     return write_json_atomic(RESULTS / f"{name}.json", result, indent=2, sort_keys=True)
+
+
+def publish(name: str, result: dict[str, Any], as_json: bool) -> Path:
+    """Write the result, then print it: one JSON line with ``--json``, else one ``key value`` line each."""
+    path = write_result(name, result)
+    if as_json:
+        print(json.dumps(result, sort_keys=True))
+    else:
+        width = max(map(len, result), default=0) + 2
+        for key, value in result.items():
+            print(f"{key:{width}s} {value}")
+        print(f"written to {path}")
+    return path

@@ -33,7 +33,7 @@ import numpy as np
 import pybullet as pb
 from tqdm import tqdm
 
-from benchmarks.common import write_result
+from benchmarks.common import publish
 from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping import AntipodalGraspProposer, GraspSet, PointCloud
 from vlgrasp_env.objects import ObjectCatalog
@@ -421,13 +421,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "targets": TARGETS,
         "wall_s": round(time.perf_counter() - start, 1),
     }
-    path = write_result(args.name or ("grasp_quality_quick" if args.quick else "grasp_quality"), result)
-    if args.json:
-        print(json.dumps(result, sort_keys=True))
-    else:
-        for key, value in result.items():
-            print(f"{key:28s} {value}")
-        print(f"written to {path}")
+    publish(args.name or ("grasp_quality_quick" if args.quick else "grasp_quality"), result, args.json)
     return 0
 
 

@@ -11,7 +11,6 @@ lifted (or none); the robots agree when they lift the same body or both lift not
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from collections.abc import Sequence
@@ -20,7 +19,7 @@ import numpy as np
 import pybullet as pb
 from tqdm import tqdm
 
-from benchmarks.common import write_result
+from benchmarks.common import publish
 from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping import AntipodalGraspProposer
 from vlgrasp_env.objects import ObjectCatalog
@@ -134,13 +133,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         },
         "wall_s": round(time.perf_counter() - start, 1),
     }
-    path = write_result("robot_agreement", result)
-    if args.json:
-        print(json.dumps(result, sort_keys=True))
-    else:
-        for key, value in result.items():
-            print(f"{key:22s} {value}")
-        print(f"written to {path}")
+    publish("robot_agreement", result, args.json)
     return 0
 
 
