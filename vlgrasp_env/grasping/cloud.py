@@ -8,13 +8,14 @@ point's visibility from each viewpoint is decided by a coarse z-buffer built fro
 from __future__ import annotations
 
 import numpy as np
-import open3d as o3d
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from vlgrasp_env.grasping._open3d import import_open3d
 from vlgrasp_env.grasping.base import PointCloud
 from vlgrasp_env.workspace import Workspace
 
+o3d = import_open3d()
 o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
 
 #: Below this |cos| between a normal and the ray of the camera that saw it, the view's sign is not trusted.
