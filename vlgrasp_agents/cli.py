@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 SPLITS = ("seen", "unseen")
-POLICIES = ("clip-grounding", "random")
+POLICIES = ("vlg", "clip-grounding", "random")
 
 
 def _cmd_version(args: argparse.Namespace) -> int:
@@ -37,90 +37,165 @@ def resolve_cases(spec: Sequence[str]) -> list[Path]:
     return cases
 
 
-def make_policy(name: str, seed: int) -> Any:
-    from vlgrasp_agents.baselines import CLIPGroundingPolicy, RandomPolicy
+def make_policy(name: str, seed: int, checkpoint: str | None = None) -> Any:
+    """A registered policy (``vlgrasp_agents.registry``); errors name the choices."""
+    from vlgrasp_agents.registry import UnknownPolicyError
+    from vlgrasp_agents.registry import make_policy as make
+    from vlgrasp_agents.sac.agent import AgentFileError
 
-    if name == "random":
-        return RandomPolicy(seed)
-    if name == "clip-grounding":
-        from vlgrasp_agents.encoders import load_default_encoder
-
-        return CLIPGroundingPolicy(load_default_encoder(), seed)
-    raise SystemExit(f"vlgrasp: unknown policy {name!r}; choose one of {', '.join(POLICIES)}")
+    options = {"checkpoint": checkpoint} if checkpoint else {}
+    try:
+        return make(name, seed=seed, **options)
+    except UnknownPolicyError as error:
+        raise SystemExit(f"vlgrasp: {error}") from error
+    except TypeError as error:
+        raise SystemExit(f"vlgrasp: policy {name!r} does not take a checkpoint ({error})") from error
+    except AgentFileError as error:
+        raise SystemExit(f"vlgrasp: {error}") from error
 
 
 def _split_of(case: Path) -> str:
     return "unseen" if case.parent.name == "unseen" else "seen"
 
 
-def _cmd_evaluate(args: argparse.Namespace) -> int:
+def evaluate_policy(
+    name: str,
+    cases: Sequence[Path],
+    runs: int,
+    seed: int,
+    robot: str = "floating",
+    templates: str = "train",
+    checkpoint: str | None = None,
+) -> dict[str, Any]:
+    """Evaluate one policy on ``cases``, each split in its own env; per-split and overall summaries."""
     import gymnasium as gym
 
     import vlgrasp_env  # noqa: F401  (registers the envs)
     from vlgrasp_agents.evaluation import EvaluationReport, evaluate
-    from vlgrasp_env.atomic import write_json_atomic
 
-    cases = resolve_cases(args.cases)
-    policy = make_policy(args.policy, args.seed)
+    policy = make_policy(name, seed, checkpoint)
     report = EvaluationReport()
+    splits: dict[str, Any] = {}
     for split in SPLITS:
         split_cases = [c for c in cases if _split_of(c) == split]
         if not split_cases:
             continue
-        env = gym.make("VLGraspClutter-v0", split=split, robot=args.robot)
-        try:
-            part = evaluate(env, policy, split_cases, runs=args.runs, seed=args.seed)
-        finally:
-            env.close()
+
+        def factory(split: str = split) -> Any:
+            return gym.make("VLGraspClutter-v0", split=split, robot=robot, templates=templates)
+
+        part = evaluate(
+            factory, policy, split_cases, runs=runs, seed=seed, desc=f"{name} {split}", templates=templates
+        )
+        splits[split] = part.summary()
         report.episodes.extend(part.episodes)
-    result = {"policy": args.policy, "robot": args.robot, "runs_per_case": args.runs, **report.to_json()}
+    return {
+        "policy": name,
+        "checkpoint": checkpoint,
+        "robot": robot,
+        "templates": templates,
+        "runs_per_case": runs,
+        "seed": seed,
+        "splits": splits,
+        **report.to_json(),
+    }
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from vlgrasp_env.atomic import write_json_atomic
+
+    cases = resolve_cases(args.cases)
+    options = dict(runs=args.runs, seed=args.seed, robot=args.robot, templates=args.templates)
+    result = evaluate_policy(args.policy, cases, checkpoint=args.checkpoint, **options)
+    compared: dict[str, Any] = {}
+    for other in args.compare or []:
+        compared[other] = evaluate_policy(other, cases, **options)
+    if compared:
+        result["compare"] = {}
+        for other, data in compared.items():
+            ratios = {}
+            for split, summary in result["splits"].items():
+                theirs = data["splits"].get(split, {}).get("success_rate")
+                ours = summary["success_rate"]
+                ratios[split] = None if not theirs or ours is None else round(ours / theirs, 4)
+            result["compare"][other] = {
+                "splits": data["splits"],
+                "success_ratio": ratios,
+                "runs": data["runs"],
+            }
     if args.out:
         write_json_atomic(args.out, result)
-    print(json.dumps(report.summary(), indent=2))
+    brief = {
+        "policy": args.policy,
+        "templates": args.templates,
+        "splits": {k: {m: v[m] for m in ("success_rate", "success_ci95", "motion_number", "episodes")}
+                   for k, v in result["splits"].items()},
+    }
+    for other, data in result.get("compare", {}).items():
+        brief[other] = {
+            "splits": {k: {m: v[m] for m in ("success_rate", "motion_number")} for k, v in data["splits"].items()},
+            "success_ratio": data["success_ratio"],
+        }
+    print(json.dumps(brief, indent=2))
     return 0
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    """The main job on the embedded defaults: one test arrangement, a GIF and a summary."""
-    import gymnasium as gym
-    import imageio.v2 as imageio
-
+    """The main job on the embedded defaults: one episode of the shipped agent as GIF + MP4 + summary."""
     import vlgrasp_env
-    from vlgrasp_agents.evaluation import run_episode
+    from vlgrasp_agents.demo import run_demo
     from vlgrasp_env.atomic import write_json_atomic
 
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    case = resolve_cases([args.case])[0]
-    policy = make_policy(args.policy, args.seed)
-    env = gym.make("VLGraspClutter-v0", split=_split_of(case), render_mode="rgb_array")
-    frames: list[Any] = []
-    start = time.perf_counter()
-    try:
-        episode = run_episode(
-            env, policy, args.seed, {"test_case": case}, case_name=case.stem, frame_sink=frames.append
-        )
-    finally:
-        env.close()
-    seconds = time.perf_counter() - start
-    gif = out / "episode.gif"
-    tmp = gif.with_suffix(".tmp.gif")
-    imageio.mimsave(tmp, frames, duration=1.0, loop=0)
-    tmp.replace(gif)
-    summary = {
-        "vlgrasp": vlgrasp_env.__version__,
-        "policy": args.policy,
-        "test_case": str(case),
-        "instruction": episode.instruction,
-        "targets": list(episode.targets),
-        "grasped": list(episode.grasped),
-        "success": episode.success,
-        "motions": episode.grasps,
-        "seconds": round(seconds, 2),
-        "gif": str(gif),
-    }
+    policy = make_policy(args.policy, args.seed, args.checkpoint)
+    if args.instruction is not None:
+        summary = run_demo(policy, out, seed=args.seed, instruction=args.instruction, split=args.split)
+        summary["scene"] = f"random stage-II scene, seed {args.seed}"
+    else:
+        case = resolve_cases([args.case])[0]
+        summary = run_demo(policy, out, seed=args.seed, case=case, split=_split_of(case))
+        summary["test_case"] = str(case)
+    summary = {"vlgrasp": vlgrasp_env.__version__, "policy": args.policy, **summary}
     write_json_atomic(out / "summary.json", summary)
     print(json.dumps(summary, indent=2))
+    return 0
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    from vlgrasp_agents.training import train
+    from vlgrasp_agents.training.config import config_from_args
+
+    if args.resume:
+        given = [f for f in _config_flags() if getattr(args, f, None) is not None]
+        if given or args.config:
+            raise SystemExit(
+                f"vlgrasp: --resume continues a run with its own config.json; drop {', '.join(given) or '--config'}"
+            )
+        run_dir = train(None, args.resume, resume=True, progress=not args.quiet)
+    else:
+        config = config_from_args(args)
+        run_dir = train(config, args.run_dir, progress=not args.quiet)
+    print(f"run folder: {run_dir}")
+    summary = Path(run_dir) / "summary.json"
+    if summary.is_file():
+        data = json.loads(summary.read_text(encoding="utf-8"))
+        print(json.dumps({k: data[k] for k in ("episodes", "timesteps", "wall_s", "best_validation")}, indent=2))
+    return 0
+
+
+def _config_flags() -> list[str]:
+    from dataclasses import fields
+
+    from vlgrasp_agents.training.config import TrainConfig
+
+    return [f.name for f in fields(TrainConfig)]
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from vlgrasp_agents.training.curves import plot_runs
+
+    out = plot_runs(args.runs, args.out, window=args.window)
+    print(f"wrote {out}")
     return 0
 
 
@@ -132,18 +207,44 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="run the main job on the embedded defaults (GIF + summary)")
     demo.add_argument("--out", default="demo_out", help="output folder (default: demo_out)")
     demo.add_argument("--case", default="seen", help="'seen', 'unseen' (first shipped case) or a file")
-    demo.add_argument("--policy", default="clip-grounding", choices=POLICIES)
+    demo.add_argument("--instruction", default=None, help="run on a random scene with this instruction instead")
+    demo.add_argument("--split", default="seen", choices=SPLITS, help="object split of the random scene")
+    demo.add_argument("--policy", default="vlg", help=f"a registered policy ({', '.join(POLICIES)})")
+    demo.add_argument("--checkpoint", default=None, help="a trained policy file instead of the shipped one")
     demo.add_argument("--seed", type=int, default=0)
     demo.set_defaults(func=_cmd_demo)
 
     ev = sub.add_parser("evaluate", help="run a policy on test arrangements (Table I counting)")
-    ev.add_argument("policy", choices=POLICIES, help="which policy to evaluate")
+    ev.add_argument("policy", help=f"a registered policy ({', '.join(POLICIES)}, or your own)")
     ev.add_argument("--cases", nargs="+", default=["seen"], help="'seen', 'unseen' and/or arrangement files")
     ev.add_argument("--runs", type=int, default=15, help="runs per arrangement (paper: 15)")
     ev.add_argument("--robot", default="floating", choices=("floating", "ur5e"))
     ev.add_argument("--seed", type=int, default=0)
     ev.add_argument("--out", default=None, help="write the full JSON report here")
+    ev.add_argument("--checkpoint", default=None, help="a trained policy file (.pt) or DiscreteSAC .zip")
+    ev.add_argument("--templates", default="train", choices=("train", "novel"), help="instruction templates")
+    ev.add_argument("--compare", nargs="*", default=None, help="policies to evaluate in the same command")
     ev.set_defaults(func=_cmd_evaluate)
+
+    from vlgrasp_agents.training.config import PRESETS, add_config_arguments
+
+    tr = sub.add_parser(
+        "train",
+        help="train the VLG agent (curriculum, checkpoints, validation); see docs/training.md",
+        description="Train the VLG agent. Flags override the preset or file given by --config.",
+    )
+    tr.add_argument("--config", default=None, help=f"a preset ({', '.join(PRESETS)}) or a JSON/TOML file")
+    tr.add_argument("--run-dir", default=None, help="run folder (default: runs/<method>-seed<seed>-<time>)")
+    tr.add_argument("--resume", default=None, metavar="RUN_DIR", help="continue a run from its checkpoint")
+    tr.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_config_arguments(tr)
+    tr.set_defaults(func=_cmd_train)
+
+    pl = sub.add_parser("plot", help="training curves of runs (reward and success against episodes)")
+    pl.add_argument("runs", nargs="+", help="run folders")
+    pl.add_argument("--out", required=True, help="output image (.png, .pdf, .svg)")
+    pl.add_argument("--window", type=int, default=50, help="moving-average window in episodes")
+    pl.set_defaults(func=_cmd_plot)
     return parser
 
 

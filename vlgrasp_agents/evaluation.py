@@ -37,6 +37,10 @@ class EvaluationReport:
     episodes: list[EpisodeResult] = field(default_factory=list)
 
     @property
+    def successes(self) -> int:
+        return sum(e.success for e in self.episodes)
+
+    @property
     def success_rate(self) -> float:
         return float(np.mean([e.success for e in self.episodes])) if self.episodes else float("nan")
 
@@ -56,15 +60,37 @@ class EvaluationReport:
         }
 
     def summary(self) -> dict[str, Any]:
+        """Strict-JSON summary: a rate or motion number that does not exist (no runs, no success) is None."""
+        low, high = wilson_interval(self.successes, len(self.episodes))
         return {
-            "success_rate": self.success_rate,
-            "motion_number": self.motion_number,
+            "success_rate": finite_or_none(self.success_rate),
+            "success_ci95": [finite_or_none(low), finite_or_none(high)],
+            "motion_number": finite_or_none(self.motion_number),
             "episodes": len(self.episodes),
-            "per_case": self.per_case(),
+            "per_case": {
+                name: {k: finite_or_none(v) if isinstance(v, float) else v for k, v in row.items()}
+                for name, row in self.per_case().items()
+            },
         }
 
     def to_json(self) -> dict[str, Any]:
         return {**self.summary(), "runs": [asdict(e) for e in self.episodes]}
+
+
+def finite_or_none(value: float) -> float | None:
+    """``value``, or None where it is NaN or infinite (strict JSON has no NaN)."""
+    return float(value) if np.isfinite(value) else None
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """95% Wilson score interval of a success rate (NaN, NaN without runs)."""
+    if n <= 0:
+        return float("nan"), float("nan")
+    p = successes / n
+    denominator = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denominator
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denominator
+    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
 
 
 def run_episode(
@@ -104,6 +130,18 @@ def run_episode(
     )
 
 
+def novel_instruction(case: str | os.PathLike[str], catalog: Any, run: int = 0) -> str:
+    """The arrangement's keyword in the ``run``-th novel template that fits its keyword type."""
+    from vlgrasp_env.language import NOVEL_TEMPLATES
+    from vlgrasp_env.testcases import load_test_case
+
+    keyword, keyword_type = load_test_case(case, catalog).keyword(catalog)
+    if keyword is None or keyword_type is None:
+        raise ValueError(f"{case}: the instruction fits no known template, so it cannot be rephrased")
+    fitting = [t for t in NOVEL_TEMPLATES if keyword_type in t.keyword_types]
+    return fitting[run % len(fitting)].format(keyword)
+
+
 def evaluate(
     env: Any,
     policy: NativePolicy,
@@ -111,12 +149,31 @@ def evaluate(
     runs: int = 15,
     seed: int = 0,
     progress: bool = True,
+    desc: str = "evaluate",
+    templates: str = "train",
 ) -> EvaluationReport:
-    """Run every case ``runs`` times; run r of every case uses seed ``seed + r``."""
+    """Run every case ``runs`` times; run r of every case uses seed ``seed + r``.
+
+    ``env`` is an env or a zero-argument factory of one (built here and closed at the end), so the same
+    call can later run in a worker process that builds its own env. ``templates="novel"`` rephrases each
+    arrangement's instruction with a template training never used (same keyword; run r takes the r-th
+    fitting novel template), the paper's language-generalisation test.
+    """
+    if templates not in ("train", "novel"):
+        raise ValueError(f"templates {templates!r} is not one of 'train', 'novel'")
+    owned = not hasattr(env, "step") and callable(env)
+    environment = env() if owned else env
     report = EvaluationReport()
     jobs: Iterable[tuple[str | os.PathLike[str], int]] = [(c, r) for c in cases for r in range(runs)]
-    for case, run in tqdm(list(jobs), desc="evaluate", disable=not progress, unit="run"):
-        report.episodes.append(
-            run_episode(env, policy, seed + run, {"test_case": case}, case_name=Path(case).stem, run=run)
-        )
+    try:
+        for case, run in tqdm(list(jobs), desc=desc, disable=not progress, unit="run"):
+            options: dict[str, Any] = {"test_case": case}
+            if templates == "novel":
+                options["instruction"] = novel_instruction(case, environment.unwrapped.catalog, run)
+            report.episodes.append(
+                run_episode(environment, policy, seed + run, options, case_name=Path(case).stem, run=run)
+            )
+    finally:
+        if owned:
+            environment.close()
     return report

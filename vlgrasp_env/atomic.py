@@ -30,9 +30,25 @@ def atomic_path(path: str | os.PathLike[str], suffix: str = ".tmp") -> Iterator[
     try:
         yield temp
         os.chmod(temp, 0o644)  # mkstemp makes 0600 files; results and assets are meant to be shared
+        _fsync(temp)  # the bytes reach the disk before the name points at them (a power cut keeps the old)
         os.replace(temp, target)
+        _fsync(target.parent)
     finally:
         temp.unlink(missing_ok=True)
+
+
+def _fsync(path: Path) -> None:
+    """Flush a file (or a folder's entry list) to disk; folders cannot be opened on some platforms."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
 
 
 def write_text_atomic(path: str | os.PathLike[str], text: str) -> Path:

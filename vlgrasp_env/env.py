@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import string
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, SupportsFloat
 
@@ -163,6 +163,8 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         self._grasps = GraspSet()
         self._detections: Detections | None = None
         self.last_timings: dict[str, float] = {}
+        #: Called with each grasp phase's name while a grasp runs (videos; see ``vlgrasp demo``).
+        self.phase_hook: Callable[[str], None] | None = None
 
     # -- world ----------------------------------------------------------------------------------------
     def _build_world(self) -> Scene:
@@ -394,6 +396,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         before = {
             obj.body: np.array(Pose.from_body(obj.body, self.sim.client).position) for obj in scene.objects
         }
+        self.robot.on_phase = self.phase_hook
         outcome = self.robot.execute_grasp(
             g.positions[index], g.quaternions[index], float(g.widths[index]), scene.bodies
         )

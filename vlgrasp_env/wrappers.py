@@ -53,6 +53,34 @@ def decode_instruction(values: NDArray[np.integer] | str) -> str:
         raise ValueError(f"instruction bytes are not valid UTF-8: {raw!r}") from error
 
 
+def pad_observation(
+    obs: dict[str, Any], max_boxes: int, max_grasps: int, crop_shape: tuple[int, ...]
+) -> dict[str, Any]:
+    """The fixed-size layout of one native observation (see the module docstring); stateless, so agents
+    that act on native observations pad with it too."""
+    n_max, k_max = max_boxes, max_grasps
+    crops = np.asarray(obs["crops"], dtype=np.uint8).reshape(-1, *crop_shape)
+    grasps = np.asarray(obs["grasps"], dtype=np.float32).reshape(-1, 7)
+    n, k = min(len(crops), n_max), min(len(grasps), k_max)
+    bgm = np.asarray(obs["box_grasp_map"], dtype=np.int8).reshape(len(crops), len(grasps))
+    out: dict[str, Any] = {
+        "crops": np.zeros((n_max, *crop_shape), dtype=np.uint8),
+        "box_positions": np.zeros((n_max, 3), dtype=np.float32),
+        "box_mask": np.zeros(n_max, dtype=np.int8),
+        "grasps": np.zeros((k_max, 7), dtype=np.float32),
+        "grasp_mask": np.zeros(k_max, dtype=np.int8),
+        "box_grasp_map": np.zeros((n_max, k_max), dtype=np.int8),
+        "instruction": encode_instruction(str(obs["instruction"])),
+    }
+    out["crops"][:n] = crops[:n]
+    out["box_positions"][:n] = np.asarray(obs["box_positions"], dtype=np.float32).reshape(-1, 3)[:n]
+    out["box_mask"][:n] = 1
+    out["grasps"][:k] = grasps[:k]
+    out["grasp_mask"][:k] = 1
+    out["box_grasp_map"][:n, :k] = bgm[:n, :k]
+    return out
+
+
 class FixedSizeObservation(gym.Wrapper[dict[str, Any], np.int64, dict[str, Any], Any]):
     """Pad/cut boxes to ``max_boxes`` and grasps to ``max_grasps``, with masks (see the module docstring)."""
 
@@ -82,26 +110,8 @@ class FixedSizeObservation(gym.Wrapper[dict[str, Any], np.int64, dict[str, Any],
 
     def pad(self, obs: dict[str, Any]) -> dict[str, Any]:
         """The fixed-size form of one native observation."""
-        n_max, k_max = self.max_boxes, self.max_grasps
-        crops = np.asarray(obs["crops"], dtype=np.uint8).reshape(-1, *self.crop_shape)
-        grasps = np.asarray(obs["grasps"], dtype=np.float32).reshape(-1, 7)
-        n, k = min(len(crops), n_max), min(len(grasps), k_max)
-        bgm = np.asarray(obs["box_grasp_map"], dtype=np.int8).reshape(len(crops), len(grasps))
-        out: dict[str, Any] = {
-            "crops": np.zeros((n_max, *self.crop_shape), dtype=np.uint8),
-            "box_positions": np.zeros((n_max, 3), dtype=np.float32),
-            "box_mask": np.zeros(n_max, dtype=np.int8),
-            "grasps": np.zeros((k_max, 7), dtype=np.float32),
-            "grasp_mask": np.zeros(k_max, dtype=np.int8),
-            "box_grasp_map": np.zeros((n_max, k_max), dtype=np.int8),
-            "instruction": encode_instruction(str(obs["instruction"])),
-        }
-        out["crops"][:n] = crops[:n]
-        out["box_positions"][:n] = np.asarray(obs["box_positions"], dtype=np.float32).reshape(-1, 3)[:n]
-        out["box_mask"][:n] = 1
-        out["grasps"][:k] = grasps[:k]
-        out["grasp_mask"][:k] = 1
-        out["box_grasp_map"][:n, :k] = bgm[:n, :k]
+        out = pad_observation(obs, self.max_boxes, self.max_grasps, self.crop_shape)
+        k = int(out["grasp_mask"].sum())
         self._valid = k
         self._index_space.valid_count = k
         return out

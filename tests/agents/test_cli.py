@@ -12,14 +12,25 @@ def test_version_command(capsys: pytest.CaptureFixture[str]) -> None:
     assert capsys.readouterr().out.startswith("vlgrasp ")
 
 
-def test_demo_writes_a_gif_and_a_summary(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_demo_writes_a_gif_an_mp4_and_a_summary(tmp_path: Path) -> None:
     assert main(["demo", "--policy", "random", "--out", str(tmp_path)]) == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary == json.loads(capsys.readouterr().out)
     assert 1 <= summary["motions"] <= 8
     assert summary["instruction"] and summary["targets"]
-    frames = imageio.mimread(tmp_path / "episode.gif")
-    assert len(frames) == summary["motions"] + 1
+    frames = imageio.mimread(tmp_path / "episode.gif", memtest=False)
+    # a start frame, a chosen frame and an outcome frame per grasp, phases while grasping, a final frame
+    assert len(frames) >= 2 * summary["motions"] + 2
+    assert len(frames) == summary["frames"]
+    assert frames[0].shape[0] >= 480
+    assert (tmp_path / "episode.mp4").stat().st_size > 10_000
+
+
+def test_demo_on_a_random_scene_with_an_instruction(tmp_path: Path) -> None:
+    args = ["demo", "--policy", "random", "--out", str(tmp_path), "--instruction", "give me the banana"]
+    assert main(args) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["instruction"] == "give me the banana"
+    assert summary["targets"] == ["banana"]
 
 
 def test_cases_expand_splits_and_refuse_missing_files(tmp_path: Path) -> None:

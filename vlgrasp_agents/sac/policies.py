@@ -176,6 +176,7 @@ class DiscreteSACPolicy(BasePolicy):
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
+        data.pop("normalize_images", None)  # fixed to False here, not a constructor argument
         data.update(
             dict(
                 net_arch=self.net_arch,

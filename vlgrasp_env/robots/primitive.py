@@ -8,6 +8,7 @@ written once here, so the two robots can only disagree where their motion really
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 
 import numpy as np
 import pybullet as p
@@ -76,6 +77,10 @@ def approach_axis(quaternion: NDArray[np.float64]) -> NDArray[np.float64]:
 
 class GripperPrimitive(ABC):
     """A Robotiq 2F-85 that executes grasps; subclasses say how its base is moved."""
+
+    #: Called with the phase name ("pre-grasp", "descended", "closed", "lifted") during a grasp; for
+    #: figures and videos only (it must not touch the simulation).
+    on_phase: Callable[[str], None] | None = None
 
     def __init__(self, client: int, gripper: Robotiq2F85) -> None:
         self.client = client
@@ -147,6 +152,7 @@ class GripperPrimitive(ABC):
             self.reset()
             return GraspOutcome(None, 0, "collision")
 
+        self._phase("pre-grasp")
         steps = 0
         # descend along the approach axis
         blocked = False
@@ -163,6 +169,7 @@ class GripperPrimitive(ABC):
                 break
             self._step()
             steps += 1
+        self._phase("descended")
         # close until both pads press on something or the fingers stop
         g.drive(DRIVER_CLOSED, CLOSE_VELOCITY)
         for i in range(MAX_CLOSE_STEPS):
@@ -177,6 +184,7 @@ class GripperPrimitive(ABC):
         for _ in range(HOLD_STEPS):
             self._step()
             steps += 1
+        self._phase("closed")
         # lift straight up in the world
         held_pos = self._base_position()
         for s in trapezoid_profile(LIFT_HEIGHT, LIFT_SPEED, LIFT_ACCEL, TIME_STEP):
@@ -186,8 +194,13 @@ class GripperPrimitive(ABC):
         for _ in range(SETTLE_STEPS):
             self._step()
             steps += 1
+        self._phase("lifted")
         held = self._held_body(object_bodies, start_z)
         return GraspOutcome(held, steps, "grasped" if held is not None else "empty")
+
+    def _phase(self, name: str) -> None:
+        if self.on_phase is not None:
+            self.on_phase(name)
 
     def _held_body(self, object_bodies: list[int], start_z: dict[int, float]) -> int | None:
         """The body touching the pads that rose with the gripper; the one touching both pads wins ties."""

@@ -1,0 +1,162 @@
+"""Training: config and flags, a run folder, kill-and-resume equal to an uninterrupted run, bad checkpoints."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import fields
+from pathlib import Path
+
+import pytest
+
+from vlgrasp_agents.cli import main
+from vlgrasp_agents.training import CheckpointError, ConfigError, TrainConfig, load_config, train
+from vlgrasp_agents.training.config import add_config_arguments, config_from_args
+from vlgrasp_agents.training.curves import moving_average, plot_runs
+
+SMOKE = {"stage1_episodes": 2, "stage2_episodes": 2, "checkpoint_every": 2}
+
+
+def test_every_config_field_is_a_flag_and_flags_override_the_preset() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--config")
+    add_config_arguments(parser)
+    flags = {a.dest for a in parser._actions}
+    assert {f.name for f in fields(TrainConfig)} <= flags
+    args = parser.parse_args(["--config", "paper", "--seed", "3", "--net-arch", "64", "64"])
+    config = config_from_args(args)
+    assert (config.width, config.stage1_episodes, config.stage2_episodes) == (512, 500, 1500)
+    assert config.seed == 3 and config.net_arch == (64, 64)
+
+
+def test_config_files_and_bad_values_name_the_problem(tmp_path: Path) -> None:
+    (tmp_path / "a.json").write_text(json.dumps({"width": 64, "heads": 4}))
+    (tmp_path / "b.toml").write_text('method = "film"\nbatch_size = 8\n')
+    assert load_config(tmp_path / "a.json").width == 64
+    assert load_config(tmp_path / "b.toml").method == "film"
+    with pytest.raises(ConfigError, match="neither a preset"):
+        load_config(tmp_path / "missing.json")
+    (tmp_path / "c.json").write_text(json.dumps({"widht": 64}))
+    with pytest.raises(ConfigError, match="widht"):
+        load_config(tmp_path / "c.json")
+    with pytest.raises(ConfigError, match="method"):
+        TrainConfig(method="dqn")
+    with pytest.raises(ConfigError, match="divisible"):
+        TrainConfig(width=100, heads=8)
+    with pytest.raises(ConfigError, match="batch_size"):
+        load_config(None, batch_size=0)
+    with pytest.raises(ConfigError, match="must be int"):
+        load_config(None, width="wide")
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    run = tmp_path_factory.mktemp("train") / "run"
+    train(load_config("smoke", **SMOKE), run, progress=False)
+    return run
+
+
+def test_a_run_folder_holds_config_logs_checkpoint_and_policies(uninterrupted: Path) -> None:
+    for name in ("config.json", "episodes.csv", "validation.csv", "checkpoint.pt", "best_policy.pt",
+                 "final_policy.pt", "summary.json"):
+        assert (uninterrupted / name).is_file(), name
+    assert any((uninterrupted / "tb").iterdir())
+    rows = (uninterrupted / "episodes.csv").read_text().splitlines()
+    assert len(rows) == 1 + 4
+    assert [r.split(",")[1] for r in rows[1:]] == ["1", "1", "2", "2"]
+    summary = json.loads((uninterrupted / "summary.json").read_text())
+    assert summary["episodes"] == 4 and summary["wall_s"] > 0
+    assert summary["timings"]["steps"] == summary["timesteps"]
+
+
+def test_a_killed_run_resumes_to_the_same_episodes(uninterrupted: Path, tmp_path: Path) -> None:
+    run = tmp_path / "run"
+    flags = [f"--{k.replace('_', '-')}={v}" for k, v in SMOKE.items()]
+    command = [sys.executable, "-m", "vlgrasp_agents.cli", "train", "--config", "smoke", "--run-dir", str(run),
+               "--quiet", *flags]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 240
+    try:
+        while not (run / "checkpoint.pt").exists():
+            assert process.poll() is None, "training ended before its first checkpoint"
+            assert time.monotonic() < deadline, "no checkpoint within 240 s"
+            time.sleep(0.05)
+        os.kill(process.pid, signal.SIGKILL)
+    finally:
+        process.wait(timeout=30)
+    assert not (run / "summary.json").exists(), "the run finished before it was killed"
+    assert main(["train", "--resume", str(run), "--quiet"]) == 0
+    assert (run / "episodes.csv").read_text() == (uninterrupted / "episodes.csv").read_text()
+    assert json.loads((run / "summary.json").read_text())["episodes"] == 4
+
+
+def test_resume_refuses_a_damaged_or_missing_checkpoint(uninterrupted: Path, tmp_path: Path) -> None:
+    run = tmp_path / "copy"
+    run.mkdir()
+    (run / "config.json").write_text((uninterrupted / "config.json").read_text())
+    with pytest.raises(CheckpointError, match="no checkpoint"):
+        train(None, run, resume=True, progress=False)
+    data = (uninterrupted / "checkpoint.pt").read_bytes()
+    (run / "checkpoint.pt").write_bytes(data[: len(data) // 2])
+    with pytest.raises(CheckpointError, match="damaged"):
+        train(None, run, resume=True, progress=False)
+    with pytest.raises(FileExistsError, match="--resume"):
+        train(load_config("smoke"), run, progress=False)
+
+
+def test_plot_draws_the_curves_of_runs(uninterrupted: Path, tmp_path: Path) -> None:
+    out = plot_runs([uninterrupted], tmp_path / "curve.png", window=2)
+    assert out.stat().st_size > 5_000
+    assert moving_average(__import__("numpy").array([1.0, 0.0, 1.0, 1.0]), 2).tolist() == [1.0, 0.5, 0.5, 1.0]
+
+
+def test_a_trained_policy_evaluates_through_the_registry_and_the_cli(uninterrupted: Path, tmp_path: Path) -> None:
+    from vlgrasp_agents.registry import make_policy
+    from vlgrasp_agents.sac.agent import AgentFileError, SACGraspAgent
+    from vlgrasp_env.testcases import list_test_cases
+
+    policy_file = uninterrupted / "final_policy.pt"
+    agent = make_policy("vlg", seed=0, checkpoint=str(policy_file))
+    assert isinstance(agent, SACGraspAgent) and agent.max_grasps == 16
+    with pytest.raises(AgentFileError, match="SHA-256"):
+        SACGraspAgent.load(policy_file, sha256="0" * 64)
+    broken = tmp_path / "broken.pt"
+    broken.write_bytes(policy_file.read_bytes()[:1000])
+    with pytest.raises(AgentFileError, match="broken.pt"):
+        SACGraspAgent.load(broken)
+    out = tmp_path / "result.json"
+    case = str(list_test_cases("seen")[0])
+    args = ["evaluate", "vlg", "--checkpoint", str(policy_file), "--cases", case, "--runs", "1", "--out", str(out)]
+    assert main(args) == 0
+    result = json.loads(out.read_text())
+    assert result["splits"]["seen"]["episodes"] == 1
+    assert 1 <= result["runs"][0]["grasps"] <= 8
+
+
+def test_a_discrete_sac_zip_loads_as_an_agent(tmp_path: Path) -> None:
+    import gymnasium as gym
+    import numpy as np
+
+    from vlgrasp_agents.common.synthetic import SyntheticGroundingEnv
+    from vlgrasp_agents.sac import DiscreteSAC
+    from vlgrasp_agents.sac.agent import SACGraspAgent
+
+    env = SyntheticGroundingEnv(max_boxes=20, max_grasps=10, n_objects=(2, 4), feature_dim=512,
+                                grasps_per_object=(1, 2), stray_grasps=(0, 2))
+    tiny = {"fusion_kwargs": {"width": 16, "heads": 2, "grasp_hidden": 16, "position_hidden": 16}, "net_arch": [16]}
+    model = DiscreteSAC("VLGPolicy", env, policy_kwargs=tiny, learning_starts=5, batch_size=4, seed=0)
+    model.save(tmp_path / "model.zip")
+    agent = SACGraspAgent.load(tmp_path / "model.zip", max_grasps=50)
+    native = gym.make("VLGraspClutter-v0")
+    try:
+        obs, _ = native.reset(seed=0)
+        mask = native.unwrapped.action_masks()
+        assert mask[agent.act(obs, mask)]
+        assert agent.last_probs is not None and np.isclose(agent.last_probs.sum(), 1.0, atol=1e-5)
+    finally:
+        native.close()

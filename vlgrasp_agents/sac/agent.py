@@ -1,0 +1,227 @@
+"""A trained discrete-SAC grasp policy acting on the native observation (the ``NativePolicy`` protocol).
+
+Training works on the padded, encoded layout; evaluation, baselines and the demo drive policies on the
+native one. :class:`SACGraspAgent` joins the two: it pads an observation with the same layout the policy
+was trained on, encodes it with the frozen encoder, and asks the per-grasp actor for logits. The fusion and
+heads are applied per grasp, so the number of grasps at evaluation (``max_grasps``) may differ from the one
+used in training states; the padded layout is rebuilt here rather than through SB3's ``predict``, whose
+shape check would pin it.
+
+Files: :meth:`SACGraspAgent.save` writes a policy-only file (weights, the constructor arguments, the
+encoder's name and padding sizes), a few MB; :meth:`SACGraspAgent.load` reads it or a full
+:class:`~vlgrasp_agents.sac.DiscreteSAC` ``.zip`` saved by ``model.save``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import os
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch as th
+from numpy.typing import NDArray
+
+from vlgrasp_agents.common.masks import masked_argmax, masked_categorical
+from vlgrasp_agents.encoders.base import VisionLanguageEncoder
+from vlgrasp_agents.encoders.observation import ObservationEncoder
+from vlgrasp_agents.sac.policies import DiscreteSACPolicy
+from vlgrasp_env.atomic import atomic_path
+from vlgrasp_env.wrappers import pad_observation
+
+POLICY_FORMAT = "vlgrasp-sac-policy/1"
+
+
+class AgentFileError(ValueError):
+    """A policy file is missing, damaged or of another format; the message names the file."""
+
+
+def sha256_of(path: str | os.PathLike[str]) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def policy_to_tensors(obs: dict[str, Any], device: th.device | str = "cpu") -> dict[str, th.Tensor]:
+    """One encoded observation as a batch of one (B = 1) tensor dict."""
+    return {k: th.as_tensor(np.asarray(v)).unsqueeze(0).to(device) for k, v in obs.items()}
+
+
+def _is_sb3_zip(path: Path) -> bool:
+    """SB3's ``model.save`` archives hold a top-level ``data`` member; torch.save archives do not."""
+    if not zipfile.is_zipfile(path):
+        return False
+    try:
+        with zipfile.ZipFile(path) as archive:
+            return "data" in archive.namelist()
+    except zipfile.BadZipFile:
+        return False
+
+
+class SACGraspAgent:
+    """Greedy (or sampling) grasp choice of a trained :class:`DiscreteSACPolicy` on native observations.
+
+    :param policy: the trained policy (its fusion, actor and critics).
+    :param encoder: the frozen encoder the policy was trained with.
+    :param max_boxes: N of the padded layout (20 in training).
+    :param max_grasps: K at evaluation; every proposed grasp is a query when it is the proposer's maximum.
+    :param deterministic: argmax of the logits (evaluation) instead of sampling.
+    """
+
+    def __init__(
+        self,
+        policy: DiscreteSACPolicy,
+        encoder: VisionLanguageEncoder,
+        max_boxes: int = 20,
+        max_grasps: int = 100,
+        crop_size: int = 64,
+        deterministic: bool = True,
+        seed: int = 0,
+        metadata: dict[str, Any] | None = None,
+    ) -> None:
+        if max_boxes < 1 or max_grasps < 1:
+            raise ValueError(f"max_boxes and max_grasps must be >= 1, got {max_boxes}, {max_grasps}")
+        self.policy = policy
+        self.policy.set_training_mode(False)
+        self.encoder = ObservationEncoder(encoder)
+        self.max_boxes = int(max_boxes)
+        self.max_grasps = int(max_grasps)
+        self.crop_shape = (int(crop_size), int(crop_size), 3)
+        self.deterministic = deterministic
+        self._seed = seed
+        self._generator = th.Generator().manual_seed(seed)
+        self.metadata = dict(metadata or {})
+        self.last_attention: NDArray[np.float32] | None = None
+        self.last_probs: NDArray[np.float32] | None = None
+
+    # -- NativePolicy ---------------------------------------------------------------------------------
+    def reset(self, seed: int | None = None) -> None:
+        self._generator = th.Generator().manual_seed(self._seed if seed is None else int(seed))
+
+    def encode(self, observation: dict[str, Any]) -> dict[str, Any]:
+        """The padded, encoded form of a native observation (what the policy reads)."""
+        padded = pad_observation(observation, self.max_boxes, self.max_grasps, self.crop_shape)
+        return self.encoder.encode_batch([padded])[0]
+
+    def act(self, observation: dict[str, Any], action_mask: NDArray[np.bool_]) -> int:
+        encoded = self.encode(observation)
+        batch = policy_to_tensors(encoded, self.policy.device)
+        limit = np.zeros(self.max_grasps, dtype=bool)
+        mask = np.asarray(action_mask, dtype=bool)[: self.max_grasps]
+        limit[: mask.shape[0]] = mask
+        batch["grasp_mask"] = batch["grasp_mask"] * th.as_tensor(limit, dtype=batch["grasp_mask"].dtype)
+        with th.no_grad():
+            out = self.policy.fuse(batch, need_weights=True)
+            logits = self.policy.actor(out.features)
+            valid = self.policy.grasp_mask(batch)
+            probs, _ = masked_categorical(logits, valid)
+            if self.deterministic:
+                index = masked_argmax(logits, valid)
+            else:
+                index = th.multinomial(probs, 1, generator=self._generator).squeeze(-1)
+        self.last_probs = probs[0].cpu().numpy()
+        self.last_attention = None if out.attention is None else out.attention[0].cpu().numpy()
+        choice = int(index[0])
+        if choice >= mask.shape[0] or not mask[choice]:
+            raise RuntimeError(f"the policy chose grasp {choice}, which the action mask excludes")
+        return choice
+
+    # -- files ----------------------------------------------------------------------------------------
+    def save(self, path: str | os.PathLike[str], **metadata: Any) -> Path:
+        """Write the policy-only file atomically (weights + what is needed to rebuild and pad)."""
+        payload = {
+            "format": POLICY_FORMAT,
+            "policy": self.policy._get_constructor_parameters(),
+            "state_dict": self.policy.state_dict(),
+            "max_boxes": self.max_boxes,
+            "max_grasps": self.max_grasps,
+            "crop_size": self.crop_shape[0],
+            "metadata": {**self.metadata, **metadata},
+        }
+        with atomic_path(path, suffix=".pt") as temp:
+            th.save(payload, temp)
+        return Path(path)
+
+    @classmethod
+    def load(
+        cls,
+        path: str | os.PathLike[str],
+        encoder: VisionLanguageEncoder | None = None,
+        sha256: str | None = None,
+        max_grasps: int | None = None,
+        deterministic: bool = True,
+        seed: int = 0,
+    ) -> SACGraspAgent:
+        """Load a policy file (``.pt`` from :meth:`save`) or a ``DiscreteSAC`` ``.zip``.
+
+        ``sha256``, when given, must match the file (the shipped agent's model card publishes it). The
+        embedded default encoder is used when ``encoder`` is None.
+        """
+        file = Path(path)
+        if not file.is_file():
+            raise AgentFileError(f"no policy file at {file} (a .pt from SACGraspAgent.save or a DiscreteSAC .zip)")
+        if sha256 is not None:
+            actual = sha256_of(file)
+            if actual != sha256:
+                raise AgentFileError(
+                    f"{file} has SHA-256 {actual}, expected {sha256}: the file is damaged or was replaced; "
+                    "reinstall the package or retrain it"
+                )
+        if encoder is None:
+            from vlgrasp_agents.encoders import load_default_encoder
+
+            encoder = load_default_encoder()
+        if _is_sb3_zip(file):
+            return cls._from_sb3_zip(file, encoder, max_grasps, deterministic, seed)
+        try:
+            payload = th.load(io.BytesIO(file.read_bytes()), map_location="cpu", weights_only=False)
+        except Exception as error:  # noqa: BLE001 - torch raises many kinds for a damaged file
+            raise AgentFileError(f"{file} is not a readable policy file (damaged or another format): {error}") from error
+        if not isinstance(payload, dict) or payload.get("format") != POLICY_FORMAT:
+            raise AgentFileError(f"{file} is not a {POLICY_FORMAT} file")
+        kwargs = dict(payload["policy"])
+        policy = DiscreteSACPolicy(**kwargs)
+        try:
+            policy.load_state_dict(payload["state_dict"])
+        except RuntimeError as error:
+            raise AgentFileError(f"{file}: weights do not fit the stored architecture: {error}") from error
+        if not all(bool(th.isfinite(p).all()) for p in policy.state_dict().values() if p.is_floating_point()):
+            raise AgentFileError(f"{file} holds non-finite weights; it is damaged")
+        return cls(
+            policy,
+            encoder,
+            max_boxes=int(payload["max_boxes"]),
+            max_grasps=int(max_grasps or payload["max_grasps"]),
+            crop_size=int(payload.get("crop_size", 64)),
+            deterministic=deterministic,
+            seed=seed,
+            metadata=dict(payload.get("metadata", {})),
+        )
+
+    @classmethod
+    def _from_sb3_zip(
+        cls,
+        file: Path,
+        encoder: VisionLanguageEncoder,
+        max_grasps: int | None,
+        deterministic: bool,
+        seed: int,
+    ) -> SACGraspAgent:
+        from vlgrasp_agents.sac.sac import DiscreteSAC
+
+        model = DiscreteSAC.load(file, device="cpu")
+        n_max = int(model.observation_space["box_features"].shape[0])  # type: ignore[index]
+        k_max = int(model.observation_space["grasps"].shape[0])  # type: ignore[index]
+        return cls(
+            model.policy,
+            encoder,
+            max_boxes=n_max,
+            max_grasps=int(max_grasps or k_max),
+            deterministic=deterministic,
+            seed=seed,
+        )

@@ -1,0 +1,243 @@
+"""The training configuration: one typed dataclass, named presets, files, and CLI flags made from it.
+
+Every field of :class:`TrainConfig` is a ``vlgrasp train`` flag (``stage1_episodes`` -> ``--stage1-episodes``),
+so the parser can never drift from the config. Precedence: the preset or file given by ``--config``, then
+the flags given on the command line. The resolved config is saved as ``config.json`` in the run folder.
+
+Presets:
+- ``default``: what this project measured to train well on 2 CPU cores inside the time bar (see the model
+  card of the shipped agent for each difference from ``paper`` and its measured effect);
+- ``paper``: the paper's schedule and network (stage I 500 episodes, stage II 1,500; width 512, 8 heads, 1
+  layer; Adam 3e-4, gamma 0.99, alpha from 0.2) with the reference code's replay settings (a 512-transition
+  buffer, batch 1, one update per step, every proposed grasp a query);
+- ``smoke``: a few episodes with a tiny network, for tests and for checking an installation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import tomllib
+import typing
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+METHODS: dict[str, dict[str, Any]] = {
+    # method name -> (fusion mode, CLIP-guided prior on or off)
+    "vlg": {"mode": "vlg", "prior": False},
+    "vlg-prior": {"mode": "vlg", "prior": True},
+    "position-key": {"mode": "position_key", "prior": False},
+    "film": {"mode": "film", "prior": False},
+}
+
+
+class ConfigError(ValueError):
+    """A config value, file or preset is wrong; the message names it."""
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Everything a training run depends on (episode seeds included), so a run is reproducible."""
+
+    method: str = field(default="vlg", metadata={"help": f"one of {', '.join(METHODS)}"})
+    stage1_episodes: int = field(default=250, metadata={"help": "stage I: 8 scattered objects, <= 5 grasps"})
+    stage2_episodes: int = field(default=750, metadata={"help": "stage II: 15 cluttered objects, <= 8 grasps"})
+    seed: int = field(default=0, metadata={"help": "seeds episodes, network init and sampling"})
+    split: str = field(default="seen", metadata={"help": "object split trained on"})
+    templates: str = field(default="train", metadata={"help": "instruction templates trained on"})
+    robot: str = field(default="floating", metadata={"help": "floating or ur5e"})
+    width: int = field(default=256, metadata={"help": "fusion width"})
+    heads: int = field(default=8, metadata={"help": "attention heads"})
+    layers: int = field(default=1, metadata={"help": "cross-attention blocks"})
+    grasp_hidden: int = field(default=256, metadata={"help": "first hidden size of the query MLP"})
+    position_hidden: int = field(default=256, metadata={"help": "hidden size of the key position MLP"})
+    net_arch: tuple[int, ...] = field(default=(256,), metadata={"help": "hidden sizes of actor/critic heads"})
+    learning_rate: float = field(default=3e-4, metadata={"help": "Adam step size"})
+    gamma: float = field(default=0.99, metadata={"help": "discount"})
+    tau: float = field(default=0.005, metadata={"help": "target network update rate"})
+    ent_coef_init: float = field(default=0.2, metadata={"help": "initial entropy coefficient (learned)"})
+    target_entropy_ratio: float = field(default=0.5, metadata={"help": "target entropy / log(valid grasps)"})
+    buffer_size: int = field(default=10_000, metadata={"help": "replay buffer transitions"})
+    batch_size: int = field(default=32, metadata={"help": "replay batch"})
+    learning_starts: int = field(default=100, metadata={"help": "random valid grasps before learning"})
+    train_freq: int = field(default=1, metadata={"help": "env steps between updates"})
+    gradient_steps: int = field(default=1, metadata={"help": "gradient steps per update"})
+    max_boxes: int = field(default=20, metadata={"help": "N of the padded layout"})
+    train_grasps: int = field(default=48, metadata={"help": "grasp queries per training state (best first)"})
+    eval_grasps: int = field(default=100, metadata={"help": "grasp queries per state in evaluation"})
+    prior_episodes: int = field(default=800, metadata={"help": "episodes with the CLIP-guided KL (vlg-prior)"})
+    prior_weight: float = field(default=1.0, metadata={"help": "weight of the CLIP-guided KL"})
+    prior_scale: float = field(default=100.0, metadata={"help": "logit scale of the box similarity prior"})
+    checkpoint_every: int = field(default=50, metadata={"help": "episodes between checkpoints"})
+    validation_every: int = field(default=125, metadata={"help": "episodes between validations (0: off)"})
+    validation_scenes: int = field(default=20, metadata={"help": "random stage-II scenes per validation"})
+    torch_threads: int = field(default=1, metadata={"help": "torch threads (1 is fastest on 2 cores)"})
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ConfigError(f"method {self.method!r} is not one of {', '.join(METHODS)}")
+        if self.split not in ("seen", "unseen"):
+            raise ConfigError(f"split {self.split!r} is not one of 'seen', 'unseen'")
+        if self.templates not in ("train", "novel", "all"):
+            raise ConfigError(f"templates {self.templates!r} is not one of 'train', 'novel', 'all'")
+        if self.robot not in ("floating", "ur5e"):
+            raise ConfigError(f"robot {self.robot!r} is not one of 'floating', 'ur5e'")
+        positive = (
+            "width heads layers grasp_hidden position_hidden buffer_size batch_size train_freq gradient_steps "
+            "max_boxes train_grasps eval_grasps checkpoint_every validation_scenes torch_threads"
+        ).split()
+        for name in positive:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ConfigError(f"{name} must be an integer >= 1, got {value!r}")
+        for name in ("stage1_episodes", "stage2_episodes", "learning_starts", "prior_episodes", "validation_every"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ConfigError(f"{name} must be an integer >= 0, got {value!r}")
+        if self.total_episodes < 1:
+            raise ConfigError("stage1_episodes + stage2_episodes must be >= 1")
+        if self.width % self.heads:
+            raise ConfigError(f"width {self.width} must be divisible by heads {self.heads}")
+        if not 0 < self.gamma <= 1:
+            raise ConfigError(f"gamma must be in (0, 1], got {self.gamma}")
+        if self.learning_rate <= 0 or self.ent_coef_init <= 0:
+            raise ConfigError("learning_rate and ent_coef_init must be > 0")
+        if self.batch_size > self.buffer_size:
+            raise ConfigError(f"batch_size {self.batch_size} exceeds buffer_size {self.buffer_size}")
+
+    @property
+    def total_episodes(self) -> int:
+        return self.stage1_episodes + self.stage2_episodes
+
+    def stage_of(self, episode: int) -> int:
+        """Curriculum stage of episode ``episode`` (0-based)."""
+        return 1 if episode < self.stage1_episodes else 2
+
+    def to_dict(self) -> dict[str, Any]:
+        data = dataclasses.asdict(self)
+        data["net_arch"] = list(self.net_arch)
+        return data
+
+    def replace(self, **changes: Any) -> TrainConfig:
+        return dataclasses.replace(self, **_coerce(changes))
+
+
+PRESETS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "paper": {
+        "stage1_episodes": 500,
+        "stage2_episodes": 1500,
+        "width": 512,
+        "heads": 8,
+        "layers": 1,
+        "buffer_size": 512,
+        "batch_size": 1,
+        "learning_starts": 1,
+        "train_grasps": 100,
+        "checkpoint_every": 100,
+        "validation_every": 250,
+    },
+    "smoke": {
+        "stage1_episodes": 2,
+        "stage2_episodes": 2,
+        "width": 16,
+        "heads": 2,
+        "grasp_hidden": 16,
+        "position_hidden": 16,
+        "net_arch": [16],
+        "buffer_size": 64,
+        "batch_size": 4,
+        "learning_starts": 4,
+        "train_grasps": 16,
+        "eval_grasps": 16,
+        "checkpoint_every": 2,
+        "validation_every": 2,
+        "validation_scenes": 1,
+        "prior_episodes": 2,
+    },
+}
+
+
+def _field_types() -> dict[str, Any]:
+    return typing.get_type_hints(TrainConfig)
+
+
+def _coerce(values: dict[str, Any]) -> dict[str, Any]:
+    """Check names and turn lists into tuples; unknown keys are an error naming them."""
+    known = {f.name for f in fields(TrainConfig)}
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise ConfigError(f"unknown config keys {unknown}; valid keys: {sorted(known)}")
+    out = dict(values)
+    if "net_arch" in out:
+        out["net_arch"] = tuple(int(v) for v in out["net_arch"])
+    types = _field_types()
+    for key, value in out.items():
+        want = types[key]
+        if want is float and isinstance(value, int) and not isinstance(value, bool):
+            out[key] = float(value)
+        elif want in (int, float, str) and not isinstance(value, want):
+            raise ConfigError(f"config key {key!r} must be {want.__name__}, got {value!r}")
+        elif want is int and isinstance(value, bool):
+            raise ConfigError(f"config key {key!r} must be int, got {value!r}")
+    return out
+
+
+def load_config(spec: str | os.PathLike[str] | None = None, **overrides: Any) -> TrainConfig:
+    """A preset name (``default``, ``paper``, ``smoke``) or a JSON / TOML file, then ``overrides``."""
+    base: dict[str, Any] = {}
+    if spec is not None:
+        name = str(spec)
+        if name in PRESETS:
+            base = dict(PRESETS[name])
+        else:
+            path = Path(name)
+            if not path.is_file():
+                raise ConfigError(
+                    f"--config {name!r} is neither a preset ({', '.join(PRESETS)}) nor a file"
+                )
+            base = _read_file(path)
+    return TrainConfig(**_coerce({**base, **overrides}))
+
+
+def _read_file(path: Path) -> dict[str, Any]:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"config file {path} is not UTF-8 text") from error
+    try:
+        data = tomllib.loads(text) if path.suffix == ".toml" else json.loads(text)
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as error:
+        raise ConfigError(f"config file {path} is not valid {'TOML' if path.suffix == '.toml' else 'JSON'}: {error}") from error
+    if not isinstance(data, dict):
+        raise ConfigError(f"config file {path} must hold a table/object of config keys")
+    data.pop("preset", None)
+    return data
+
+
+def add_config_arguments(parser: argparse.ArgumentParser) -> None:
+    """One ``--flag`` per :class:`TrainConfig` field (default None: 'not given')."""
+    types = _field_types()
+    for f in fields(TrainConfig):
+        flag = "--" + f.name.replace("_", "-")
+        help_text = f"{f.metadata.get('help', '')} (default: {_default_text(f)})"
+        want = types[f.name]
+        if want == tuple[int, ...]:
+            parser.add_argument(flag, type=int, nargs="+", default=None, help=help_text, dest=f.name)
+        else:
+            parser.add_argument(flag, type=want, default=None, help=help_text, dest=f.name)
+
+
+def _default_text(f: dataclasses.Field[Any]) -> str:
+    return str(f.default)
+
+
+def config_from_args(args: argparse.Namespace) -> TrainConfig:
+    """The config a parsed ``vlgrasp train`` command line asks for."""
+    overrides = {
+        f.name: getattr(args, f.name) for f in fields(TrainConfig) if getattr(args, f.name, None) is not None
+    }
+    return load_config(getattr(args, "config", None), **overrides)

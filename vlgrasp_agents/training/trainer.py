@@ -1,0 +1,447 @@
+"""``train(config) -> run folder``: the VLG agent trained by discrete SAC on the real env, resumable.
+
+Why an episode loop of our own rather than ``DiscreteSAC.learn``: the curriculum changes the env's stage per
+episode, every episode is reset with its own seed (so a resumed run replays exactly the episodes a fresh run
+would), and a checkpoint must hold the replay buffer, RNG states and curriculum position. The algorithm's
+pieces are SB3's: its replay buffer, its ``train()`` update, its logger (tensorboard).
+
+Speed on 2 CPU cores (``python -m benchmarks.train_speed``): the encoder is frozen, so states enter the
+buffer as features (no crops, no re-encoding at update time); training states carry the best
+``train_grasps`` proposals as queries; one torch thread.
+
+A run folder holds ``config.json``, ``episodes.csv`` (one row per episode), ``validation.csv``, ``tb/``
+(tensorboard), ``checkpoint.pt`` (every ``checkpoint_every`` episodes, at the stage change and at the end),
+``best_policy.pt`` (the policy that scored best on the validation scenes: random stage-II scenes whose seeds
+no training episode uses, never the test arrangements), ``final_policy.pt`` and ``summary.json``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch as th
+from stable_baselines3.common.logger import configure
+from tqdm.auto import tqdm
+
+from vlgrasp_agents.common.masks import sample_valid_indices
+from vlgrasp_agents.encoders.base import VisionLanguageEncoder
+from vlgrasp_agents.encoders.observation import EncodeObservation
+from vlgrasp_agents.evaluation import run_episode
+from vlgrasp_agents.sac.agent import SACGraspAgent
+from vlgrasp_agents.sac.prior import BoxSimilarityPrior, EpisodeWindow
+from vlgrasp_agents.sac.sac import DiscreteSAC
+from vlgrasp_agents.training.checkpoint import CheckpointError, read_checkpoint, restore_checkpoint, save_checkpoint
+from vlgrasp_agents.training.config import METHODS, TrainConfig, load_config
+from vlgrasp_env.atomic import atomic_path, write_json_atomic
+from vlgrasp_env.wrappers import FixedSizeObservation
+
+#: Validation scenes are seeded from here; training episodes use seed * EPISODE_STRIDE + episode.
+VALIDATION_SEED_BASE = 2_000_000_000
+EPISODE_STRIDE = 1_000_000
+EPISODE_COLUMNS = (
+    "episode",
+    "stage",
+    "seed",
+    "instruction",
+    "keyword",
+    "keyword_type",
+    "grasps",
+    "reward",
+    "success",
+    "timesteps",
+)
+VALIDATION_COLUMNS = ("episode", "timesteps", "success_rate", "motion_number", "scenes")
+
+
+def episode_seed(config: TrainConfig, episode: int) -> int:
+    return config.seed * EPISODE_STRIDE + episode
+
+
+def validation_seeds(config: TrainConfig) -> list[int]:
+    return [VALIDATION_SEED_BASE + i for i in range(config.validation_scenes)]
+
+
+def make_native_env(config: TrainConfig, **kwargs: Any) -> gym.Env[Any, Any]:
+    """The native env of a run (split, templates, robot of the config)."""
+    import vlgrasp_env  # noqa: F401  (registers the envs)
+
+    return gym.make(
+        "VLGraspClutter-v0", split=config.split, templates=config.templates, robot=config.robot, **kwargs
+    )
+
+
+def make_training_env(config: TrainConfig, encoder: VisionLanguageEncoder) -> EncodeObservation:
+    """Padded (``max_boxes`` x ``train_grasps``) and encoded: what the replay buffer stores."""
+    padded = FixedSizeObservation(make_native_env(config), config.max_boxes, config.train_grasps)
+    return EncodeObservation(padded, encoder)
+
+
+def build_model(config: TrainConfig, env: gym.Env[Any, Any], tensorboard: bool = False) -> DiscreteSAC:
+    method = METHODS[config.method]
+    prior_kwargs: dict[str, Any] = {}
+    if method["prior"]:
+        prior_kwargs = {
+            "prior": BoxSimilarityPrior(config.prior_scale),
+            "prior_weight": EpisodeWindow(config.prior_weight, config.prior_episodes),
+        }
+    return DiscreteSAC(
+        "VLGPolicy",
+        env,
+        learning_rate=config.learning_rate,
+        buffer_size=config.buffer_size,
+        learning_starts=config.learning_starts,
+        batch_size=config.batch_size,
+        tau=config.tau,
+        gamma=config.gamma,
+        train_freq=config.train_freq,
+        gradient_steps=config.gradient_steps,
+        ent_coef=f"auto_{config.ent_coef_init}",
+        target_entropy_ratio=config.target_entropy_ratio,
+        policy_kwargs={
+            "net_arch": list(config.net_arch),
+            "fusion_kwargs": {
+                "width": config.width,
+                "heads": config.heads,
+                "layers": config.layers,
+                "grasp_hidden": config.grasp_hidden,
+                "position_hidden": config.position_hidden,
+                "mode": method["mode"],
+            },
+        },
+        seed=config.seed,
+        device="cpu",
+        **prior_kwargs,
+    )
+
+
+@dataclass
+class StepTimings:
+    """Wall seconds spent per part of training, summed (the speed benchmark reads them)."""
+
+    reset_s: float = 0.0
+    act_s: float = 0.0
+    env_step_s: float = 0.0
+    update_s: float = 0.0
+    validation_s: float = 0.0
+    checkpoint_s: float = 0.0
+    steps: int = 0
+    resets: int = 0
+    updates: int = 0
+    extra: dict[str, float] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, float]:
+        return {k: v for k, v in self.__dict__.items() if k != "extra"} | self.extra
+
+
+def _load_average() -> float | None:
+    try:
+        return float(os.getloadavg()[0])
+    except OSError:
+        return None
+
+
+class Trainer:
+    """One run: builds env and model, runs the curriculum, logs, validates and checkpoints."""
+
+    def __init__(
+        self,
+        config: TrainConfig,
+        run_dir: str | os.PathLike[str],
+        encoder: VisionLanguageEncoder | None = None,
+        progress: bool = True,
+        on_episode: Callable[[int], None] | None = None,
+    ) -> None:
+        self.config = config
+        self.run_dir = Path(run_dir)
+        if encoder is None:
+            from vlgrasp_agents.encoders import load_default_encoder
+
+            encoder = load_default_encoder()
+        self.encoder = encoder
+        self.progress = progress
+        self.on_episode = on_episode
+        self.timings = StepTimings()
+        self.episode = 0
+        self.elapsed_before = 0.0
+        self.best: dict[str, Any] | None = None
+        self._validation_env: gym.Env[Any, Any] | None = None
+
+    @property
+    def checkpoint_path(self) -> Path:
+        return self.run_dir / "checkpoint.pt"
+
+    # -- set-up ---------------------------------------------------------------------------------------
+    def _start(self, resume: bool) -> None:
+        th.set_num_threads(self.config.torch_threads)
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        self.env = make_training_env(self.config, self.encoder)
+        self.model = build_model(self.config, self.env)
+        self.model.set_logger(configure(str(self.run_dir / "tb"), ["tensorboard"]))
+        self.model._current_progress_remaining = 1.0
+        if resume:
+            payload = read_checkpoint(self.checkpoint_path)
+            restore_checkpoint(payload, self.model, self.checkpoint_path)
+            progress = payload["progress"]
+            self.episode = int(progress["episode"])
+            self.elapsed_before = float(progress.get("elapsed_s", 0.0))
+            self.best = progress.get("best")
+            self.timings = StepTimings(**{k: v for k, v in progress.get("timings", {}).items() if k in StepTimings.__dataclass_fields__})
+            self._truncate_log("episodes.csv", EPISODE_COLUMNS, self.episode)
+            self._truncate_log("validation.csv", VALIDATION_COLUMNS, self.episode)
+        else:
+            write_json_atomic(self.run_dir / "config.json", self.config.to_dict())
+            for name, columns in (("episodes.csv", EPISODE_COLUMNS), ("validation.csv", VALIDATION_COLUMNS)):
+                with atomic_path(self.run_dir / name) as temp:
+                    temp.write_text(",".join(columns) + "\n", encoding="utf-8")
+
+    def _truncate_log(self, name: str, columns: tuple[str, ...], episode: int) -> None:
+        """Drop rows written after the checkpoint: the resumed run writes them again, identically."""
+        path = self.run_dir / name
+        rows = []
+        if path.is_file():
+            with path.open(newline="", encoding="utf-8") as handle:
+                rows = [row for row in csv.DictReader(handle) if int(row["episode"]) < episode]
+        buffer = io.StringIO()
+        writer = csv.DictWriter(buffer, fieldnames=list(columns), lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(rows)
+        with atomic_path(path) as temp:
+            temp.write_text(buffer.getvalue(), encoding="utf-8")
+
+    # -- the loop -------------------------------------------------------------------------------------
+    def run(self, resume: bool = False) -> Path:
+        self._start(resume)
+        cfg = self.config
+        start = time.perf_counter()
+        load_start = _load_average()
+        recent: deque[tuple[bool, int, float]] = deque(maxlen=50)
+        bar = tqdm(
+            total=cfg.total_episodes,
+            initial=self.episode,
+            desc="train",
+            unit="ep",
+            disable=not self.progress,
+            dynamic_ncols=True,
+        )
+        episodes_csv = (self.run_dir / "episodes.csv").open("a", newline="", encoding="utf-8")
+        writer = csv.DictWriter(episodes_csv, fieldnames=list(EPISODE_COLUMNS), lineterminator="\n")
+        try:
+            while self.episode < cfg.total_episodes:
+                if self.episode == cfg.stage1_episodes and self.episode > 0 and cfg.stage2_episodes > 0:
+                    self._checkpoint(start)  # the stage change: a place to restart stage II from
+                row = self._run_episode(self.episode)
+                writer.writerow(row)
+                episodes_csv.flush()
+                recent.append((bool(row["success"]), int(row["grasps"]), float(row["reward"])))
+                self.episode += 1
+                self.model._episode_num = self.episode
+                self._log_episode(row)
+                bar.update(1)
+                successes = [s for s, _, _ in recent]
+                motions = [g for s, g, _ in recent if s]
+                bar.set_postfix(
+                    stage=row["stage"],
+                    success=f"{np.mean(successes):.2f}",
+                    motions=f"{np.mean(motions):.2f}" if motions else "-",
+                    alpha=f"{float(self.model._ent_coef_value()):.3f}",
+                )
+                if cfg.validation_every and (
+                    self.episode % cfg.validation_every == 0 or self.episode == cfg.total_episodes
+                ):
+                    self._validate(start)
+                if self.episode % cfg.checkpoint_every == 0 or self.episode == cfg.total_episodes:
+                    self._checkpoint(start)
+                if self.on_episode is not None:
+                    self.on_episode(self.episode)
+        finally:
+            episodes_csv.close()
+            bar.close()
+        self._finish(start, load_start)
+        return self.run_dir
+
+    def _run_episode(self, episode: int) -> dict[str, Any]:
+        cfg = self.config
+        model = self.model
+        stage = cfg.stage_of(episode)
+        seed = episode_seed(cfg, episode)
+        t0 = time.perf_counter()
+        obs, info = self.env.reset(seed=seed, options={"stage": stage})
+        self.timings.reset_s += time.perf_counter() - t0
+        self.timings.resets += 1
+        total_reward, grasps, success = 0.0, 0, False
+        done = False
+        instruction, keyword, keyword_type = info["instruction"], info["keyword"], info["keyword_type"]
+        if not obs["grasp_mask"].any():
+            done = True  # nothing graspable even after the env's redraws: an empty episode, logged as such
+        while not done:
+            t0 = time.perf_counter()
+            if model.num_timesteps < cfg.learning_starts:
+                action = int(sample_valid_indices(obs["grasp_mask"][None], model.np_random)[0])
+            else:
+                action = int(np.asarray(model.predict(obs, deterministic=False)[0]).reshape(()))
+            t1 = time.perf_counter()
+            next_obs, reward, terminated, truncated, info = self.env.step(action)
+            t2 = time.perf_counter()
+            self.timings.act_s += t1 - t0
+            self.timings.env_step_s += t2 - t1
+            self.timings.steps += 1
+            done = bool(terminated or truncated)
+            # the grasp budget is part of the task, so every episode end is terminal (no bootstrapping)
+            model.replay_buffer.add(  # type: ignore[union-attr]
+                {k: v[None] for k, v in obs.items()},
+                {k: v[None] for k, v in next_obs.items()},
+                np.array([action]),
+                np.array([float(reward)], dtype=np.float32),
+                np.array([done]),
+                [{}],
+            )
+            model.num_timesteps += 1
+            total_reward += float(reward)
+            grasps += 1
+            success = success or bool(info.get("is_success", False))
+            obs = next_obs
+            if model.num_timesteps >= cfg.learning_starts and model.num_timesteps % cfg.train_freq == 0:
+                t3 = time.perf_counter()
+                model.train(cfg.gradient_steps, cfg.batch_size)
+                self.timings.update_s += time.perf_counter() - t3
+                self.timings.updates += cfg.gradient_steps
+        return {
+            "episode": episode,
+            "stage": stage,
+            "seed": seed,
+            "instruction": instruction,
+            "keyword": keyword,
+            "keyword_type": keyword_type,
+            "grasps": grasps,
+            "reward": round(total_reward, 6),
+            "success": int(success),
+            "timesteps": model.num_timesteps,
+        }
+
+    def _log_episode(self, row: dict[str, Any]) -> None:
+        logger = self.model.logger
+        logger.record("episode/reward", row["reward"])
+        logger.record("episode/success", row["success"])
+        logger.record("episode/grasps", row["grasps"])
+        logger.record("episode/stage", row["stage"])
+        logger.dump(step=self.model.num_timesteps)
+
+    # -- validation, checkpoints, end -----------------------------------------------------------------
+    def agent(self, max_grasps: int | None = None) -> SACGraspAgent:
+        """The current policy as a native-observation agent (greedy)."""
+        return SACGraspAgent(
+            self.model.policy,
+            self.encoder,
+            max_boxes=self.config.max_boxes,
+            max_grasps=max_grasps or self.config.eval_grasps,
+            metadata={"config": self.config.to_dict()},
+        )
+
+    def _validate(self, start: float) -> None:
+        t0 = time.perf_counter()
+        if self._validation_env is None:
+            self._validation_env = make_native_env(self.config)
+        agent = self.agent()
+        results = [
+            run_episode(self._validation_env, agent, seed, {"stage": 2}, case_name="validation", run=i)
+            for i, seed in enumerate(validation_seeds(self.config))
+        ]
+        self.model.policy.set_training_mode(True)
+        success = float(np.mean([r.success for r in results]))
+        motions = [r.grasps for r in results if r.success]
+        motion_number = float(np.mean(motions)) if motions else None
+        row = {
+            "episode": self.episode,
+            "timesteps": self.model.num_timesteps,
+            "success_rate": round(success, 4),
+            "motion_number": "" if motion_number is None else round(motion_number, 4),
+            "scenes": len(results),
+        }
+        with (self.run_dir / "validation.csv").open("a", newline="", encoding="utf-8") as handle:
+            csv.DictWriter(handle, fieldnames=list(VALIDATION_COLUMNS), lineterminator="\n").writerow(row)
+        self.model.logger.record("validation/success_rate", success)
+        if motion_number is not None:
+            self.model.logger.record("validation/motion_number", motion_number)
+        self.model.logger.dump(step=self.model.num_timesteps)
+        # best = highest success, then fewest motions; later episodes win ties (more training)
+        key = (success, -(motion_number or 99.0))
+        if self.best is None or key >= (self.best["success_rate"], -(self.best["motion_number"] or 99.0)):
+            self.best = {"episode": self.episode, "success_rate": success, "motion_number": motion_number}
+            agent.save(self.run_dir / "best_policy.pt", episode=self.episode, validation=self.best)
+        self.timings.validation_s += time.perf_counter() - t0
+
+    def _progress(self, start: float) -> dict[str, Any]:
+        return {
+            "episode": self.episode,
+            "stage": self.config.stage_of(self.episode),
+            "elapsed_s": self.elapsed_before + time.perf_counter() - start,
+            "best": self.best,
+            "timings": self.timings.as_dict(),
+            "config": self.config.to_dict(),
+        }
+
+    def _checkpoint(self, start: float) -> None:
+        t0 = time.perf_counter()
+        save_checkpoint(self.checkpoint_path, self.model, self._progress(start))
+        self.timings.checkpoint_s += time.perf_counter() - t0
+
+    def _finish(self, start: float, load_start: float | None) -> None:
+        self.agent().save(self.run_dir / "final_policy.pt", episode=self.episode)
+        summary = {
+            "config": self.config.to_dict(),
+            "episodes": self.episode,
+            "timesteps": self.model.num_timesteps,
+            "wall_s": round(self.elapsed_before + time.perf_counter() - start, 2),
+            "timings": self.timings.as_dict(),
+            "best_validation": self.best,
+            "load_average_start": load_start,
+            "load_average_end": _load_average(),
+            "cpu_count": os.cpu_count(),
+            "torch_threads": th.get_num_threads(),
+        }
+        write_json_atomic(self.run_dir / "summary.json", summary)
+        if self._validation_env is not None:
+            self._validation_env.close()
+        self.env.close()
+
+
+def train(
+    config: TrainConfig | str | None = None,
+    run_dir: str | os.PathLike[str] | None = None,
+    resume: bool = False,
+    encoder: VisionLanguageEncoder | None = None,
+    progress: bool = True,
+) -> Path:
+    """Train (or, with ``resume``, continue) a run; returns its folder.
+
+    ``config``: a :class:`TrainConfig`, a preset name or a config file (None: the default preset). On
+    resume the run's own ``config.json`` is used, and ``config`` must be None or equal to it.
+    """
+    if resume:
+        if run_dir is None:
+            raise ValueError("resume needs the run folder")
+        saved = Path(run_dir) / "config.json"
+        if not saved.is_file():
+            raise CheckpointError(f"{run_dir} has no config.json: it is not a training run folder")
+        stored = load_config(None, **json.loads(saved.read_text(encoding="utf-8")))
+        if isinstance(config, TrainConfig) and config != stored:
+            raise ValueError(f"the config differs from the one {run_dir} was started with; resume uses its own")
+        config = stored
+    elif not isinstance(config, TrainConfig):
+        config = load_config(config)
+    if run_dir is None:
+        run_dir = Path("runs") / f"{config.method}-seed{config.seed}-{time.strftime('%Y%m%d-%H%M%S')}"
+    if not resume and (Path(run_dir) / "checkpoint.pt").exists():
+        raise FileExistsError(f"{run_dir} already holds a run; use --resume {run_dir} or another folder")
+    return Trainer(config, run_dir, encoder=encoder, progress=progress).run(resume=resume)
