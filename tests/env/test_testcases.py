@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from vlgrasp_env.language import satisfies
 from vlgrasp_env.scene import Pose
 from vlgrasp_env.testcases import (
     TestCaseError,
@@ -123,3 +125,267 @@ def test_shipped_cases_load_and_settle_in_place(split: str) -> None:
             assert moved < 0.02, f"{path}: an object settled {moved:.3f} m away from its saved pose"
     finally:
         sim.close()
+
+
+# -- the public VLG files ---------------------------------------------------------------------------------
+
+VLG_DIR = Path(__file__).parents[1] / "data" / "vlg_testing_cases"
+#: What the ten files of the VLG repository's testing_cases/ hold: instruction, targets, object lines.
+VLG_FILES = {
+    "case00-round": ("grasp a round object", (1, 2), 15),
+    "case01-eat": ("get something to eat", (0, 1, 2), 15),
+    "case02-container": ("get something to hold other things", (1,), 14),
+    "case03-round": ("I want a round object", (0, 1, 2), 15),
+    "case04-cup": ("give me the cup", (0,), 15),
+    "case05-cup": ("I need a cup", (0,), 15),
+    "case06-fruit": ("I need a fruit", (0, 1, 2), 15),
+    "case07-drink": ("get something to drink", (0,), 15),
+    "case08-thera_med": ("give me the thera_med", (2,), 15),
+    "case09-pear": ("give me the pear", (0,), 15),
+}
+#: Non-targets that answer the instruction too once mapped (the catalog's mug is a cup, its tape round).
+VLG_EXTRA_MATCHES = {"case03-round": (12,), "case04-cup": (12,), "case05-cup": (8,)}
+#: VLG's constants.py: KEYWORD_DIR_MAP (keyword -> ids), with the keyword type its templates give it.
+VLG_KEYWORD_IDS = {
+    ("fruit", "general_label"): ["005", "011", "012", "013", "014", "015", "016", "017"],
+    ("container", "general_label"): ["006", "007", "022"],
+    ("toy", "general_label"): [f"{i:03d}" for i in (24, 26, 27, 28, 29, 30, 31, *range(75, 88))],
+    ("cup", "general_label"): ["022"],
+    ("yellow", "color_shape"): ["005", "013", "028", "031"],
+    ("red", "color_shape"): ["011", "012"],
+    ("round", "color_shape"): ["016", "017", "021"],
+    ("eat", "function"): ["005", "011", "012", "013", "014", "015", "016", "017"],
+    ("drink", "function"): ["057"],
+    ("play", "function"): ["024", "026", "027", "028", "029", "030", "031"],
+    ("hold other things", "function"): ["006", "007", "022"],
+}
+#: VLG's constants.py: LABEL_DIR_MAP (ids) and LABEL (their names), zipped.
+VLG_LABEL_IDS = "002 005 007 008 011 012 013 014 015 016 018 020 021 022 024 038 041 058 061 062 066 070"
+VLG_LABEL_NAMES = (
+    "tomato soup can, banana, red mug, power drill, strawberry, apple, lemon, peach, pear, orange, knife, "
+    "flat screwdriver, racquetball, cup, toy airplane, dabao sod, toothpaste, darlie box, dabao facewash, "
+    "pantene, head shoulders, tape"
+)
+VLG_LABELS = dict(zip(VLG_LABEL_IDS.split(), VLG_LABEL_NAMES.split(", "), strict=True))
+
+
+def _vlg_ids(path: Path) -> list[str]:
+    return [line.split()[0].split("/")[-1][:3] for line in path.read_text().splitlines()[2:] if line.strip()]
+
+
+def _mock_assets(root: Path, ids: set[str]) -> Path:
+    folder = root / "simplified_objects"
+    folder.mkdir(parents=True)
+    for i in sorted(ids):
+        (folder / f"{i}.urdf").write_text(f"<robot name='{i}'/>")
+    return root
+
+
+def test_the_ten_vlg_files_are_the_public_ones() -> None:
+    paths = sorted(VLG_DIR.glob("*.txt"))
+    assert [p.stem for p in paths] == sorted(VLG_FILES)
+    for path in paths:
+        instruction, targets, count = VLG_FILES[path.stem]
+        lines = [line for line in path.read_text().splitlines() if line.strip()]
+        assert lines[0] == instruction and tuple(int(t) for t in lines[1].split()) == targets, path
+        assert len(lines) - 2 == count, path
+        for line in lines[2:]:
+            ref, *pose = line.split()
+            assert ref.startswith("assets/simplified_objects/") and ref.endswith(".urdf") and len(pose) == 6
+            assert float(pose[2]) == pytest.approx(0.2), "the paper drops every object from z = 0.2 m"
+
+
+def test_vlg_files_load_through_the_id_table() -> None:
+    from vlgrasp_env.objects import ObjectCatalog
+    from vlgrasp_env.testcases.vlg_ids import VLG_OBJECTS
+
+    catalog = ObjectCatalog.default()
+    for path in sorted(VLG_DIR.glob("*.txt")):
+        case = load_test_case(path, catalog)
+        ids = _vlg_ids(path)
+        assert [o.reference for o in case.objects] == [VLG_OBJECTS[i].catalog_name for i in ids], path
+        assert all(o.source.endswith(f"/{i}.urdf") for o, i in zip(case.objects, ids, strict=True))
+        assert case.stand_ins == tuple(k for k, i in enumerate(ids) if VLG_OBJECTS[i].stand_in)
+        assert all(catalog[o.reference].split == "seen" for o in case.objects), path
+        keyword, kind = case.keyword(catalog)
+        assert keyword is not None and kind is not None, path
+        assert all(satisfies(catalog[case.objects[t].reference], keyword, kind) for t in case.targets), path
+        extra = tuple(i for i in case.keyword_objects(catalog) if i not in case.targets)
+        assert extra == VLG_EXTRA_MATCHES.get(path.stem, ()), (path, [case.objects[i] for i in extra])
+    thera = load_test_case(VLG_DIR / "case08-thera_med.txt", catalog)
+    assert thera.instruction == "give me the toothpaste"
+    assert thera.original_instruction == "give me the thera_med"
+    assert load_test_case(VLG_DIR / "case09-pear.txt").original_instruction == ""
+
+
+@pytest.mark.parametrize("layout", ["assets", "parent", "other_name"])
+def test_vlg_files_load_from_an_assets_folder(tmp_path: Path, layout: str) -> None:
+    paths = sorted(VLG_DIR.glob("*.txt"))
+    ids = {i for p in paths for i in _vlg_ids(p)}
+    if layout == "other_name":  # the folder holding simplified_objects/, whatever its name
+        assets = _mock_assets(tmp_path / "vlg_meshes", ids)
+    else:
+        assets = _mock_assets(tmp_path / "assets", ids)
+    given = tmp_path if layout == "parent" else assets
+    for path in paths:
+        case = load_test_case(path, assets=given)
+        expected = [(assets / "simplified_objects" / f"{i}.urdf").resolve() for i in _vlg_ids(path)]
+        assert [Path(o.reference) for o in case.objects] == expected, path
+        assert case.stand_ins == () and case.instruction == VLG_FILES[path.stem][0]
+        assert case.targets == VLG_FILES[path.stem][1]
+
+
+def test_every_missing_reference_is_reported_in_one_error(tmp_path: Path) -> None:
+    from vlgrasp_env.objects import ObjectCatalog
+
+    path = tmp_path / "many.txt"
+    path.write_text(
+        "give me the banana\n0\nbanana 0.5 0 0.2 0 0 0\n"
+        "red_aple 0.5 0 0.2 0 0 0\n"
+        "meshes/none.urdf 0.5 0 0.2 0 0 0\n"
+        "\n"
+        "assets/simplified_objects/999.urdf 0.5 0 0.2 0 0 0\n"
+    )
+    with pytest.raises(TestCaseError) as err:
+        load_test_case(path, ObjectCatalog.default())
+    message = str(err.value)
+    assert re.search(r"many\.txt:4: unknown object 'red_aple'.*red_apple", message)
+    assert re.search(r"many\.txt:5: object file 'meshes/none\.urdf' does not exist", message)
+    assert re.search(r"many\.txt:7: .*999\.urdf.* VLG id 999 is not in the id table", message)
+    assert "3 object references" in message and "assets=DIR" in message
+
+
+def test_missing_urdfs_of_an_assets_folder_are_reported_together(tmp_path: Path) -> None:
+    path = VLG_DIR / "case09-pear.txt"
+    ids = _vlg_ids(path)
+    assets = _mock_assets(tmp_path / "assets", set(ids[:10]))
+    with pytest.raises(TestCaseError) as err:
+        load_test_case(path, assets=assets)
+    message = str(err.value)
+    absent = [(n, i) for n, i in enumerate(ids, start=3) if i not in ids[:10]]
+    assert absent and f"{len(absent)} object references resolve to nothing" in message
+    for number, i in absent:
+        assert re.search(rf"case09-pear\.txt:{number}: object file '.*/{i}\.urdf' does not exist", message)
+    with pytest.raises(TestCaseError, match="assets folder does not exist"):
+        load_test_case(path, assets=tmp_path / "nowhere")
+
+
+def test_a_mapped_target_must_answer_the_instruction(monkeypatch: pytest.MonkeyPatch) -> None:
+    from dataclasses import replace
+
+    from vlgrasp_env.objects import ObjectCatalog
+    from vlgrasp_env.testcases import vlg_ids
+
+    monkeypatch.setitem(
+        vlg_ids.VLG_OBJECTS, "015", replace(vlg_ids.VLG_OBJECTS["015"], catalog_name="wrench")
+    )
+    with pytest.raises(TestCaseError, match=r"case09-pear\.txt:2: targets 0 \(.*015\.urdf -> wrench\)"):
+        load_test_case(VLG_DIR / "case09-pear.txt", ObjectCatalog.default())
+
+
+def test_ids_alone_and_stand_ins_are_marked(tmp_path: Path) -> None:
+    path = tmp_path / "ids.txt"
+    path.write_text("get something to hold other things\n1\n015 0.5 0 0.2 0 0 0\n006 0.4 0 0.2 0 0 0\n")
+    case = load_test_case(path)
+    assert [o.reference for o in case.objects] == ["pear", "lunch_box"]
+    assert case.stand_ins == (1,) and [o.source for o in case.objects] == ["015", "006"]
+    (tmp_path / "015.urdf").write_text("<robot name='pear'/>")
+    beside = tmp_path / "beside.txt"
+    beside.write_text("give me the pear\n0\n015.urdf 0.5 0 0.2 0 0 0\n")
+    assert load_test_case(beside).objects[0].reference == str((tmp_path / "015.urdf").resolve())
+
+
+def test_the_id_table_follows_graspnet_and_vlg() -> None:
+    from vlgrasp_env.objects import ObjectCatalog
+    from vlgrasp_env.testcases.vlg_ids import VLG_OBJECTS, lookup
+
+    catalog = ObjectCatalog.default()
+    assert list(VLG_OBJECTS) == [f"{i:03d}" for i in range(88)], "GraspNet-1Billion objects 000-087"
+    assert all(catalog[o.catalog_name].split == "seen" for o in VLG_OBJECTS.values())
+    assert {i: o.vlg_label for i, o in VLG_OBJECTS.items() if o.vlg_label} == VLG_LABELS
+    for (keyword, kind), ids in VLG_KEYWORD_IDS.items():
+        wrong = [i for i in ids if not satisfies(catalog[VLG_OBJECTS[i].catalog_name], keyword, kind)]
+        assert not wrong, f"{keyword!r}: {[(i, VLG_OBJECTS[i].catalog_name) for i in wrong]}"
+    for i, label in VLG_LABELS.items():
+        row = VLG_OBJECTS[i]
+        assert row.stand_in or label in catalog[row.catalog_name].labels, (i, row.catalog_name)
+    assert lookup("assets/simplified_objects/015.urdf") is VLG_OBJECTS["015"] and lookup("banana") is None
+
+
+def test_the_docs_carry_the_id_table() -> None:
+    from vlgrasp_env.testcases.vlg_ids import markdown_table
+
+    doc = (Path(__file__).parents[2] / "docs" / "testcases.md").read_text()
+    assert markdown_table() in doc, "regenerate the table in docs/testcases.md with vlg_ids.markdown_table()"
+
+
+def test_vlg_files_settle_with_their_targets_on_the_table() -> None:
+    from vlgrasp_env.objects import ObjectCatalog
+    from vlgrasp_env.scene import Scene
+    from vlgrasp_env.sim import Sim
+
+    catalog = ObjectCatalog.default()
+    sim = Sim()
+    try:
+        for path in sorted(VLG_DIR.glob("*.txt")):
+            case = load_test_case(path, catalog)
+            sim.reset_world()
+            scene = Scene(sim, catalog)
+            objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
+            gone = {obj.body for obj in scene.remove_fallen()}
+            assert not gone & {objs[t].body for t in case.targets}, f"{path}: a target left the table"
+            assert len(gone) <= 1, f"{path}: {len(gone)} objects left the table"
+    finally:
+        sim.close()
+
+
+# -- arrangements that cannot give a winnable episode -----------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("pose", "message"),
+    [
+        ("0.9 0.0 0.2", r"\(x, y\) = \(0\.9000, 0\.0000\) m lies off the table"),
+        ("0.5 -0.3 0.2", "lies off the table"),
+        ("0.5 0.0 -0.05", "below the table top"),
+        ("0.5 0.0 0.6", "above the workspace"),
+    ],
+)
+def test_poses_off_or_under_the_table_are_rejected(tmp_path: Path, pose: str, message: str) -> None:
+    path = tmp_path / "off.txt"
+    path.write_text(f"give me the banana\n1\nred_apple 0.5 0 0.2 0 0 0\nbanana {pose} 0 0 0\n")
+    with pytest.raises(TestCaseError, match=rf"off\.txt:4: 'banana' at .*{message}"):
+        load_test_case(path)
+
+
+def test_poses_on_the_workspace_edge_are_kept(tmp_path: Path) -> None:
+    path = tmp_path / "edge.txt"
+    path.write_text("give me the banana\n0\nbanana 0.728 -0.229 0.0 0 0 0\n")
+    assert load_test_case(path).objects[0].pose.x == pytest.approx(0.728)
+
+
+def test_duplicate_target_indices_are_rejected(tmp_path: Path) -> None:
+    path = tmp_path / "dup.txt"
+    path.write_text("I need a fruit\n0 1 0\nbanana 0.5 0 0.2 0 0 0\nred_apple 0.45 0 0.2 0 0 0\n")
+    with pytest.raises(TestCaseError, match=r"dup\.txt:2: target indices \[0\] are listed more than once"):
+        load_test_case(path)
+    with pytest.raises(TestCaseError, match="more than once"):
+        make_test_case("I need a fruit", [1, 1], [("banana", Pose(0.5, 0, 0.2, 0, 0, 0))] * 2)
+
+
+def test_more_objects_than_the_environment_holds_are_rejected(tmp_path: Path) -> None:
+    path = tmp_path / "crowd.txt"
+    path.write_text("give me the banana\n0\n" + "banana 0.5 0 0.2 0 0 0\n" * 41)
+    with pytest.raises(TestCaseError, match=r"crowd\.txt:43: more than 40 objects"):
+        load_test_case(path)
+    path.write_text("give me the banana\n0\n" + "banana 0.5 0 0.2 0 0 0\n" * 40)
+    assert len(load_test_case(path).objects) == 40
+
+    from vlgrasp_env.testcases import MAX_OBJECTS
+
+    assert MAX_OBJECTS == 40, "reset(options={'num_objects': n}) accepts 1 to 40"
+
+
+def test_a_folder_is_not_an_arrangement_file(tmp_path: Path) -> None:
+    with pytest.raises(TestCaseError, match="is a folder"):
+        load_test_case(tmp_path)

@@ -1,13 +1,22 @@
 """Test arrangements: the reader/writer of the arrangement format and the shipped seen/unseen cases.
 
-Format (DESIGN.md §5, the public VLG repository's ``testing_cases/*.txt``)::
+Format (DESIGN.md §5, the public VLG repository's ``testing_cases/*.txt``; docs/testcases.md)::
 
     <instruction>
     <indices of the target objects in the list below, space separated>
     <object reference> x y z roll pitch yaw      # one line per object: the drop pose (m, rad)
 
-An object reference is a catalog name, or a path to a URDF (relative paths are taken from the file's
-folder) for external object sets. Blank lines and lines starting with ``#`` after the second are ignored.
+An object reference is a catalog name, a path to a URDF for external object sets, or a GraspNet-1Billion
+object id as the paper's files write it (``assets/simplified_objects/015.urdf``, or just ``015``). Paths are
+looked up under ``assets`` when one is given (the paper's references start with ``assets/``, so both the
+folder holding ``simplified_objects/`` and its parent work), then next to the file. A path that exists
+nowhere but names an id is played by the id's catalog analogue or stand-in from ``vlg_ids.VLG_OBJECTS``;
+the loaded objects keep the reference as written (``ArrangedObject.source``) and say whether they are
+stand-ins. Every reference that resolves to nothing is reported in one error, with its line.
+
+Blank lines and lines starting with ``#`` after the second are ignored. Poses must lie on the table
+(``DEFAULT_WORKSPACE``, with ``POSE_MARGIN`` of slack in x and y for settled poses near the edge), target
+indices must be distinct, and a file holds at most ``MAX_OBJECTS`` objects, the environment's limit.
 Objects are dropped in file order, each settled before the next; the shipped cases store settled poses,
 lowest first, so that dropping them rebuilds the pile they were generated from.
 """
@@ -24,9 +33,15 @@ from typing import Any
 
 from vlgrasp_env.atomic import write_text_atomic
 from vlgrasp_env.scene import Pose
+from vlgrasp_env.testcases.vlg_ids import VlgObject, lookup, name_key, vlg_id
+from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
 HERE = Path(__file__).parent
 SPLITS = ("seen", "unseen")
+#: The most objects one arrangement may hold: ``reset(options={"num_objects": n})`` accepts 1 to 40.
+MAX_OBJECTS = 40
+#: Slack (m) beyond the workspace's x/y limits for saved poses: a settled pile can rest on the very edge.
+POSE_MARGIN = 0.01
 
 
 class TestCaseError(ValueError):
@@ -37,8 +52,14 @@ class TestCaseError(ValueError):
 
 @dataclass(frozen=True)
 class ArrangedObject:
+    """One object line: what to load (catalog name or URDF path) and its drop pose."""
+
     reference: str
     pose: Pose
+    #: The reference as the file wrote it, when the VLG id table replaced it ("" otherwise).
+    source: str = field(default="", compare=False)
+    #: True when ``reference`` only has the size of the object the file names (the id table had no analogue).
+    stand_in: bool = field(default=False, compare=False)
 
 
 @dataclass(frozen=True)
@@ -52,6 +73,8 @@ class TestCase:
     objects: tuple[ArrangedObject, ...]
     name: str = ""
     path: Path | None = field(default=None, compare=False)
+    #: The file's instruction when loading rewrote it for the id table's objects ("" otherwise).
+    original_instruction: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
         where = str(self.path or self.name or "test case")
@@ -59,6 +82,9 @@ class TestCase:
             raise TestCaseError(f"{where}: the instruction is empty")
         if not self.targets:
             raise TestCaseError(f"{where}: no target index")
+        twice = sorted({t for t in self.targets if self.targets.count(t) > 1})
+        if twice:
+            raise TestCaseError(f"{where}: target indices {twice} are listed more than once")
         for t in self.targets:
             if not 0 <= t < len(self.objects):
                 raise TestCaseError(f"{where}: target index {t} outside [0, {len(self.objects) - 1}]")
@@ -67,9 +93,31 @@ class TestCase:
     def target_references(self) -> tuple[str, ...]:
         return tuple(self.objects[i].reference for i in self.targets)
 
+    @property
+    def stand_ins(self) -> tuple[int, ...]:
+        """Indices of the objects played by a stand-in of similar size rather than an analogue."""
+        return tuple(i for i, obj in enumerate(self.objects) if obj.stand_in)
+
     def keyword(self, catalog: Any) -> tuple[str | None, str | None]:
         """The keyword and keyword type the instruction was made from, if a known template fits it."""
         return parse_keyword(self.instruction, catalog)
+
+    def keyword_objects(self, catalog: Any) -> tuple[int, ...]:
+        """Indices of the catalog objects that satisfy the instruction's keyword.
+
+        Equal to ``targets`` when the arrangement is unambiguous; an extra index is an object that answers
+        the instruction too but does not count as a success.
+        """
+        from vlgrasp_env.language import satisfies
+
+        keyword, kind = self.keyword(catalog)
+        if keyword is None or kind is None:
+            return ()
+        return tuple(
+            i
+            for i, obj in enumerate(self.objects)
+            if obj.reference in catalog and satisfies(catalog[obj.reference], keyword, kind)
+        )
 
 
 def _template_regex(pattern: str) -> re.Pattern[str]:
@@ -98,8 +146,165 @@ def _fail(path: Path, line: int, message: str) -> TestCaseError:
     return TestCaseError(f"{path}:{line}: {message}")
 
 
-def parse_test_case(text: str, path: Path, catalog: Any = None) -> TestCase:
-    """Parse arrangement ``text`` (``path`` only names it in errors and resolves relative URDF paths)."""
+def _check_pose(path: Path, line: int, ref: str, values: list[float], ws: Workspace) -> None:
+    """Reject drop poses that cannot give a winnable episode: off the table, under it, or far above it."""
+    x, y, z = values[:3]
+    if z < ws.z[0]:
+        raise _fail(path, line, f"{ref!r} at z = {z:.4f} m is below the table top (z >= {ws.z[0]} m)")
+    if z > ws.z[1]:
+        raise _fail(path, line, f"{ref!r} at z = {z:.4f} m is above the workspace (z <= {ws.z[1]} m)")
+    m = POSE_MARGIN
+    if not (ws.x[0] - m <= x <= ws.x[1] + m and ws.y[0] - m <= y <= ws.y[1] + m):
+        raise _fail(
+            path,
+            line,
+            f"{ref!r} at (x, y) = ({x:.4f}, {y:.4f}) m lies off the table: the workspace is x in "
+            f"[{ws.x[0]}, {ws.x[1]}], y in [{ws.y[0]}, {ws.y[1]}] m, plus {m} m",
+        )
+
+
+def _candidates(ref: str, path: Path, assets: Path | None) -> list[Path]:
+    """Where a URDF reference may live: under ``assets`` (without its first folder, since the paper writes
+    ``assets/...``; as written; from the folder's parent), then next to the arrangement file."""
+    p = Path(ref)
+    if p.is_absolute():
+        return [p]
+    out = []
+    if assets is not None:
+        if len(p.parts) > 1:
+            out.append(assets.joinpath(*p.parts[1:]))
+        out += [assets / p, assets.parent / p]
+    out.append(path.parent / p)
+    return list(dict.fromkeys(out))
+
+
+def _from_table(row: VlgObject, ref: str, pose: Pose, catalog: Any) -> ArrangedObject | str:
+    if catalog is not None and row.catalog_name not in catalog:
+        return (
+            f"VLG object {row.id} ({row.graspnet_name}) maps to {row.catalog_name!r}, which the catalog "
+            "does not hold"
+        )
+    return ArrangedObject(row.catalog_name, pose, source=ref, stand_in=row.stand_in)
+
+
+def _resolve(ref: str, pose: Pose, path: Path, catalog: Any, assets: Path | None) -> ArrangedObject | str:
+    """The object a reference names, or why it names none (a message for the combined error)."""
+    if ref.endswith(".urdf") or "/" in ref:
+        tried = _candidates(ref, path, assets)
+        for file in tried:
+            if file.is_file():
+                return ArrangedObject(str(file.resolve()), pose)
+        row = lookup(ref) if assets is None else None
+        if row is not None:
+            return _from_table(row, ref, pose, catalog)
+        message = f"object file {ref!r} does not exist (looked at {', '.join(str(f) for f in tried)})"
+        if assets is None and vlg_id(ref) is not None:
+            message += f"; VLG id {vlg_id(ref)} is not in the id table (vlgrasp_env/testcases/vlg_ids.py)"
+        return message
+    if catalog is not None and ref in catalog:
+        return ArrangedObject(ref, pose)
+    row = lookup(ref)
+    if row is not None:
+        return _from_table(row, ref, pose, catalog)
+    if catalog is None:
+        return ArrangedObject(ref, pose)
+    from difflib import get_close_matches
+
+    names = list(catalog.names()) if hasattr(catalog, "names") else []
+    close = get_close_matches(ref, names, n=3)
+    hint = f"; did you mean {', '.join(close)}?" if close else ""
+    return f"unknown object {ref!r}{hint}"
+
+
+def _missing_error(path: Path, missing: list[tuple[int, str]], assets: Path | None) -> TestCaseError:
+    """One error for every reference that resolved to nothing, each line in ``file:line: why`` form."""
+    lines = [f"{path}:{number}: {message}" for number, message in missing]
+    if len(missing) > 1:
+        lines.append(f"{path}: {len(missing)} object references resolve to nothing")
+    if assets is not None and any("does not exist" in m for _, m in missing):
+        lines.append(f"(assets folder: {assets})")
+    elif any("simplified_objects" in m for _, m in missing):
+        lines.append("(pass assets=DIR, the folder holding simplified_objects/, to load the original URDFs)")
+    return TestCaseError("\n".join(lines))
+
+
+def _label_rewrite(instruction: str, rows: list[VlgObject], catalog: Any) -> str | None:
+    """The instruction with a GraspNet/VLG object name replaced by its catalog object's label.
+
+    "give me the thera_med" names an object the catalog does not know; when every target is that object,
+    the scene holds its catalog analogue, so the instruction asks for the analogue by its label.
+    """
+    from vlgrasp_env.language import TEMPLATE_SETS
+
+    for templates in TEMPLATE_SETS.values():
+        for template in templates:
+            if "label" not in template.keyword_types:
+                continue
+            match = _template_regex(template.pattern).match(instruction)
+            if not match:
+                continue
+            key = name_key(match.group("kw"))
+            if not all(key in row.names() for row in rows):
+                continue
+            label = catalog[rows[0].catalog_name].label
+            if all(label in catalog[row.catalog_name].labels for row in rows):
+                return instruction[: match.start("kw")] + label + instruction[match.end("kw") :]
+    return None
+
+
+def _check_mapped_targets(
+    path: Path, instruction: str, targets: tuple[int, ...], objects: list[ArrangedObject], catalog: Any
+) -> tuple[str, str]:
+    """Targets played by catalog objects must answer the instruction, or the episode is unwinnable.
+
+    Returns the instruction to use and the original one when it had to name the analogue instead.
+    """
+    from vlgrasp_env.language import satisfies
+
+    original = ""
+    keyword, kind = parse_keyword(instruction, catalog)
+    if keyword is None:
+        rows = [lookup(objects[t].source) for t in targets]
+        if all(row is not None for row in rows):
+            rewritten = _label_rewrite(instruction, [r for r in rows if r is not None], catalog)
+            if rewritten is not None:
+                original, instruction = instruction, rewritten
+                keyword, kind = parse_keyword(instruction, catalog)
+    if keyword is None or kind is None:
+        raise _fail(
+            path,
+            1,
+            f"no template with a catalog keyword fits the instruction {instruction!r}, so the targets that "
+            "the VLG id table maps cannot be checked against it",
+        )
+    wrong = [
+        f"{t} ({objects[t].source or objects[t].reference} -> {objects[t].reference})"
+        for t in targets
+        if objects[t].reference in catalog and not satisfies(catalog[objects[t].reference], keyword, kind)
+    ]
+    if wrong:
+        raise _fail(
+            path,
+            2,
+            f"targets {', '.join(wrong)} do not satisfy the {kind} {keyword!r} of {instruction!r}; fix their "
+            "rows in vlgrasp_env/testcases/vlg_ids.py",
+        )
+    return instruction, original
+
+
+def parse_test_case(
+    text: str,
+    path: Path,
+    catalog: Any = None,
+    assets: str | os.PathLike[str] | None = None,
+    workspace: Workspace = DEFAULT_WORKSPACE,
+) -> TestCase:
+    """Parse arrangement ``text`` (``path`` names it in errors and resolves relative URDF paths).
+
+    ``assets`` is the folder of an external object set such as the paper's ``assets/``; without it,
+    GraspNet-1Billion ids that name no existing file are played by the id table's catalog objects.
+    """
+    assets_dir = _assets_folder(assets)
     lines = text.splitlines()
     if not lines or not lines[0].strip():
         raise _fail(path, 1, "line 1 must hold the instruction, found nothing")
@@ -113,7 +318,11 @@ def parse_test_case(text: str, path: Path, catalog: Any = None) -> TestCase:
         targets = tuple(int(tok) for tok in lines[1].split())
     except ValueError:
         raise _fail(path, 2, f"target indices must be integers, got {lines[1].strip()!r}") from None
+    twice = sorted({t for t in targets if targets.count(t) > 1})
+    if twice:
+        raise _fail(path, 2, f"target indices {twice} are listed more than once")
     objects: list[ArrangedObject] = []
+    missing: list[tuple[int, str]] = []
     for number, raw in enumerate(lines[2:], start=3):
         line = raw.strip()
         if not line or line.startswith("#"):
@@ -132,37 +341,61 @@ def parse_test_case(text: str, path: Path, catalog: Any = None) -> TestCase:
             ) from None
         if not all(math.isfinite(v) for v in values):
             raise _fail(path, number, f"pose of {ref!r} holds a non-finite number")
-        if ref.endswith(".urdf") or "/" in ref:
-            file = Path(ref) if Path(ref).is_absolute() else (path.parent / ref)
-            if not file.is_file():
-                raise _fail(path, number, f"object file {ref!r} does not exist (looked at {file})")
-            ref = str(file.resolve())
-        elif catalog is not None and ref not in catalog:
-            names = list(catalog.names()) if hasattr(catalog, "names") else []
-            from difflib import get_close_matches
-
-            close = get_close_matches(ref, names, n=3)
-            hint = f"; did you mean {', '.join(close)}?" if close else ""
-            raise _fail(path, number, f"unknown object {ref!r}{hint}")
-        objects.append(ArrangedObject(ref, Pose(*values)))
+        _check_pose(path, number, ref, values, workspace)
+        if len(objects) == MAX_OBJECTS:
+            raise _fail(path, number, f"more than {MAX_OBJECTS} objects, the most an environment scene holds")
+        pose = Pose(*values)
+        resolved = _resolve(ref, pose, path, catalog, assets_dir)
+        if isinstance(resolved, str):
+            missing.append((number, resolved))
+            resolved = ArrangedObject(ref, pose)
+        objects.append(resolved)
+    if missing:
+        raise _missing_error(path, missing, assets_dir)
     if not objects:
         raise _fail(path, len(lines) + 1, "no object lines")
     for t in targets:
         if not 0 <= t < len(objects):
             raise _fail(path, 2, f"target index {t} is outside the valid range [0, {len(objects) - 1}]")
-    return TestCase(instruction, targets, tuple(objects), name=path.stem, path=path)
+    original = ""
+    if any(objects[t].source for t in targets):
+        from vlgrasp_env.objects import ObjectCatalog
+
+        checking = catalog if catalog is not None else ObjectCatalog.default()
+        instruction, original = _check_mapped_targets(path, instruction, targets, objects, checking)
+    return TestCase(
+        instruction, targets, tuple(objects), name=path.stem, path=path, original_instruction=original
+    )
 
 
-def load_test_case(path: str | os.PathLike[str], catalog: Any = None) -> TestCase:
-    """Read one arrangement file; errors name the file and the line."""
+def _assets_folder(assets: str | os.PathLike[str] | None) -> Path | None:
+    if assets is None:
+        return None
+    folder = Path(assets)
+    if not folder.is_dir():
+        raise TestCaseError(f"{folder}: the assets folder does not exist (or is not a folder)")
+    return folder
+
+
+def load_test_case(
+    path: str | os.PathLike[str],
+    catalog: Any = None,
+    assets: str | os.PathLike[str] | None = None,
+    workspace: Workspace = DEFAULT_WORKSPACE,
+) -> TestCase:
+    """Read one arrangement file; errors name the file and the line (``assets``: see ``parse_test_case``)."""
     p = Path(path)
+    if p.is_dir():
+        raise TestCaseError(f"{p}: is a folder, not an arrangement file (list its cases with glob('*.txt'))")
     try:
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise TestCaseError(f"{p}: no such arrangement file") from None
     except UnicodeDecodeError as exc:
         raise TestCaseError(f"{p}: not UTF-8 text ({exc})") from None
-    return parse_test_case(text, p, catalog)
+    except OSError as exc:
+        raise TestCaseError(f"{p}: cannot be read ({exc.strerror or exc})") from None
+    return parse_test_case(text, p, catalog, assets=assets, workspace=workspace)
 
 
 def format_test_case(case: TestCase) -> str:
@@ -197,6 +430,8 @@ def make_test_case(
 
 
 __all__ = [
+    "MAX_OBJECTS",
+    "POSE_MARGIN",
     "ArrangedObject",
     "TestCase",
     "TestCaseError",
