@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from vlgrasp_env.atomic import write_json_atomic
+from vlgrasp_env.atomic import strict_json_value, write_json_atomic
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -17,10 +17,11 @@ def write_result(name: str, result: dict[str, Any]) -> Path:
 
 
 def publish(name: str, result: dict[str, Any], as_json: bool) -> Path:
-    """Write the result, then print it: one JSON line with ``--json``, else one ``key value`` line each."""
+    """Write the result, then print it: one strict JSON line with ``--json`` (NaN as ``null``, like the file),
+    else one ``key value`` line each."""
     path = write_result(name, result)
     if as_json:
-        print(json.dumps(result, sort_keys=True))
+        print(json.dumps(strict_json_value(result), sort_keys=True, allow_nan=False))
     else:
         width = max(map(len, result), default=0) + 2
         for key, value in result.items():

@@ -8,12 +8,15 @@ once the writer has finished without an exception.
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 
 @contextmanager
@@ -57,7 +60,31 @@ def write_text_atomic(path: str | os.PathLike[str], text: str) -> Path:
     return Path(path)
 
 
+def strict_json_value(data: Any) -> Any:
+    """``data`` with every NaN or infinite float (numpy scalars included) replaced by ``None``.
+
+    Python's ``json`` writes them as bare ``NaN`` / ``Infinity``, which strict parsers (JavaScript, jq,
+    most other languages) reject; ``null`` is what JSON has for "no number". Dicts, lists, tuples and numpy
+    arrays are walked; other objects are returned unchanged for :func:`json.dumps` to judge.
+    """
+    if isinstance(data, bool | int | str) or data is None:
+        return data
+    if isinstance(data, float):
+        return data if math.isfinite(data) else None
+    if isinstance(data, dict):
+        return {key: strict_json_value(value) for key, value in data.items()}
+    if isinstance(data, list | tuple):
+        return [strict_json_value(value) for value in data]
+    if isinstance(data, np.generic | np.ndarray):
+        return strict_json_value(data.tolist())
+    return data
+
+
 def write_json_atomic(path: str | os.PathLike[str], data: Any, **dump_kwargs: Any) -> Path:
-    """JSON with a trailing newline; ``dump_kwargs`` go to :func:`json.dumps` (default: indent=2)."""
+    """Strict JSON with a trailing newline: NaN and infinities become ``null`` (see
+    :func:`strict_json_value`). ``dump_kwargs`` go to :func:`json.dumps` (default: indent=2); ``allow_nan``
+    is always False, so nothing a strict parser would reject can be written.
+    """
     dump_kwargs.setdefault("indent", 2)
-    return write_text_atomic(path, json.dumps(data, **dump_kwargs) + "\n")
+    dump_kwargs["allow_nan"] = False
+    return write_text_atomic(path, json.dumps(strict_json_value(data), **dump_kwargs) + "\n")

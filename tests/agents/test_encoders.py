@@ -527,3 +527,73 @@ def test_shipped_default_encoder_loads_offline_and_is_small() -> None:
     assert "pretraining" in encoder.metadata and encoder.metadata["pretraining"]["data"]["split"] == "seen"
     card = DEFAULT_WEIGHTS.with_name("MODEL_CARD.md").read_text()
     assert "python -m vlgrasp_agents.encoders.pretrain" in card
+
+
+def test_shipped_weights_match_the_sha256_published_in_the_model_card() -> None:
+    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS, DEFAULT_WEIGHTS_SHA256
+    from vlgrasp_agents.encoders.text_tower import sha256_of
+
+    assert sha256_of(DEFAULT_WEIGHTS) == DEFAULT_WEIGHTS_SHA256
+    card = DEFAULT_WEIGHTS.with_name("MODEL_CARD.md").read_text()
+    assert f"checkpoint SHA-256 `{DEFAULT_WEIGHTS_SHA256}`" in card
+
+
+def _flip_one_byte(path: Path, offset: int) -> None:
+    with path.open("r+b") as handle:
+        handle.seek(offset)
+        byte = handle.read(1)
+        handle.seek(offset)
+        handle.write(bytes([byte[0] ^ 0x01]))
+
+
+def test_flipped_byte_in_a_copy_of_the_default_weights_fails_the_checksum(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from vlgrasp_agents.encoders import embedded
+
+    shipped, pinned = embedded.DEFAULT_WEIGHTS, embedded.DEFAULT_WEIGHTS_SHA256
+    copy = tmp_path / "embedded_default.pt"
+    shutil.copyfile(shipped, copy)
+    assert EmbeddedEncoder.load(copy, text_backbone=HashTextBackbone(), expected_sha256=pinned).dim == 512
+    _flip_one_byte(copy, copy.stat().st_size // 2)  # inside the stored tensors: it would load fine
+    with pytest.raises(WeightsChecksumError, match=re.escape(str(copy)) + ".*does not match the expected"):
+        EmbeddedEncoder.load(copy, text_backbone=HashTextBackbone(), expected_sha256=pinned)
+    monkeypatch.setattr(embedded, "DEFAULT_WEIGHTS", copy)  # the default loader pins the hash itself
+    with pytest.raises(WeightsChecksumError, match=re.escape(str(copy))):
+        embedded.load_default_encoder()
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf")])
+def test_non_finite_weights_are_refused_with_the_tensor_name(tmp_path: Path, bad: float) -> None:
+    encoder = small_encoder()
+    with torch.no_grad():
+        dict(encoder.named_parameters())["text_projection.weight"][0, 0] = bad
+    path = encoder.save(tmp_path / "diverged.pt")
+    with pytest.raises(
+        CheckpointError, match=re.escape(str(path)) + r".*non-finite.*text_projection\.weight"
+    ):
+        EmbeddedEncoder.load(path, text_backbone=HashTextBackbone())
+
+
+@pytest.mark.parametrize(
+    ("content", "reason"),
+    [
+        (b"", "the file is empty"),
+        (b"hello, these are not weights\n", "it holds text"),
+        (np.random.default_rng(0).bytes(4096), "are not a torch.save archive"),
+    ],
+    ids=["empty", "text", "random"],
+)
+def test_unreadable_weights_files_say_what_they_are(tmp_path: Path, content: bytes, reason: str) -> None:
+    path = tmp_path / "weights.pt"
+    path.write_bytes(content)
+    with pytest.raises(CheckpointError, match=re.escape(str(path)) + ".*" + reason) as caught:
+        EmbeddedEncoder.load(path, text_backbone=HashTextBackbone())
+    assert "KeyError" not in str(caught.value) and "weights_only" not in str(caught.value)
+
+
+def test_truncated_weights_say_the_archive_is_damaged(tmp_path: Path) -> None:
+    path = small_encoder().save(tmp_path / "cut.pt")
+    path.write_bytes(path.read_bytes()[:-100])
+    with pytest.raises(CheckpointError, match=re.escape(str(path)) + ".*cut short"):
+        EmbeddedEncoder.load(path, text_backbone=HashTextBackbone())

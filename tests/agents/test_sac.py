@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import io
+import zipfile
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -16,6 +19,7 @@ from vlgrasp_agents.common.masks import masked_categorical, sample_valid_indices
 from vlgrasp_agents.common.synthetic import SyntheticGroundingEnv
 from vlgrasp_agents.sac import BoxSimilarityPrior, DiscreteSAC, EpisodeWindow
 from vlgrasp_agents.sac.prior import evaluate_prior, kl_prior_policy
+from vlgrasp_agents.sac.sac import DamagedModelFileError
 
 TINY = {
     "fusion_kwargs": {"width": 16, "heads": 2, "grasp_hidden": 16, "position_hidden": 16},
@@ -207,3 +211,124 @@ def test_bad_observation_space_is_refused_with_the_key_name() -> None:
         make_model(env)
     with pytest.raises(ValueError, match="target_entropy_ratio"):
         make_model(target_entropy_ratio=2.0)
+
+
+@pytest.fixture(scope="module")
+def saved_model(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One good archive for the damage tests (copied by each test, never changed)."""
+    path = tmp_path_factory.mktemp("good") / "sac.zip"
+    make_model().save(path)
+    return path
+
+
+@pytest.mark.parametrize("interrupt", [RuntimeError("killed mid-save"), KeyboardInterrupt()])
+def test_interrupted_save_keeps_the_previous_file_and_leaves_no_temp(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, interrupt: BaseException
+) -> None:
+    from stable_baselines3.common import save_util
+
+    env = small_env()
+    model = make_model(env)
+    path = tmp_path / "sac.zip"
+    model.save(path)
+    before = path.read_bytes()
+    real_save = save_util.th.save
+    calls: list[object] = []
+
+    def save_then_die(obj: object, file: Any, *args: Any, **kwargs: Any) -> None:
+        calls.append(obj)
+        if len(calls) == 2:  # the first member is written, the second is cut short
+            file.write(b"half a tensor")
+            raise interrupt
+        real_save(obj, file, *args, **kwargs)
+
+    model.learn(30)  # the new save would hold different weights
+    monkeypatch.setattr(save_util.th, "save", save_then_die)
+    with pytest.raises(type(interrupt)):
+        model.save(path)
+    monkeypatch.undo()
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sac.zip"]
+    DiscreteSAC.load(path, env=env, device="cpu")
+
+
+def test_save_keeps_sb3_naming(tmp_path: Path) -> None:
+    model = make_model()
+    model.save(tmp_path / "plain")
+    model.save(tmp_path / "named.v1")
+    model.save(str(tmp_path / "as_text"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["as_text.zip", "named.v1", "plain.zip"]
+    assert DiscreteSAC.load(tmp_path / "plain", device="cpu").observation_space == model.observation_space
+    DiscreteSAC.load(tmp_path / "named.v1", device="cpu")
+    buffer = io.BytesIO()  # an open file is still written directly
+    model.save(buffer)
+    assert zipfile.is_zipfile(io.BytesIO(buffer.getvalue()))
+
+
+def test_interrupted_replay_buffer_save_keeps_the_previous_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from stable_baselines3.common import save_util
+
+    model = make_model()
+    model.learn(25)
+    model.save_replay_buffer(tmp_path / "buffer")
+    path = tmp_path / "buffer.pkl"
+    before = path.read_bytes()
+
+    def dump_then_die(obj: object, file: Any, *args: Any, **kwargs: Any) -> None:
+        file.write(before[:100])
+        raise RuntimeError("killed mid-save")
+
+    model.learn(10, reset_num_timesteps=False)
+    monkeypatch.setattr(save_util.pickle, "dump", dump_then_die)
+    with pytest.raises(RuntimeError, match="killed"):
+        model.save_replay_buffer(path)
+    monkeypatch.undo()
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["buffer.pkl"]
+    model.load_replay_buffer(path)
+    assert model.replay_buffer is not None and model.replay_buffer.size() > 0
+
+
+def _truncated(good: bytes) -> bytes:
+    return good[: len(good) // 2]
+
+
+def _flipped(good: bytes) -> bytes:
+    start = good.index(b"policy.pth") + 200  # inside the stored policy weights
+    return good[:start] + bytes([good[start] ^ 0xFF]) + good[start + 1 :]
+
+
+@pytest.mark.parametrize(
+    ("make_bytes", "detail"),
+    [
+        (_truncated, ""),  # may end inside a stored member, which is a zip itself
+        (lambda good: np.random.default_rng(0).bytes(4096), "not a zip archive"),
+        (lambda good: b"", "empty"),
+        (lambda good: b"this is not a model\n" * 20, "holds text"),
+        (_flipped, "CRC"),
+    ],
+    ids=["truncated", "random", "empty", "text", "flipped-byte"],
+)
+def test_damaged_model_file_is_named_and_called_damaged(
+    tmp_path: Path, saved_model: Path, make_bytes: Any, detail: str
+) -> None:
+    path = tmp_path / "broken_sac.zip"
+    path.write_bytes(make_bytes(saved_model.read_bytes()))
+    with pytest.raises(
+        DamagedModelFileError, match=rf"broken_sac\.zip: the saved model file is damaged.*{detail}"
+    ):
+        DiscreteSAC.load(path, device="cpu")
+    with pytest.raises(ValueError, match="damaged"):  # also a ValueError, and found without the suffix
+        DiscreteSAC.load(tmp_path / "broken_sac", device="cpu")
+
+
+def test_zip_without_model_members_is_reported(tmp_path: Path) -> None:
+    path = tmp_path / "other.zip"
+    with zipfile.ZipFile(path, "w") as archive:
+        archive.writestr("readme.txt", "hello")
+    with pytest.raises(DamagedModelFileError, match=r"other\.zip: .* lacks data, policy\.pth"):
+        DiscreteSAC.load(path, device="cpu")
+    with pytest.raises(FileNotFoundError):  # a missing file is still SB3's error
+        DiscreteSAC.load(tmp_path / "missing.zip", device="cpu")

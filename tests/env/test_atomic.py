@@ -1,6 +1,7 @@
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from vlgrasp_env.atomic import atomic_path, write_json_atomic, write_text_atomic
@@ -27,3 +28,49 @@ def test_text_is_written_readable_by_everyone(tmp_path: Path) -> None:
     target = write_text_atomic(tmp_path / "x.txt", "hello\n")
     assert target.read_text() == "hello\n"
     assert target.stat().st_mode & 0o044 == 0o044
+
+
+def test_nan_and_infinities_are_written_as_null_in_strict_json(tmp_path: Path) -> None:
+    data = {
+        "nan": float("nan"),
+        "np_nan": np.float32("nan"),
+        "inf": float("inf"),
+        "neg_inf": np.float64("-inf"),
+        "nested": {"values": [1.5, float("nan"), np.float32(2.0)], "pair": (np.int64(3), float("-inf"))},
+        "array": np.array([0.5, np.nan]),
+        "flag": np.bool_(True),
+        "text": "NaN",
+    }
+    target = write_json_atomic(tmp_path / "r.json", data)
+    text = target.read_text()
+
+    def refuse(constant: str) -> None:
+        raise ValueError(f"non-strict JSON constant {constant}")
+
+    loaded = json.loads(text, parse_constant=refuse)
+    assert loaded == {
+        "nan": None,
+        "np_nan": None,
+        "inf": None,
+        "neg_inf": None,
+        "nested": {"values": [1.5, None, 2.0], "pair": [3, None]},
+        "array": [0.5, None],
+        "flag": True,
+        "text": "NaN",
+    }
+
+
+def test_finite_values_are_written_exactly_as_before(tmp_path: Path) -> None:
+    data = {"b": [1, 2.5, True, None, "x"], "a": {"c": -0.1, "d": 10**20}}
+    target = write_json_atomic(tmp_path / "r.json", data, indent=1, sort_keys=True)
+    assert target.read_text() == json.dumps(data, indent=1, sort_keys=True) + "\n"
+
+
+def test_allow_nan_cannot_be_switched_back_on(tmp_path: Path) -> None:
+    class Odd:
+        pass
+
+    target = tmp_path / "r.json"
+    with pytest.raises(ValueError, match="JSON compliant"):
+        write_json_atomic(target, {"x": Odd()}, allow_nan=True, default=lambda _: float("nan"))
+    assert not target.exists()

@@ -9,6 +9,7 @@ ends, a success), -1 otherwise (the object is removed); at most ``max_picks`` pi
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import gymnasium as gym
@@ -19,6 +20,12 @@ from numpy.typing import NDArray
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
 
 Obs = dict[str, NDArray[Any]]
+
+#: Object centres are placed by rejection sampling, which can jam (a full table with no gap left) even
+#: when the objects would fit in a tidier layout. A placement that draws this many candidates in a row
+#: without placing one starts again; after this many draws in all, reset gives up with an error.
+MAX_FAILED_DRAWS_IN_A_ROW = 2000
+MAX_DRAWS_PER_SCENE = 50_000
 
 
 def _unit(x: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -67,6 +74,15 @@ class SyntheticGroundingEnv(gym.Env[Obs, np.int64]):
             raise ValueError(f"up to {worst} grasps per scene do not fit max_grasps={max_grasps}")
         if invalid_action not in ("raise", "fail"):
             raise ValueError(f"invalid_action must be 'raise' or 'fail', got {invalid_action!r}")
+        lo, hi = DEFAULT_WORKSPACE.bounds[:2].T
+        self._xy_lo, self._xy_hi = lo + 0.03, hi - 0.03
+        width, depth = (float(x) for x in self._xy_hi - self._xy_lo)
+        if min_separation > 0 and n_objects[1] > (fit := max_separated_points(width, depth, min_separation)):
+            raise ValueError(
+                f"n_objects up to {n_objects[1]} cannot be placed {min_separation} m apart on the "
+                f"{width:.3f} x {depth:.3f} m table: at most {fit} centres fit; lower n_objects or "
+                "min_separation"
+            )
         self.max_boxes, self.max_grasps, self.feature_dim = max_boxes, max_grasps, feature_dim
         self.n_objects, self.grasps_per_object, self.stray_grasps = n_objects, grasps_per_object, stray_grasps
         self.feature_noise, self.two_target_prob, self.max_picks = feature_noise, two_target_prob, max_picks
@@ -85,17 +101,30 @@ class SyntheticGroundingEnv(gym.Env[Obs, np.int64]):
             }
         )
         self.action_space = spaces.Discrete(max_grasps)
-        lo, hi = DEFAULT_WORKSPACE.bounds[:2].T
-        self._xy_lo, self._xy_hi = lo + 0.03, hi - 0.03
 
     # -- scene ----------------------------------------------------------------------------------------
 
     def _centres(self, n: int) -> NDArray[np.float64]:
+        """``n`` table positions at least ``min_separation`` apart (bounded: raises rather than hang)."""
         pts: list[NDArray[np.float64]] = []
-        while len(pts) < n:
+        failed_in_a_row = 0
+        for _draw in range(MAX_DRAWS_PER_SCENE):
+            if len(pts) == n:
+                break
             p = self.np_random.uniform(self._xy_lo, self._xy_hi)
             if all(np.linalg.norm(p - q) >= self.min_separation for q in pts):
                 pts.append(p)
+                failed_in_a_row = 0
+            else:
+                failed_in_a_row += 1
+                if failed_in_a_row >= MAX_FAILED_DRAWS_IN_A_ROW:  # jammed: no gap left, start again
+                    pts, failed_in_a_row = [], 0
+        if len(pts) < n:
+            raise ValueError(
+                f"could not place {n} objects {self.min_separation} m apart on the table in "
+                f"{MAX_DRAWS_PER_SCENE} random draws (the best layout may fit them, random placement does "
+                "not); lower n_objects or min_separation"
+            )
         z = self.np_random.uniform(0.02, 0.08, size=(n, 1))
         return np.hstack([np.asarray(pts), z])
 
@@ -200,3 +229,15 @@ class SyntheticGroundingEnv(gym.Env[Obs, np.int64]):
         truncated = not success and self._picks >= self.max_picks
         info = {"is_success": success, "action_mask": self.action_masks(), "picks": self._picks}
         return self._obs(), reward, success, truncated, info
+
+
+def max_separated_points(width: float, depth: float, separation: float) -> int:
+    """An upper bound on how many points at least ``separation`` apart fit in a width x depth rectangle.
+
+    Oler's inequality (for any convex region of area A and perimeter P, in units of the separation):
+    n <= 2 / sqrt(3) * A + P / 2 + 1. Settings above it can never be sampled, so they are refused up front.
+    """
+    if separation <= 0:
+        raise ValueError(f"separation must be > 0, got {separation}")
+    w, d = width / separation, depth / separation
+    return math.floor(2 / math.sqrt(3) * w * d + (w + d) + 1 + 1e-9)

@@ -12,6 +12,7 @@ from vlgrasp_agents.encoders.base import VisionLanguageEncoder, scaled_cosine_si
 from vlgrasp_agents.encoders.checkpoint import CheckpointError
 from vlgrasp_agents.encoders.embedded import (
     DEFAULT_WEIGHTS,
+    DEFAULT_WEIGHTS_SHA256,
     EmbeddedEncoder,
     EmbeddedEncoderConfig,
     load_default_encoder,
@@ -24,6 +25,7 @@ from vlgrasp_agents.encoders.vec import VecEncodeObservation
 
 __all__ = [
     "DEFAULT_WEIGHTS",
+    "DEFAULT_WEIGHTS_SHA256",
     "MINILM_SHA256",
     "CheckpointError",
     "CropCNN",

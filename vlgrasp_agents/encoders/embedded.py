@@ -32,6 +32,10 @@ from vlgrasp_agents.encoders.text_tower import MINILM_DIM, MINILM_SHA256, MiniLM
 
 #: The shipped weights, next to this module (package data).
 DEFAULT_WEIGHTS = Path(__file__).with_name("embedded_default.pt")
+#: SHA-256 of the shipped weights, as published in MODEL_CARD.md; :meth:`EmbeddedEncoder.default` refuses a
+#: file that differs (a flipped byte would otherwise load and shift the features). After retraining, rerun
+#: ``python -m vlgrasp_agents.encoders.model_card``, which prints the new value to put here.
+DEFAULT_WEIGHTS_SHA256 = "ca67756acfde88f79d010675f0082e89ea94128f93f4b9688986a900a6210622"
 
 #: A frozen text model: texts -> (T, in_dim) float32. MiniLM by default; tests may pass a stand-in.
 TextBackbone = Callable[[Sequence[str]], torch.Tensor]
@@ -180,9 +184,18 @@ class EmbeddedEncoder(nn.Module):
         return write_checkpoint(path, payload)
 
     @classmethod
-    def load(cls, path: str | Path, text_backbone: TextBackbone | None = None) -> EmbeddedEncoder:
-        """Rebuild an encoder from :meth:`save`'s file; errors name the path and the bad field."""
-        payload = read_checkpoint(path)
+    def load(
+        cls,
+        path: str | Path,
+        text_backbone: TextBackbone | None = None,
+        expected_sha256: str | None = None,
+    ) -> EmbeddedEncoder:
+        """Rebuild an encoder from :meth:`save`'s file; errors name the path and the bad field.
+
+        Non-finite weights are always refused; ``expected_sha256`` also pins the file's bytes
+        (:class:`~vlgrasp_agents.encoders.text_tower.WeightsChecksumError` when they differ).
+        """
+        payload = read_checkpoint(path, expected_sha256=expected_sha256)
         try:
             config = EmbeddedEncoderConfig.from_dict(dict(payload["config"]))
         except (KeyError, TypeError, ValueError) as error:
@@ -206,8 +219,9 @@ class EmbeddedEncoder(nn.Module):
 
     @classmethod
     def default(cls) -> EmbeddedEncoder:
-        """The weights shipped in the package (see MODEL_CARD.md next to this module)."""
-        return cls.load(DEFAULT_WEIGHTS)
+        """The weights shipped in the package (see MODEL_CARD.md next to this module), checked against
+        :data:`DEFAULT_WEIGHTS_SHA256`."""
+        return cls.load(DEFAULT_WEIGHTS, expected_sha256=DEFAULT_WEIGHTS_SHA256)
 
 
 def load_default_encoder() -> EmbeddedEncoder:

@@ -9,11 +9,20 @@ distribution exactly instead of sampling (Christodoulou 2019); on top of that:
   grasps changes from state to state;
 - the VLG fusion is shared: one backward pass of (critic loss + actor loss + prior KL) reaches the actor
   head only through the actor terms, the critic heads only through the critic loss (Q is detached in the
-  actor loss) and the fusion through both; each part then steps its own Adam optimizer.
+  actor loss) and the fusion through both; each part then steps its own Adam optimizer;
+- ``save`` and ``save_replay_buffer`` write atomically (a crash mid-save keeps the previous file), and
+  ``load`` reports a damaged file by name instead of SB3's "wasn't a zip-file" / "No data found".
 """
 
 from __future__ import annotations
 
+import io
+import os
+import pathlib
+import warnings
+import zipfile
+import zlib
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any, ClassVar, TypeVar
 
@@ -37,8 +46,82 @@ from vlgrasp_agents.sac.prior import (
     kl_prior_policy,
     schedule_value,
 )
+from vlgrasp_env.atomic import atomic_path
 
 SelfDiscreteSAC = TypeVar("SelfDiscreteSAC", bound="DiscreteSAC")
+
+#: Members every archive written by SB3's ``save`` holds (class parameters and the policy weights).
+REQUIRED_ARCHIVE_MEMBERS = ("data", "policy.pth")
+
+
+class DamagedModelFileError(ValueError):
+    """A saved model file exists but is not a complete SB3 archive (cut short, overwritten, not a zip)."""
+
+
+def _with_suffix(path: str | os.PathLike[str], suffix: str) -> pathlib.Path:
+    """SB3's naming rule: a path without a suffix gets ``.<suffix>``; one with any suffix is kept."""
+    target = pathlib.Path(path)
+    return pathlib.Path(f"{target}.{suffix}") if target.suffix == "" else target
+
+
+def _writable_target(path: str | os.PathLike[str], suffix: str) -> pathlib.Path:
+    """Where SB3 would write ``path``: the suffix rule, then ``<path>_2`` while the name is a folder."""
+    target = _with_suffix(path, suffix)
+    while target.is_dir():
+        warnings.warn(f"Path '{target}' is a folder. Will save instead to {target}_2", stacklevel=3)
+        target = pathlib.Path(f"{target}_2")
+    return target
+
+
+def check_model_archive(path: str | os.PathLike[str]) -> None:
+    """Raise :class:`DamagedModelFileError` naming the file unless it is a whole SB3 model archive.
+
+    It reads the archive once and checks every member's CRC, so a file cut short by a crash, overwritten or
+    with flipped bytes is reported before SB3 fails on it with a message that does not say so. A missing
+    file is left for SB3 (which also tries ``<path>.zip``) to report.
+    """
+    source = pathlib.Path(path)
+    if not source.is_file() and _with_suffix(source, "zip").is_file():
+        source = _with_suffix(source, "zip")
+    if not source.is_file():
+        return
+    fix = "it was probably cut short by a crash or overwritten; use an earlier checkpoint or save it again"
+    size = source.stat().st_size
+    if size == 0:
+        raise DamagedModelFileError(
+            f"{source}: the saved model file is damaged: it is empty (0 bytes); {fix}"
+        )
+    if not zipfile.is_zipfile(source):
+        with source.open("rb") as handle:
+            head = handle.read(512)
+        try:
+            head.decode("utf-8")
+            kind = "it holds text"
+        except UnicodeDecodeError:
+            kind = "its bytes are not a zip archive"
+        raise DamagedModelFileError(
+            f"{source}: the saved model file is damaged: {kind} ({size} bytes), but SB3 models are zip "
+            f"archives with an end record; {fix}"
+        )
+    try:
+        with zipfile.ZipFile(source) as archive:
+            bad_member = archive.testzip()
+            names = set(archive.namelist())
+    except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, NotImplementedError) as error:
+        raise DamagedModelFileError(
+            f"{source}: the saved model file is damaged: the zip archive cannot be read "
+            f"({type(error).__name__}: {error}); {fix}"
+        ) from error
+    if bad_member is not None:
+        raise DamagedModelFileError(
+            f"{source}: the saved model file is damaged: member {bad_member!r} fails its CRC check; {fix}"
+        )
+    missing = [name for name in REQUIRED_ARCHIVE_MEMBERS if name not in names]
+    if missing:
+        raise DamagedModelFileError(
+            f"{source}: the saved model file is damaged or not an SB3 model: it lacks {', '.join(missing)} "
+            f"(it holds {sorted(names)}); {fix}"
+        )
 
 
 @dataclass
@@ -326,6 +409,54 @@ class DiscreteSAC(OffPolicyAlgorithm):
         )
 
     # -- saving ---------------------------------------------------------------------------------------
+
+    def save(
+        self,
+        path: str | pathlib.Path | io.BufferedIOBase,
+        exclude: Iterable[str] | None = None,
+        include: Iterable[str] | None = None,
+    ) -> None:
+        """SB3's save, made atomic for a path: the archive is written to a temporary file beside it and
+        renamed over it when complete, so a crash mid-save keeps the previous file. A path without a suffix
+        gets ``.zip`` (as in SB3); an open file object is written directly."""
+        if not isinstance(path, str | os.PathLike):
+            super().save(path, exclude=exclude, include=include)
+            return
+        with atomic_path(_writable_target(path, "zip"), suffix=".zip") as temp:
+            super().save(temp, exclude=exclude, include=include)
+
+    def save_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase) -> None:
+        """SB3's pickle of the replay buffer, atomic like :meth:`save` (``.pkl`` added without a suffix)."""
+        if not isinstance(path, str | os.PathLike):
+            super().save_replay_buffer(path)
+            return
+        with atomic_path(_writable_target(path, "pkl"), suffix=".pkl") as temp:
+            super().save_replay_buffer(temp)
+
+    @classmethod
+    def load(
+        cls: type[SelfDiscreteSAC],
+        path: str | pathlib.Path | io.BufferedIOBase,
+        env: GymEnv | None = None,
+        device: th.device | str = "auto",
+        custom_objects: dict[str, Any] | None = None,
+        print_system_info: bool = False,
+        force_reset: bool = True,
+        **kwargs: Any,
+    ) -> SelfDiscreteSAC:
+        """SB3's load; a damaged file raises :class:`DamagedModelFileError` naming it (see
+        :func:`check_model_archive`) instead of "wasn't a zip-file" or "No data found"."""
+        if isinstance(path, str | os.PathLike):
+            check_model_archive(path)
+        return super().load(
+            path,
+            env=env,
+            device=device,
+            custom_objects=custom_objects,
+            print_system_info=print_system_info,
+            force_reset=force_reset,
+            **kwargs,
+        )
 
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "actor", "critic", "critic_target", "_np_random"]
