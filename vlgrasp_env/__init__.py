@@ -2,13 +2,19 @@
 
 Importing this package registers every environment id in :data:`ENV_IDS` with Gymnasium. It never imports
 torch, so the environment can be used with any learning framework.
+
+``gym.make`` wraps each env in :class:`vlgrasp_env.wrappers.ResettableEnvChecker` (Gymnasium's passive
+checker, fixed for resets that raise) instead of Gymnasium's own ``PassiveEnvChecker``. ``gym.make_vec``
+with ``vectorization_mode="async"`` defaults to ``shared_memory=False``: the observation's variable-length
+``Sequence`` spaces cannot live in shared memory.
 """
 
 from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
+from typing import Any
 
-from gymnasium.envs.registration import register, registry
+from gymnasium.envs.registration import VectorizeMode, WrapperSpec, register, registry
 
 try:
     __version__ = version("vlgrasp")
@@ -16,6 +22,39 @@ except PackageNotFoundError:  # running from a source tree that was not installe
     __version__ = "0.0.0+unknown"
 
 _ENTRY_POINT = "vlgrasp_env.env:VLGraspClutterEnv"
+_CHECKER = WrapperSpec(
+    name="ResettableEnvChecker", entry_point="vlgrasp_env.wrappers:ResettableEnvChecker", kwargs={}
+)
+
+
+class _SpecKwargs(dict[str, Any]):
+    """Spec kwargs under which ``gym.make_vec(..., vectorization_mode="async")`` skips shared memory.
+
+    ``AsyncVectorEnv`` defaults to ``shared_memory=True``, which cannot hold ``Sequence`` spaces. A spec
+    cannot carry vector kwargs for one mode only (sync envs reject ``shared_memory``, and ``gym.make``
+    would pass them to the env), so this mapping adds ``shared_memory=False`` to the vector kwargs that
+    ``make_vec`` takes from it, after it took an async ``vectorization_mode``; a ``shared_memory`` the
+    caller passes wins. ``gym.make`` never pops, so for it these are the plain kwargs.
+    """
+
+    _mode: Any = None
+
+    def pop(self, key: str, *default: Any) -> Any:
+        value = super().pop(key, *default)
+        if key == "vectorization_mode":
+            self._mode = value
+        elif key == "vector_kwargs" and _is_async(self._mode):
+            value = {"shared_memory": False, **(value or {})}
+        return value
+
+
+def _is_async(mode: Any) -> bool:
+    try:
+        return VectorizeMode(mode) is VectorizeMode.ASYNC
+    except ValueError:
+        return False
+
+
 #: id -> default keyword arguments. v0 is the curriculum env (stage chosen per reset, stage I by default);
 #: Pile starts in stage II; UR5e swaps the floating gripper for the arm.
 _VARIANTS: dict[str, dict[str, object]] = {
@@ -25,7 +64,13 @@ _VARIANTS: dict[str, dict[str, object]] = {
 }
 for _env_id, _kwargs in _VARIANTS.items():
     if _env_id not in registry:
-        register(id=_env_id, entry_point=_ENTRY_POINT, kwargs=_kwargs, disable_env_checker=False)
+        register(
+            id=_env_id,
+            entry_point=_ENTRY_POINT,
+            kwargs=_SpecKwargs(_kwargs),
+            disable_env_checker=True,
+            additional_wrappers=(_CHECKER,),
+        )
 
 #: Every environment id this package registers.
 ENV_IDS: tuple[str, ...] = tuple(_VARIANTS)

@@ -1,4 +1,4 @@
-"""``VLGraspClutterEnv``: language-conditioned target grasping in clutter (DESIGN.md §3).
+"""``VLGraspClutterEnv``: language-conditioned target grasping in clutter.
 
 One episode: an instruction names a keyword; the targets are the scene's objects that satisfy it. Each
 step the agent picks one of K proposed grasps; the robot executes it; the grasped object (if any) is
@@ -17,10 +17,16 @@ the native observation, which is the wrapper's job (:class:`vlgrasp_env.wrappers
 The action space is ``Discrete(K_max)`` (``K_max`` = the proposer's ``max_grasps``); indices >= K are
 padding, masked by :meth:`VLGraspClutterEnv.action_masks`, and raise ``ValueError`` when stepped. Its
 ``sample()`` draws among the valid grasps of the current observation, as a masked sampler would.
+Algorithms that cannot mask (DQN) use :class:`vlgrasp_env.wrappers.PaddedActionAsFailure`.
+
+A reset that raises (bad options, an object that cannot be loaded) ends the current episode: stepping
+then raises ``ResetNeeded`` and the next reset starts cleanly. A closed env raises
+``ClosedEnvironmentError`` on every use: PyBullet gives a closed client's id to the next connection.
 """
 
 from __future__ import annotations
 
+import re
 import string
 import time
 from collections.abc import Callable, Sequence
@@ -31,13 +37,13 @@ import cv2
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-from gymnasium.error import ResetNeeded
+from gymnasium.error import ClosedEnvironmentError, ResetNeeded
 from numpy.typing import NDArray
 
 from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping.base import GraspProposer, GraspSet
 from vlgrasp_env.perception import CROP_SOURCES, Detections, box_grasp_map, detect
-from vlgrasp_env.scene import Pose, Scene, SceneObject
+from vlgrasp_env.scene import ObjectLoadError, Pose, Scene, SceneObject
 from vlgrasp_env.sim import Sim
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
@@ -46,6 +52,12 @@ INSTRUCTION_CHARSET = string.ascii_letters + string.digits + " " + string.punctu
 INSTRUCTION_MAX_LENGTH = 128
 STAGE_OBJECTS = {1: 8, 2: 15}
 STAGE_MAX_GRASPS = {1: 5, 2: 8}
+MAX_OBJECTS = 40
+#: Reward of a grasp that lifts nothing.
+FAILURE_REWARD = -1.0
+RESET_OPTIONS = ("stage", "num_objects", "test_case", "instruction")
+#: Trailing characters an instruction may end with that the templates do not hold ("... banana!!").
+_TRAILING = re.compile(r"[\s.!?,;:]+$")
 #: Reset redraws a random scene (bounded) when no target survived the drop or nothing can be grasped.
 MAX_DROP_TRIES = 4
 SETTLE_AFTER_GRASP = 240
@@ -106,8 +118,8 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
             )
         if crop_source not in CROP_SOURCES:
             raise ValueError(f"crop_source {crop_source!r} is not one of {', '.join(CROP_SOURCES)}")
-        if stage not in STAGE_OBJECTS:
-            raise ValueError(f"stage {stage!r} is not one of {sorted(STAGE_OBJECTS)}")
+        if isinstance(stage, bool) or not isinstance(stage, int | np.integer) or stage not in STAGE_OBJECTS:
+            raise ValueError(f"stage {stage!r} is not one of {sorted(STAGE_OBJECTS)} (an int)")
         if split not in ("seen", "unseen"):
             raise ValueError(f"split {split!r} is not one of 'seen', 'unseen'")
         if crop_size < 8:
@@ -190,33 +202,79 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, Any], dict[str, Any]]:
+        self._require_open("reset()")
+        # Whatever happens below, the previous episode is over: a failed reset must not leave it steppable.
+        self._forget_episode()
         super().reset(seed=seed)
         options = dict(options or {})
-        unknown = set(options) - {"stage", "num_objects", "test_case", "instruction"}
+        unknown = set(options) - set(RESET_OPTIONS)
         if unknown:
-            raise ValueError(
-                f"unknown reset options {sorted(unknown)}; valid: stage, num_objects, test_case, instruction"
-            )
+            raise ValueError(f"unknown reset options {sorted(unknown)}; valid: {', '.join(RESET_OPTIONS)}")
         rng = self.np_random
         test_case = options.get("test_case")
-        if test_case is not None:
-            self._reset_test_case(test_case, options.get("instruction"))
-        else:
-            stage = int(options.get("stage", self.default_stage))
-            if stage not in STAGE_OBJECTS:
-                raise ValueError(f"options['stage'] = {stage!r} is not one of {sorted(STAGE_OBJECTS)}")
+        try:
+            if test_case is not None:
+                ignored = [key for key in ("stage", "num_objects") if key in options]
+                if ignored:
+                    raise ValueError(
+                        f"reset options {ignored} cannot be combined with options['test_case']: a test case "
+                        "fixes its objects and uses the stage II rules; leave them out"
+                    )
+                self._reset_test_case(test_case, options.get("instruction"))
+                self._observe()
+                return self._finish_reset()
+            stage = self._stage_option(options.get("stage", self.default_stage))
             n = options.get("num_objects", self.default_num_objects)
-            n = STAGE_OBJECTS[stage] if n is None else n
-            if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 1 <= int(n) <= 40:
-                raise ValueError(f"options['num_objects'] = {n!r} is outside the valid range [1, 40]")
+            n = STAGE_OBJECTS[stage] if n is None else self._num_objects_option(n)
             for _ in range(MAX_DROP_TRIES):
-                self._reset_random(stage, int(n), rng, options.get("instruction"))
+                self._reset_random(stage, n, rng, options.get("instruction"))
                 self._observe()
                 if self._targets_present() and len(self._grasps) > 0:
                     break
             return self._finish_reset()
-        self._observe()
-        return self._finish_reset()
+        except BaseException as exc:
+            self._forget_episode()
+            if isinstance(exc, ObjectLoadError):
+                self.sim.reconnect()  # PyBullet keeps the broken file: a new client reads the repaired one
+            raise
+
+    def _forget_episode(self) -> None:
+        """No episode: step() raises ResetNeeded and render() draws an empty frame until a reset succeeds."""
+        self._episode = None
+        self.scene = None
+        self._grasps = GraspSet()
+        self._detections = None
+        self.action_space.valid_count = None
+
+    @staticmethod
+    def _stage_option(stage: Any) -> int:
+        valid = f"valid: {' or '.join(map(str, STAGE_OBJECTS))} (an int), or leave the option out"
+        if isinstance(stage, bool) or not isinstance(stage, int | np.integer):
+            raise ValueError(f"options['stage'] = {stage!r} is not an int; {valid}")
+        if int(stage) not in STAGE_OBJECTS:
+            raise ValueError(f"options['stage'] = {stage!r} is not a stage; {valid}")
+        return int(stage)
+
+    @staticmethod
+    def _num_objects_option(n: Any) -> int:
+        valid = f"valid: an int in [1, {MAX_OBJECTS}], or None for the stage's default"
+        if isinstance(n, bool) or not isinstance(n, int | np.integer):
+            raise ValueError(f"options['num_objects'] = {n!r} is not an int; {valid}")
+        if not 1 <= int(n) <= MAX_OBJECTS:
+            raise ValueError(f"options['num_objects'] = {n!r} is outside the valid range; {valid}")
+        return int(n)
+
+    @staticmethod
+    def _check_text(text: str) -> str:
+        """An instruction the Text observation space holds (1..128 characters of its charset)."""
+        bad = sorted(set(text) - set(INSTRUCTION_CHARSET))
+        if not text.strip() or len(text) > INSTRUCTION_MAX_LENGTH or bad:
+            detail = f"characters {bad} are not allowed" if bad else f"{len(text)} characters"
+            raise ValueError(
+                f"options['instruction'] = {text!r}: {detail}; an instruction needs 1 to "
+                f"{INSTRUCTION_MAX_LENGTH} ASCII letters, digits, spaces or punctuation"
+            )
+        return text
 
     def _finish_reset(self) -> tuple[dict[str, Any], dict[str, Any]]:
         obs = self._observation()
@@ -231,7 +289,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         elif isinstance(instruction, Instruction):
             inst = instruction
         elif isinstance(instruction, str):
-            inst = self._instruction_from_text(instruction, rng)
+            inst = self._instruction_from_text(self._check_text(instruction), rng)
         else:
             raise ValueError(
                 "options['instruction'] must be a str or a vlgrasp_env.language.Instruction, "
@@ -266,11 +324,17 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         )
 
     def _instruction_from_text(self, text: str, rng: np.random.Generator) -> Any:
-        """An Instruction for free text written with one of the templates (its keyword picks the targets)."""
+        """An Instruction for free text written with one of the templates (its keyword picks the targets).
+
+        The match ignores case and trailing punctuation ("GIVE ME THE BANANA!"): the keyword table is
+        lower case, and people type instructions as they like.
+        """
         from vlgrasp_env.language import TARGETS_PER_TYPE, Instruction
         from vlgrasp_env.testcases import parse_keyword
 
         keyword, keyword_type = parse_keyword(text, self.catalog)
+        if keyword is None:
+            keyword, keyword_type = parse_keyword(_TRAILING.sub("", text).lower(), self.catalog)
         matching = self.sampler.matching(keyword, keyword_type) if keyword and keyword_type else []
         if not matching:
             raise ValueError(
@@ -291,6 +355,13 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     def _reset_test_case(self, test_case: Any, instruction: Any) -> None:
         from vlgrasp_env.testcases import TestCase, load_test_case
 
+        if instruction is not None and not isinstance(instruction, str):
+            raise ValueError(
+                f"options['instruction'] = {instruction!r}: with a test case it must be a str (the text "
+                "replaces the case's instruction; keyword and targets stay the case's)"
+            )
+        if instruction is not None:
+            self._check_text(instruction)
         case = test_case if isinstance(test_case, TestCase) else load_test_case(test_case, self.catalog)
         scene = self._build_world()
         with self.sim.no_rendering():
@@ -298,7 +369,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         target_bodies = {objs[i].body for i in case.targets}
         scene.remove_fallen()
         self._add_robot()
-        text = case.instruction if instruction is None else str(instruction)
+        text = case.instruction if instruction is None else instruction
         keyword, keyword_type = case.keyword(self.catalog)
         self._episode = _Episode(2, STAGE_MAX_GRASPS[2], text, keyword, keyword_type, target_bodies)
 
@@ -336,6 +407,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
 
     def action_masks(self) -> NDArray[np.bool_]:
         """(K_max,) bool: True for the grasps of the current observation (sb3-contrib's convention)."""
+        self._require_open("action_masks()")
         mask = np.zeros(self.max_grasp_candidates, dtype=bool)
         mask[: len(self._grasps)] = True
         return mask
@@ -370,10 +442,9 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
             if k
             else "no grasp was proposed for this observation, so no action is valid; call reset()"
         )
-        arr = np.asarray(action)
-        if arr.shape not in ((), (1,)) or arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
+        index = action_index(action)
+        if index is None:
             raise ValueError(f"action {action!r} is not an integer; {valid}")
-        index = int(arr.reshape(()))
         if not 0 <= index < k:
             pad = (
                 " (a padded index, masked out by action_masks())"
@@ -384,9 +455,10 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         return index
 
     def step(self, action: Any) -> tuple[dict[str, Any], SupportsFloat, bool, bool, dict[str, Any]]:
+        self._require_open("step()")
         ep = self._episode
         if ep is None or self.scene is None:
-            raise ResetNeeded("call reset() before step()")
+            raise ResetNeeded("no episode: call reset() before step() (a reset that raised starts none)")
         if ep.done:
             raise ResetNeeded("the episode has ended (terminated or truncated); call reset() before step()")
         index = self._check_action(action)
@@ -426,13 +498,32 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         info["settle_steps"] = settle.steps
         return self._observation(), float(reward), bool(terminated), bool(truncated), info
 
+    def record_failed_attempt(self) -> tuple[bool, dict[str, Any]]:
+        """Count one grasp that did not happen (a padded index, see ``PaddedActionAsFailure``).
+
+        Nothing moves: the attempt only uses up the grasp budget. Returns ``truncated`` (the budget is
+        spent) and the info of the unchanged scene; its reward is the failure reward, ``FAILURE_REWARD``.
+        """
+        self._require_open("record_failed_attempt()")
+        ep = self._episode
+        if ep is None or self.scene is None:
+            raise ResetNeeded("no episode: call reset() before step() (a reset that raised starts none)")
+        if ep.done:
+            raise ResetNeeded("the episode has ended (terminated or truncated); call reset() before step()")
+        ep.num_grasps += 1
+        truncated = ep.num_grasps >= ep.max_grasps
+        ep.done = truncated
+        info = self._info(None, "failed")
+        info["settle_steps"] = 0
+        return truncated, info
+
     def _reward(
         self, grasped: SceneObject | None, before: dict[int, NDArray[np.float64]]
     ) -> tuple[float, str]:
         assert self._episode is not None
         ep = self._episode
         if grasped is None:
-            return -1.0, "failed"
+            return FAILURE_REWARD, "failed"
         if grasped.body in ep.target_bodies:
             return 2.0, "target"
         if ep.stage == 1:
@@ -445,6 +536,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
 
     # -- rendering and closing ------------------------------------------------------------------------
     def render(self) -> NDArray[np.uint8] | None:
+        self._require_open("render()")
         if self.render_mode != "rgb_array":
             return None
         if self.scene is None:
@@ -456,20 +548,35 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     def close(self) -> None:
         if not self.sim.closed:
             self.sim.close()
+        self._forget_episode()
         super().close()
+
+    @property
+    def closed(self) -> bool:
+        return self.sim.closed
+
+    def _require_open(self, what: str) -> None:
+        if self.sim.closed:
+            raise ClosedEnvironmentError(
+                f"{what} was called on a closed VLGraspClutterEnv; close() released its PyBullet world (and "
+                "PyBullet may reuse its id for another env), so make a new env, e.g. gym.make(...)"
+            )
 
     # -- helpers for scripted policies and benchmarks -------------------------------------------------
     @property
     def grasp_set(self) -> GraspSet:
         """The current K grasp candidates with widths and scores (the observation has the 7-vectors)."""
+        self._require_open("grasp_set")
         return self._grasps
 
     @property
     def target_bodies(self) -> set[int]:
+        self._require_open("target_bodies")
         return set(self._episode.target_bodies) if self._episode is not None else set()
 
     def grasp_owners(self) -> NDArray[np.int64]:
         """Body whose cloud point is nearest each grasp position (-1 if none): diagnostics only."""
+        self._require_open("grasp_owners()")
         cloud = getattr(self, "_cloud", None)
         k = len(self._grasps)
         if cloud is None or cloud.object_ids is None or len(cloud) == 0 or k == 0:
@@ -481,12 +588,32 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
 
     def body_position(self, body: int) -> NDArray[np.float64]:
         """World position of a body (the oracle uses the targets' true positions)."""
+        self._require_open("body_position()")
         return np.array(Pose.from_body(body, self.sim.client).position)
 
     @property
     def box_bodies(self) -> NDArray[np.int64]:
         """Body id behind each observed box (-1 for image/grid crops); for oracles and diagnostics."""
+        self._require_open("box_bodies")
         return self._detections.body_ids.copy() if self._detections is not None else np.zeros(0, np.int64)
+
+
+def action_index(action: Any) -> int | None:
+    """The integer an action holds (a Python int of any size, a numpy integer, or a 0-d/1-element integer
+    array), or None when it is not one (floats, bools, strings, other shapes)."""
+    if isinstance(action, bool | np.bool_):
+        return None
+    if isinstance(action, int | np.integer):
+        return int(action)
+    arr = np.asarray(action)
+    if arr.shape not in ((), (1,)):
+        return None
+    if arr.dtype == object:  # a Python int beyond int64 (e.g. 10**20) becomes an object array
+        item = arr.reshape(()).item()
+        return int(item) if isinstance(item, int) and not isinstance(item, bool) else None
+    if arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
+        return None
+    return int(arr.reshape(()))
 
 
 def write_caption(frame: NDArray[np.uint8], text: str) -> NDArray[np.uint8]:

@@ -17,7 +17,7 @@ import numpy as np
 import pybullet as pb
 from numpy.typing import NDArray
 
-from vlgrasp_env.sim import Sim
+from vlgrasp_env.sim import Sim, SimClosedError
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
 #: Table top at z = 0 (the workspace's floor); the table reaches past the workspace on every side.
@@ -29,6 +29,10 @@ FLOOR_Z = -0.6
 CLUTTER_HALF_SIZE = 0.075
 #: Solver iterations while settling (grasping uses the sim's 50; resting contacts converge with fewer).
 SETTLE_SOLVER_ITERATIONS = 10
+
+
+class ObjectLoadError(RuntimeError):
+    """An object whose URDF PyBullet cannot load; the message names the object and the file."""
 
 
 class SpecLike(Protocol):
@@ -132,7 +136,15 @@ class Scene:
         path = Path(name) if name.endswith(".urdf") else self.catalog.urdf_path(name)
         key = f"object{self._counter}"
         self._counter += 1
-        body = self.sim.load_urdf(key, path, pose.position, pose.quaternion, maximal_coordinates=True)
+        try:
+            body = self.sim.load_urdf(key, path, pose.position, pose.quaternion, maximal_coordinates=True)
+        except SimClosedError:
+            raise
+        except RuntimeError as exc:
+            raise ObjectLoadError(
+                f"object {name!r}: PyBullet cannot load its URDF {path} ({exc}); fix the file or the meshes "
+                "it names, or leave the object out of the catalog"
+            ) from exc
         self.sim.allow_sleep(body)
         obj = SceneObject(name=name, body=body, key=key)
         self.objects.append(obj)

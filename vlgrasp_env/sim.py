@@ -17,7 +17,7 @@ import numpy as np
 import pybullet as pb
 import pybullet_data
 
-#: Physics settings every scene uses (see DESIGN.md §8: 50 solver iterations make the gripper reliable).
+#: Physics settings every scene uses (50 solver iterations make the gripper reliable; see robots.physics).
 TIME_STEP = 1.0 / 240.0
 SOLVER_ITERATIONS = 50
 GRAVITY = -9.81
@@ -28,6 +28,14 @@ def display_available() -> bool:
     if sys.platform.startswith("linux"):
         return bool(os.environ.get("DISPLAY"))
     return True
+
+
+class SimClosedError(RuntimeError):
+    """A :class:`Sim` used after :meth:`Sim.close`.
+
+    PyBullet reuses a closed client's id for the next connection, so a stale id would act on another
+    world; every use of a closed sim raises this instead.
+    """
 
 
 class Sim:
@@ -41,17 +49,46 @@ class Sim:
             )
             gui = False
         self.gui = gui
-        self.client: int = pb.connect(pb.GUI if gui else pb.DIRECT)
-        if self.client < 0:
-            raise RuntimeError("could not connect to PyBullet (GUI needs a display)")
         self.time_step = time_step
         self._bodies: dict[str, int] = {}
         self._closed = False
-        pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=self.client)
+        self._client: int = -1
+        self._connect()
+
+    def _connect(self) -> None:
+        client = int(pb.connect(pb.GUI if self.gui else pb.DIRECT))
+        if client < 0:
+            raise RuntimeError("could not connect to PyBullet (GUI needs a display)")
+        self._client = client
+        pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
         self.configure()
-        if gui:
-            pb.configureDebugVisualizer(pb.COV_ENABLE_GUI, 0, physicsClientId=self.client)
-            pb.resetDebugVisualizerCamera(0.9, 90, -50, [0.5, 0.0, 0.0], physicsClientId=self.client)
+        if self.gui:
+            pb.configureDebugVisualizer(pb.COV_ENABLE_GUI, 0, physicsClientId=client)
+            pb.resetDebugVisualizerCamera(0.9, 90, -50, [0.5, 0.0, 0.0], physicsClientId=client)
+
+    def reconnect(self) -> None:
+        """An empty world on a new PyBullet connection (the client id may change).
+
+        A client keeps every file it read, a broken URDF included, even across :meth:`reset_world`;
+        only a new connection reads a repaired file again.
+        """
+        old = self.client
+        self._bodies.clear()
+        try:
+            pb.disconnect(physicsClientId=old)
+        except pb.error:
+            pass
+        self._connect()
+
+    @property
+    def client(self) -> int:
+        """The PyBullet client id; raises :class:`SimClosedError` once closed (the id may be reused)."""
+        if self._closed:
+            raise SimClosedError(
+                f"this Sim (PyBullet client {self._client}) was closed; PyBullet may have given the id to "
+                "another connection, so it is not used again; create a new Sim"
+            )
+        return self._client
 
     def configure(self) -> None:
         """Apply the fixed, deterministic physics settings (also after a reset of the world)."""
@@ -87,16 +124,19 @@ class Sim:
         ``maximal_coordinates`` loads a single-link object as a plain rigid body: cheaper to simulate than
         a multibody, and it can sleep (see :meth:`sleep`).
         """
-        body = pb.loadURDF(
-            str(path),
-            basePosition=list(map(float, position)),
-            baseOrientation=list(map(float, orientation)),
-            useFixedBase=fixed,
-            flags=flags,
-            globalScaling=global_scaling,
-            useMaximalCoordinates=maximal_coordinates,
-            physicsClientId=self.client,
-        )
+        try:
+            body = pb.loadURDF(
+                str(path),
+                basePosition=list(map(float, position)),
+                baseOrientation=list(map(float, orientation)),
+                useFixedBase=fixed,
+                flags=flags,
+                globalScaling=global_scaling,
+                useMaximalCoordinates=maximal_coordinates,
+                physicsClientId=self.client,
+            )
+        except pb.error as exc:  # PyBullet's message ("Cannot load URDF file.") names no file
+            raise RuntimeError(f"PyBullet could not load {path} for body {name!r}: {exc}") from exc
         if body < 0:
             raise RuntimeError(f"PyBullet could not load {path} for body {name!r}")
         return self.add(name, body)
@@ -187,7 +227,7 @@ class Sim:
         if not self._closed:
             self._closed = True
             try:
-                pb.disconnect(physicsClientId=self.client)
+                pb.disconnect(physicsClientId=self._client)
             except pb.error:
                 pass
 

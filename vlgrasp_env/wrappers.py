@@ -6,18 +6,24 @@ Stable-Baselines3 (and most RL code) needs fixed shapes; this wrapper gives the 
 ``instruction`` (128,) uint8 = the UTF-8 bytes of the text, zero padded. Padding is zeros; masks are 1
 for real entries. Boxes beyond ``max_boxes`` and grasps beyond ``max_grasps`` are cut (grasps come best
 first, so the cut keeps the best). The action is an index into the first ``max_grasps`` grasps.
+
+Also here: :class:`PaddedActionAsFailure` (padded indices become failed attempts, for algorithms without
+action masks such as DQN) and :class:`ResettableEnvChecker` (the env checker ``gym.make`` applies).
 """
 
 from __future__ import annotations
 
+import copy
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
+from gymnasium.wrappers import PassiveEnvChecker
 from numpy.typing import NDArray
 
-from vlgrasp_env.env import GraspIndexSpace
+from vlgrasp_env.env import FAILURE_REWARD, GraspIndexSpace, VLGraspClutterEnv, action_index
 
 INSTRUCTION_BYTES = 128
 
@@ -118,6 +124,8 @@ class FixedSizeObservation(gym.Wrapper[dict[str, Any], np.int64, dict[str, Any],
 
     def action_masks(self) -> NDArray[np.bool_]:
         """(max_grasps,) bool, True for real grasps (sb3-contrib's MaskablePPO reads this)."""
+        if isinstance(self.unwrapped, VLGraspClutterEnv):
+            self.unwrapped._require_open("action_masks()")
         mask = np.zeros(self.max_grasps, dtype=bool)
         mask[: self._valid] = True
         return mask
@@ -134,9 +142,8 @@ class FixedSizeObservation(gym.Wrapper[dict[str, Any], np.int64, dict[str, Any],
         return self.pad(obs), self._info(info)
 
     def step(self, action: Any) -> tuple[dict[str, Any], SupportsFloat, bool, bool, dict[str, Any]]:
-        arr = np.asarray(action)
-        if arr.shape in ((), (1,)) and np.issubdtype(arr.dtype, np.integer) and arr.dtype != np.bool_:
-            index = int(arr.reshape(()))
+        index = action_index(action)
+        if index is not None:
             if self._valid <= index < self.max_grasps:
                 raise ValueError(
                     f"action {index} is a padded index (masked out by action_masks()); valid actions are "
@@ -144,3 +151,89 @@ class FixedSizeObservation(gym.Wrapper[dict[str, Any], np.int64, dict[str, Any],
                 )
         obs, reward, terminated, truncated, info = self.env.step(action)
         return self.pad(obs), reward, terminated, truncated, self._info(info)
+
+
+class PaddedActionAsFailure(gym.Wrapper[Any, Any, Any, Any]):
+    """A padded grasp index becomes a failed attempt instead of an error (for algorithms without masks).
+
+    DQN and other unmasked algorithms pick any index of ``Discrete(K_max)``, padded ones included (the
+    native env and :class:`FixedSizeObservation` raise on those). Here such a step gets the failure reward
+    (-1), counts as a grasp, leaves the scene (and so the observation) unchanged, and truncates the episode
+    when the grasp budget is used up, so a policy learns to avoid padding. ``info["padded_action"]`` is True
+    for such steps. Wrap outermost (e.g. around an encoded :class:`FixedSizeObservation`): the observation
+    returned is the last one this wrapper passed on. Indices outside ``Discrete(n)`` still raise.
+    """
+
+    def __init__(self, env: gym.Env[Any, Any]) -> None:
+        super().__init__(env)
+        if not isinstance(env.unwrapped, VLGraspClutterEnv):
+            raise TypeError(f"PaddedActionAsFailure wraps a VLGraspClutterEnv, got {type(env.unwrapped)}")
+        if not isinstance(env.action_space, spaces.Discrete):
+            raise TypeError(f"PaddedActionAsFailure needs a Discrete action space, got {env.action_space}")
+        self._last: tuple[Any, dict[str, Any]] | None = None
+
+    def action_masks(self) -> NDArray[np.bool_]:
+        """The mask of the wrapped env (a masked algorithm can still use it)."""
+        masks: NDArray[np.bool_] = self.env.get_wrapper_attr("action_masks")()
+        return masks
+
+    def _padded(self, action: Any) -> bool:
+        index = action_index(action)
+        n = int(self.env.action_space.n)  # type: ignore[attr-defined]
+        return index is not None and 0 <= index < n and not bool(self.action_masks()[index])
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[Any, dict[str, Any]]:
+        self._last = None
+        obs, info = self.env.reset(seed=seed, options=options)
+        self._last = (obs, info)
+        return obs, {**info, "padded_action": False}
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        if not self._padded(action):
+            obs, reward, terminated, truncated, info = self.env.step(action)
+            self._last = (obs, info)
+            return obs, reward, terminated, truncated, {**info, "padded_action": False}
+        native: VLGraspClutterEnv = self.env.unwrapped  # type: ignore[assignment]
+        truncated, native_info = native.record_failed_attempt()
+        assert self._last is not None  # an open episode means a reset passed through this wrapper
+        obs, last_info = self._last
+        counts = ("is_success", "grasped", "num_grasps", "outcome", "physics_steps", "settle_steps")
+        info = {**last_info, **{key: native_info[key] for key in counts}, "padded_action": True}
+        self._last = (obs, info)
+        return copy.deepcopy(obs), FAILURE_REWARD, False, truncated, info
+
+
+class ResettableEnvChecker(PassiveEnvChecker[Any, Any]):
+    """Gymnasium's ``PassiveEnvChecker``, except that a first reset or step that raises is checked again.
+
+    ``PassiveEnvChecker`` (Gymnasium 1.x) marks its first reset as checked before running it: when that
+    reset raises (a bad option), it keeps no reset data and every later step raises ``TypeError`` after
+    the grasp ran. ``gym.make`` applies this checker to the vlgrasp ids instead (see ``vlgrasp_env``).
+    """
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[Any, dict[str, Any]]:
+        first = not self.checked_reset
+        try:
+            return super().reset(seed=seed, options=options)
+        except BaseException:
+            if first:
+                self.checked_reset = False
+            raise
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        first = not self.checked_step
+        try:
+            return super().step(action)
+        except BaseException:
+            if first:
+                self.checked_step = False
+            raise
+
+    @property
+    def spec(self) -> EnvSpec | None:  # type: ignore[override]
+        """The spec with this wrapper listed, so ``gym.make(env.spec)`` rebuilds the same stack."""
+        return gym.Wrapper.spec.fget(self)  # type: ignore[attr-defined]

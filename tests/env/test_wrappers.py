@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from gymnasium.error import ResetNeeded
 
 from tests.env.test_env import TopDownProposer, make
 from vlgrasp_env.wrappers import FixedSizeObservation, decode_instruction, encode_instruction
@@ -64,5 +65,57 @@ def test_stable_baselines3_env_checker_passes() -> None:
     env = wrapped()
     try:
         sb3_checker.check_env(env, warn=True)
+    finally:
+        env.close()
+
+
+# ------------------------------------------------------------------------------------------- padded actions
+
+
+def test_a_padded_action_is_a_failed_attempt_that_leaves_the_scene_unchanged() -> None:
+    from gymnasium.utils.env_checker import data_equivalence
+
+    from vlgrasp_env.wrappers import PaddedActionAsFailure
+
+    env = PaddedActionAsFailure(make(num_objects=3, proposer=TopDownProposer(max_grasps=12)))
+    try:
+        obs, info = env.reset(seed=0)
+        native = env.unwrapped
+        k = len(obs["grasps"])
+        assert 0 < k < env.action_space.n and info["padded_action"] is False
+        poses = native.scene.poses()
+        for t in range(1, 6):  # stage I: 5 grasps
+            before = obs
+            obs, reward, term, trunc, info = env.step(k)
+            assert reward == -1.0 and not term and info["padded_action"] and info["outcome"] == "failed"
+            assert info["num_grasps"] == t and info["grasped"] is None and not info["is_success"]
+            assert data_equivalence(obs, before, exact=True) and native.scene.poses() == poses
+            assert trunc == (t == 5)
+        with pytest.raises(ResetNeeded, match="episode has ended"):
+            env.step(k)
+        env.reset(seed=0)
+        with pytest.raises(ValueError, match="padded index"):
+            native.step(k)  # the native env keeps raising
+        with pytest.raises(ValueError, match="out of range"):
+            env.step(env.action_space.n)  # outside Discrete(n): still an error
+        _, _, _, _, info = env.step(0)  # a real grasp after a padded one
+        assert info["padded_action"] is False and info["num_grasps"] == 1
+    finally:
+        env.close()
+
+
+def test_padded_actions_on_the_fixed_size_layout_count_against_the_budget() -> None:
+    from vlgrasp_env.wrappers import PaddedActionAsFailure
+
+    env = PaddedActionAsFailure(wrapped(max_grasps=30))
+    try:
+        obs, _ = env.reset(seed=1, options={"stage": 2, "num_objects": 4})
+        k = int(obs["grasp_mask"].sum())
+        assert k < 30
+        for t in range(1, 9):  # stage II: 8 grasps
+            obs, reward, term, trunc, info = env.step(29)
+            assert reward == -1.0 and obs in env.observation_space and not term
+            assert info["num_grasps"] == t and trunc == (t == 8)
+            assert env.action_masks().sum() == int(obs["grasp_mask"].sum()) == k
     finally:
         env.close()

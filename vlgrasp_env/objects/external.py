@@ -3,14 +3,20 @@
 Only the name, URDF path, split and label phrases are required; mass, friction and extents are read from
 the URDF with PyBullet when the file does not give them. Every problem is reported with the file, the
 object (index and name) and the field, so a hand-written file is quick to fix.
+
+Each URDF is parsed (XML with a ``<robot>`` root, every mesh file present) and loaded once with PyBullet
+while the catalog is built: a broken file fails here, naming it, instead of failing every later reset.
 """
 
 from __future__ import annotations
 
 import json
+import xml.etree.ElementTree as ElementTree
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
+
+import pybullet_data
 
 from vlgrasp_env.objects.catalog import ObjectCatalog
 from vlgrasp_env.objects.spec import SPLITS, ObjectSpec
@@ -55,6 +61,32 @@ def _number(value: Any, where: str, lo: float, hi: float) -> float:
 
 _RANGES = {"mass": (1e-4, 50.0), "friction": (1e-3, 5.0), "rolling_friction": (0.0, 1.0),
            "spinning_friction": (0.0, 1.0)}  # fmt: skip
+
+
+def _check_urdf(urdf: Path, where: str) -> None:
+    """The URDF is XML with a ``<robot>`` root and every mesh it names exists, next to it or in PyBullet's
+    data folder, as PyBullet looks for it (its own error for either problem names no file)."""
+    try:
+        root = ElementTree.parse(urdf).getroot()
+    except ElementTree.ParseError as exc:
+        raise MetadataError(f"{where}: {urdf} is not a valid XML (URDF) file: {exc}") from exc
+    except OSError as exc:
+        raise MetadataError(f"{where}: cannot read {urdf} ({exc.strerror})") from exc
+    if root.tag != "robot":
+        raise MetadataError(f"{where}: {urdf} is not a URDF: its root element is <{root.tag}>, not <robot>")
+    if root.find("link") is None:
+        raise MetadataError(f"{where}: {urdf} has no <link> element")
+    for mesh in root.iter("mesh"):
+        filename = mesh.get("filename", "")
+        if not filename:
+            raise MetadataError(f"{where}: {urdf} has a <mesh> without a filename")
+        relative = filename.removeprefix("package://").removeprefix("file://")
+        mesh_path = Path(relative) if Path(relative).is_absolute() else urdf.parent / relative
+        if not mesh_path.is_file() and not (Path(pybullet_data.getDataPath()) / relative).is_file():
+            raise MetadataError(
+                f"{where}: {urdf} names the mesh {filename!r}, but {mesh_path} does not exist; add the "
+                "file or fix the path (relative to the URDF's folder)"
+            )
 
 
 def _urdf_physics(urdf: Path) -> tuple[float, float, tuple[float, float, float]]:
@@ -109,13 +141,14 @@ def _parse_object(entry: Any, index: int, folder: Path, path: Path) -> tuple[Obj
     concave = entry.get("concave", False)
     if not isinstance(concave, bool):
         raise MetadataError(f"{_where(path, index, name, 'concave')} must be true or false, got {concave!r}")
+    _check_urdf(urdf, _where(path, index, name, "urdf"))
+    try:  # loaded even when the metadata gives the physics: scenes load it the same way later
+        mass, friction, aabb = _urdf_physics(urdf)
+    except Exception as exc:  # PyBullet raises a bare error for unreadable files
+        raise MetadataError(
+            f"{_where(path, index, name, 'urdf')}: PyBullet cannot load {urdf}: {exc}"
+        ) from exc
     if "mass" not in numbers or "friction" not in numbers or extents is None:
-        try:
-            mass, friction, aabb = _urdf_physics(urdf)
-        except Exception as exc:  # PyBullet raises a bare error for unreadable files
-            raise MetadataError(
-                f"{_where(path, index, name, 'urdf')}: PyBullet cannot load {urdf}: {exc}"
-            ) from exc
         numbers.setdefault("mass", mass)
         numbers.setdefault("friction", friction)
         extents = extents or aabb
@@ -142,9 +175,13 @@ def load_external(folder: Path, labels_file: Path) -> ObjectCatalog:
     if not folder.is_dir():
         raise MetadataError(f"{folder}: object folder does not exist")
     try:
-        text = labels_file.read_text()
+        text = labels_file.read_text(encoding="utf-8")
     except OSError as exc:
         raise MetadataError(f"{labels_file}: cannot read metadata file ({exc.strerror})") from exc
+    except UnicodeDecodeError as exc:
+        raise MetadataError(
+            f"{labels_file}: not a UTF-8 text file (byte {exc.start}); the metadata file must be JSON text"
+        ) from exc
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
