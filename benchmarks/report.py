@@ -67,6 +67,76 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ("floating vs UR5e outcome agreement", "robot_agreement", "agreement", pct, ">= 90%"),
         ],
     ),
+    "Shipped VLG agent on the test arrangements (15 runs per case, seed 0)": (
+        "vlgrasp evaluate vlg --cases seen unseen --runs 15 --compare clip-grounding "
+        "--out benchmarks/results/vlg_evaluation.json",
+        [
+            ("VLG success, seen", "vlg_evaluation", "splits.seen.success_rate", pct, ">= 80%"),
+            ("VLG motions, seen", "vlg_evaluation", "splits.seen.motion_number", num(".2f"), "<= 4.0"),
+            ("VLG success, unseen", "vlg_evaluation", "splits.unseen.success_rate", pct, ">= 60%"),
+            ("VLG motions, unseen", "vlg_evaluation", "splits.unseen.motion_number", num(".2f"), ""),
+            (
+                "CLIP Grounding success, seen",
+                "vlg_evaluation",
+                "compare.clip-grounding.splits.seen.success_rate",
+                pct,
+                "",
+            ),
+            (
+                "CLIP Grounding success, unseen",
+                "vlg_evaluation",
+                "compare.clip-grounding.splits.unseen.success_rate",
+                pct,
+                "",
+            ),
+            (
+                "VLG / CLIP Grounding success, seen",
+                "vlg_evaluation",
+                "compare.clip-grounding.success_ratio.seen",
+                num(".2f"),
+                ">= 1.25",
+            ),
+            (
+                "VLG / CLIP Grounding success, unseen",
+                "vlg_evaluation",
+                "compare.clip-grounding.success_ratio.unseen",
+                num(".2f"),
+                ">= 1.25",
+            ),
+            (
+                "VLG success, seen, novel templates (--templates novel)",
+                "vlg_evaluation_novel",
+                "splits.seen.success_rate",
+                pct,
+                "within 10 points of seen",
+            ),
+        ],
+    ),
+    "Training speed (2 CPU cores, 1 torch thread)": (
+        "python -m benchmarks.train_speed --json --runs runs/vlg-default",
+        [
+            ("median env step, stage II (s)", "train_speed", "env.stage2.step_s", num(".2f"), ""),
+            ("median reset, stage II (s)", "train_speed", "env.stage2.reset_s", num(".2f"), ""),
+            ("median encode, stage II (ms)", "train_speed", "env.stage2.encode_s", ms, ""),
+            ("SAC update, default preset (s)", "train_speed", "presets.default.update_s", num(".3f"), ""),
+            ("SAC update, paper preset (s)", "train_speed", "presets.paper.update_s", num(".3f"), ""),
+            (
+                "default preset, extrapolated (min)",
+                "train_speed",
+                "presets.default.wall_min",
+                num(".1f"),
+                "<= 45",
+            ),
+            (
+                "paper preset, extrapolated (min)",
+                "train_speed",
+                "presets.paper.wall_min",
+                num(".1f"),
+                "<= 90",
+            ),
+            ("shipped agent's run, measured (min)", "train_speed", "runs.0.wall_min", num(".1f"), "<= 45"),
+        ],
+    ),
     "Scripted oracle and random policy on the test arrangements": (
         "python -m benchmarks.oracle --cases seen,unseen --runs 3 --json",
         [

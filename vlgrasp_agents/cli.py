@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -128,12 +127,16 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     brief = {
         "policy": args.policy,
         "templates": args.templates,
-        "splits": {k: {m: v[m] for m in ("success_rate", "success_ci95", "motion_number", "episodes")}
-                   for k, v in result["splits"].items()},
+        "splits": {
+            k: {m: v[m] for m in ("success_rate", "success_ci95", "motion_number", "episodes")}
+            for k, v in result["splits"].items()
+        },
     }
     for other, data in result.get("compare", {}).items():
         brief[other] = {
-            "splits": {k: {m: v[m] for m in ("success_rate", "motion_number")} for k, v in data["splits"].items()},
+            "splits": {
+                k: {m: v[m] for m in ("success_rate", "motion_number")} for k, v in data["splits"].items()
+            },
             "success_ratio": data["success_ratio"],
         }
     print(json.dumps(brief, indent=2))
@@ -169,7 +172,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
         given = [f for f in _config_flags() if getattr(args, f, None) is not None]
         if given or args.config:
             raise SystemExit(
-                f"vlgrasp: --resume continues a run with its own config.json; drop {', '.join(given) or '--config'}"
+                "vlgrasp: --resume continues a run with its own config.json; "
+                f"drop {', '.join(given) or '--config'}"
             )
         run_dir = train(None, args.resume, resume=True, progress=not args.quiet)
     else:
@@ -179,7 +183,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
     summary = Path(run_dir) / "summary.json"
     if summary.is_file():
         data = json.loads(summary.read_text(encoding="utf-8"))
-        print(json.dumps({k: data[k] for k in ("episodes", "timesteps", "wall_s", "best_validation")}, indent=2))
+        print(
+            json.dumps({k: data[k] for k in ("episodes", "timesteps", "wall_s", "best_validation")}, indent=2)
+        )
     return 0
 
 
@@ -207,7 +213,9 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="run the main job on the embedded defaults (GIF + summary)")
     demo.add_argument("--out", default="demo_out", help="output folder (default: demo_out)")
     demo.add_argument("--case", default="seen", help="'seen', 'unseen' (first shipped case) or a file")
-    demo.add_argument("--instruction", default=None, help="run on a random scene with this instruction instead")
+    demo.add_argument(
+        "--instruction", default=None, help="run on a random scene with this instruction instead"
+    )
     demo.add_argument("--split", default="seen", choices=SPLITS, help="object split of the random scene")
     demo.add_argument("--policy", default="vlg", help=f"a registered policy ({', '.join(POLICIES)})")
     demo.add_argument("--checkpoint", default=None, help="a trained policy file instead of the shipped one")

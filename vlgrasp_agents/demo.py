@@ -74,8 +74,8 @@ def top_panel(view: StepView, size: int = PANEL) -> NDArray[np.uint8]:
     """The top-down image scaled to ``size`` with boxes, weights and the chosen grasp drawn."""
     h, w = view.top.shape[:2]
     scale = size / max(h, w)
-    panel = cv2.resize(view.top, (int(w * scale), int(h * scale)), interpolation=cv2.INTER_NEAREST)
-    panel = np.ascontiguousarray(panel)
+    resized = cv2.resize(view.top, (int(w * scale), int(h * scale)), interpolation=cv2.INTER_NEAREST)
+    panel: NDArray[np.uint8] = np.ascontiguousarray(resized, dtype=np.uint8)
     weights = view.box_weights
     top = float(weights.max()) if weights.size and weights.max() > 0 else 1.0
     for i, (x0, y0, x1, y1) in enumerate(view.boxes):
@@ -166,7 +166,9 @@ def record_episode(
             action = int(policy.act(observation, mask))
             weights, label = _box_weights(policy, observation, action)
             g = base.grasp_set
-            jaws = grasp_jaw_pixels(base.top_camera, g.positions[action], g.quaternions[action], g.widths[action])
+            jaws = grasp_jaw_pixels(
+                base.top_camera, g.positions[action], g.quaternions[action], g.widths[action]
+            )
             view = StepView(base._top_image.rgb, base._detections.boxes, weights, jaws, weights_label=label)
             attempt = len(grasped) + 1
             state["status"] = f"attempt {attempt}: grasp {action} of {int(mask.sum())}"
@@ -195,7 +197,9 @@ def record_episode(
     return frames, summary
 
 
-def write_videos(frames: list[NDArray[np.uint8]], out_dir: str | os.PathLike[str], fps: float = 2.0) -> dict[str, str]:
+def write_videos(
+    frames: list[NDArray[np.uint8]], out_dir: str | os.PathLike[str], fps: float = 2.0
+) -> dict[str, str]:
     """``episode.gif`` and ``episode.mp4`` in ``out_dir`` (each written atomically); returns their paths."""
     import imageio.v2 as imageio
 

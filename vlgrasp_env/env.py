@@ -45,6 +45,7 @@ from vlgrasp_env.grasping.base import GraspProposer, GraspSet
 from vlgrasp_env.perception import CROP_SOURCES, Detections, box_grasp_map, detect
 from vlgrasp_env.scene import ObjectLoadError, Pose, Scene, SceneObject
 from vlgrasp_env.sim import Sim
+from vlgrasp_env.testcases import MAX_OBJECTS
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
 #: Characters an instruction may hold (the Text space's charset).
@@ -52,7 +53,6 @@ INSTRUCTION_CHARSET = string.ascii_letters + string.digits + " " + string.punctu
 INSTRUCTION_MAX_LENGTH = 128
 STAGE_OBJECTS = {1: 8, 2: 15}
 STAGE_MAX_GRASPS = {1: 5, 2: 8}
-MAX_OBJECTS = 40
 #: Reward of a grasp that lifts nothing.
 FAILURE_REWARD = -1.0
 RESET_OPTIONS = ("stage", "num_objects", "test_case", "instruction")
@@ -362,7 +362,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
             )
         if instruction is not None:
             self._check_text(instruction)
-        case = test_case if isinstance(test_case, TestCase) else load_test_case(test_case, self.catalog)
+        case = test_case if isinstance(test_case, TestCase) else load_test_case(test_case, self.catalog, workspace=self.workspace)
         scene = self._build_world()
         with self.sim.no_rendering():
             objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])

@@ -1,4 +1,4 @@
-"""Training: config and flags, a run folder, kill-and-resume equal to an uninterrupted run, bad checkpoints."""
+"""Training: config and flags, a run folder, kill-and-resume equal to an uninterrupted run, bad files."""
 
 from __future__ import annotations
 
@@ -62,8 +62,15 @@ def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_a_run_folder_holds_config_logs_checkpoint_and_policies(uninterrupted: Path) -> None:
-    for name in ("config.json", "episodes.csv", "validation.csv", "checkpoint.pt", "best_policy.pt",
-                 "final_policy.pt", "summary.json"):
+    for name in (
+        "config.json",
+        "episodes.csv",
+        "validation.csv",
+        "checkpoint.pt",
+        "best_policy.pt",
+        "final_policy.pt",
+        "summary.json",
+    ):
         assert (uninterrupted / name).is_file(), name
     assert any((uninterrupted / "tb").iterdir())
     rows = (uninterrupted / "episodes.csv").read_text().splitlines()
@@ -77,8 +84,18 @@ def test_a_run_folder_holds_config_logs_checkpoint_and_policies(uninterrupted: P
 def test_a_killed_run_resumes_to_the_same_episodes(uninterrupted: Path, tmp_path: Path) -> None:
     run = tmp_path / "run"
     flags = [f"--{k.replace('_', '-')}={v}" for k, v in SMOKE.items()]
-    command = [sys.executable, "-m", "vlgrasp_agents.cli", "train", "--config", "smoke", "--run-dir", str(run),
-               "--quiet", *flags]
+    command = [
+        sys.executable,
+        "-m",
+        "vlgrasp_agents.cli",
+        "train",
+        "--config",
+        "smoke",
+        "--run-dir",
+        str(run),
+        "--quiet",
+        *flags,
+    ]
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 240
     try:
@@ -115,7 +132,9 @@ def test_plot_draws_the_curves_of_runs(uninterrupted: Path, tmp_path: Path) -> N
     assert moving_average(__import__("numpy").array([1.0, 0.0, 1.0, 1.0]), 2).tolist() == [1.0, 0.5, 0.5, 1.0]
 
 
-def test_a_trained_policy_evaluates_through_the_registry_and_the_cli(uninterrupted: Path, tmp_path: Path) -> None:
+def test_a_trained_policy_evaluates_through_the_registry_and_the_cli(
+    uninterrupted: Path, tmp_path: Path
+) -> None:
     from vlgrasp_agents.registry import make_policy
     from vlgrasp_agents.sac.agent import AgentFileError, SACGraspAgent
     from vlgrasp_env.testcases import list_test_cases
@@ -127,11 +146,22 @@ def test_a_trained_policy_evaluates_through_the_registry_and_the_cli(uninterrupt
         SACGraspAgent.load(policy_file, sha256="0" * 64)
     broken = tmp_path / "broken.pt"
     broken.write_bytes(policy_file.read_bytes()[:1000])
-    with pytest.raises(AgentFileError, match="broken.pt"):
+    with pytest.raises(AgentFileError, match=r"broken\.pt"):
         SACGraspAgent.load(broken)
     out = tmp_path / "result.json"
     case = str(list_test_cases("seen")[0])
-    args = ["evaluate", "vlg", "--checkpoint", str(policy_file), "--cases", case, "--runs", "1", "--out", str(out)]
+    args = [
+        "evaluate",
+        "vlg",
+        "--checkpoint",
+        str(policy_file),
+        "--cases",
+        case,
+        "--runs",
+        "1",
+        "--out",
+        str(out),
+    ]
     assert main(args) == 0
     result = json.loads(out.read_text())
     assert result["splits"]["seen"]["episodes"] == 1
@@ -146,9 +176,18 @@ def test_a_discrete_sac_zip_loads_as_an_agent(tmp_path: Path) -> None:
     from vlgrasp_agents.sac import DiscreteSAC
     from vlgrasp_agents.sac.agent import SACGraspAgent
 
-    env = SyntheticGroundingEnv(max_boxes=20, max_grasps=10, n_objects=(2, 4), feature_dim=512,
-                                grasps_per_object=(1, 2), stray_grasps=(0, 2))
-    tiny = {"fusion_kwargs": {"width": 16, "heads": 2, "grasp_hidden": 16, "position_hidden": 16}, "net_arch": [16]}
+    env = SyntheticGroundingEnv(
+        max_boxes=20,
+        max_grasps=10,
+        n_objects=(2, 4),
+        feature_dim=512,
+        grasps_per_object=(1, 2),
+        stray_grasps=(0, 2),
+    )
+    tiny = {
+        "fusion_kwargs": {"width": 16, "heads": 2, "grasp_hidden": 16, "position_hidden": 16},
+        "net_arch": [16],
+    }
     model = DiscreteSAC("VLGPolicy", env, policy_kwargs=tiny, learning_starts=5, batch_size=4, seed=0)
     model.save(tmp_path / "model.zip")
     agent = SACGraspAgent.load(tmp_path / "model.zip", max_grasps=50)

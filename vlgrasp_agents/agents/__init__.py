@@ -30,7 +30,9 @@ def default_agent_info() -> dict[str, Any]:
     return data
 
 
-def load_default_agent(seed: int = 0, max_grasps: int | None = None, deterministic: bool = True) -> SACGraspAgent:
+def load_default_agent(
+    seed: int = 0, max_grasps: int | None = None, deterministic: bool = True
+) -> SACGraspAgent:
     """The shipped VLG agent with the embedded encoder; its SHA-256 is checked against the record."""
     info = default_agent_info()
     return SACGraspAgent.load(

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 from vlgrasp_env.atomic import atomic_path
 
 LAYOUTS = ("scattered", "cluttered")
-#: Objects per scene in the env's two stages (DESIGN.md §3).
+#: Objects per scene in the env's two stages (see vlgrasp_env.env).
 OBJECTS_PER_LAYOUT = {"scattered": 8, "cluttered": 15}
 
 

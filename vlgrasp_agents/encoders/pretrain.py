@@ -294,54 +294,40 @@ def run(recipe: Recipe, out: Path, data: Path | None = None, progress: bool = Tr
 
 def reproducing_command(recipe: Recipe, out: Path) -> str:
     """The command line that reruns this recipe (only options that differ from the defaults)."""
-    parts = ["python -m vlgrasp_agents.encoders.pretrain", "--out", str(out)]
-    defaults = asdict(Recipe())
-    for key, value in asdict(recipe).items():
-        if value != defaults[key] and key != "crop_size":
-            parts += [f"--{key.replace('_', '-')}", str(value)]
+    from vlgrasp_agents.common.dataclass_cli import flag_line
+
+    values = {k: v for k, v in asdict(recipe).items() if k != "crop_size"}
+    parts = [
+        "python -m vlgrasp_agents.encoders.pretrain",
+        "--out",
+        str(out),
+        *flag_line(values, asdict(Recipe())),
+    ]
     return " ".join(parts)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    defaults = Recipe()
+    """Flags are made from :class:`Recipe`, so the printed reproducing command always parses."""
+    from vlgrasp_agents.common.dataclass_cli import add_dataclass_arguments
+
     parser = argparse.ArgumentParser(prog="python -m vlgrasp_agents.encoders.pretrain", description=__doc__)
     parser.add_argument("--out", type=Path, required=True, help="checkpoint to write (.pt)")
     parser.add_argument(
         "--data", type=Path, default=None, help="crop cache (.npz); default under the vlgrasp cache"
     )
-    parser.add_argument("--train-scenes", type=int, default=defaults.train_scenes)
-    parser.add_argument("--val-scenes", type=int, default=defaults.val_scenes)
-    parser.add_argument("--epochs", type=int, default=defaults.epochs)
-    parser.add_argument("--batch-size", type=int, default=defaults.batch_size)
-    parser.add_argument("--lr", type=float, default=defaults.lr)
-    parser.add_argument("--seed", type=int, default=defaults.seed)
-    parser.add_argument("--threads", type=int, default=defaults.threads, help="torch threads for training")
-    parser.add_argument("--max-train-minutes", type=float, default=defaults.max_train_minutes)
-    parser.add_argument("--text-variants", type=int, default=defaults.text_variants)
-    parser.add_argument("--text-noise", type=float, default=defaults.text_noise)
-    parser.add_argument("--input-size", type=int, default=defaults.input_size, help="image tower input (px)")
+    add_dataclass_arguments(parser, Recipe, exclude=("crop_size",))
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from vlgrasp_agents.common.dataclass_cli import given_arguments
+
     args = build_parser().parse_args(argv)
+    recipe = Recipe(**given_arguments(args, Recipe))
     for name in ("train_scenes", "val_scenes", "epochs", "batch_size", "threads"):
-        if getattr(args, name) < 1:
-            raise SystemExit(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
-    recipe = Recipe(
-        train_scenes=args.train_scenes,
-        val_scenes=args.val_scenes,
-        epochs=args.epochs,
-        batch_size=args.batch_size,
-        lr=args.lr,
-        seed=args.seed,
-        threads=args.threads,
-        max_train_minutes=args.max_train_minutes,
-        text_variants=args.text_variants,
-        text_noise=args.text_noise,
-        input_size=args.input_size,
-    )
+        if getattr(recipe, name) < 1:
+            raise SystemExit(f"--{name.replace('_', '-')} must be >= 1, got {getattr(recipe, name)}")
     summary = run(recipe, args.out, args.data, progress=True)
     if args.json:
         print(json.dumps(summary))

@@ -164,7 +164,9 @@ class SACGraspAgent:
         """
         file = Path(path)
         if not file.is_file():
-            raise AgentFileError(f"no policy file at {file} (a .pt from SACGraspAgent.save or a DiscreteSAC .zip)")
+            raise AgentFileError(
+                f"no policy file at {file} (a .pt from SACGraspAgent.save or a DiscreteSAC .zip)"
+            )
         if sha256 is not None:
             actual = sha256_of(file)
             if actual != sha256:
@@ -180,8 +182,10 @@ class SACGraspAgent:
             return cls._from_sb3_zip(file, encoder, max_grasps, deterministic, seed)
         try:
             payload = th.load(io.BytesIO(file.read_bytes()), map_location="cpu", weights_only=False)
-        except Exception as error:  # noqa: BLE001 - torch raises many kinds for a damaged file
-            raise AgentFileError(f"{file} is not a readable policy file (damaged or another format): {error}") from error
+        except Exception as error:
+            raise AgentFileError(
+                f"{file} is not a readable policy file (damaged or another format): {error}"
+            ) from error
         if not isinstance(payload, dict) or payload.get("format") != POLICY_FORMAT:
             raise AgentFileError(f"{file} is not a {POLICY_FORMAT} file")
         kwargs = dict(payload["policy"])

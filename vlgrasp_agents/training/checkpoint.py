@@ -48,7 +48,9 @@ def _restore_replay(model: DiscreteSAC, state: dict[str, Any]) -> None:
     assert buffer is not None
     size = int(state["size"])
     if size > buffer.buffer_size:
-        raise CheckpointError(f"checkpoint replay holds {size} transitions, the buffer only {buffer.buffer_size}")
+        raise CheckpointError(
+            f"checkpoint replay holds {size} transitions, the buffer only {buffer.buffer_size}"
+        )
     for name in ("observations", "next_observations"):
         target = getattr(buffer, name)
         for key, values in state[name].items():
@@ -79,7 +81,7 @@ def save_checkpoint(path: str | os.PathLike[str], model: DiscreteSAC, progress: 
         "replay": _replay_state(model),
         "rng": {
             "python": random.getstate(),
-            "numpy": np.random.get_state(),
+            "numpy": np.random.get_state(),  # noqa: NPY002 (SB3's buffer samples from the global generator)
             "algorithm": model.np_random.bit_generator.state,
             "torch": th.get_rng_state(),
         },
@@ -98,18 +100,22 @@ def read_checkpoint(path: str | os.PathLike[str]) -> dict[str, Any]:
             "removed; start a new run instead of --resume"
         )
     if not zipfile.is_zipfile(file):
-        raise CheckpointError(f"checkpoint {file} is damaged (not a complete torch archive); it cannot be resumed")
+        raise CheckpointError(
+            f"checkpoint {file} is damaged (not a complete torch archive); it cannot be resumed"
+        )
     try:
         payload = th.load(io.BytesIO(file.read_bytes()), map_location="cpu", weights_only=False)
-    except Exception as error:  # noqa: BLE001 - torch raises many kinds for a damaged archive
+    except Exception as error:
         raise CheckpointError(f"checkpoint {file} is damaged and cannot be read: {error}") from error
     if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
         raise CheckpointError(f"{file} is not a {CHECKPOINT_FORMAT} training checkpoint")
     return payload
 
 
-def restore_checkpoint(payload: dict[str, Any], model: DiscreteSAC, path: str | os.PathLike[str] = "") -> None:
-    """Load networks, optimizers, entropy coefficient, replay buffer, counters and RNG states into ``model``."""
+def restore_checkpoint(
+    payload: dict[str, Any], model: DiscreteSAC, path: str | os.PathLike[str] = ""
+) -> None:
+    """Load networks, optimizers, entropy coefficient, replay, counters and RNG states into ``model``."""
     try:
         model.policy.load_state_dict(payload["policy"])
         for i, opt in enumerate(model.policy.optimizers):
@@ -128,6 +134,6 @@ def restore_checkpoint(payload: dict[str, Any], model: DiscreteSAC, path: str | 
     _restore_replay(model, payload["replay"])
     rng = payload["rng"]
     random.setstate(rng["python"])
-    np.random.set_state(rng["numpy"])
+    np.random.set_state(rng["numpy"])  # noqa: NPY002
     model.np_random.bit_generator.state = rng["algorithm"]
     th.set_rng_state(rng["torch"])

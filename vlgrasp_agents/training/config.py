@@ -1,8 +1,8 @@
 """The training configuration: one typed dataclass, named presets, files, and CLI flags made from it.
 
-Every field of :class:`TrainConfig` is a ``vlgrasp train`` flag (``stage1_episodes`` -> ``--stage1-episodes``),
-so the parser can never drift from the config. Precedence: the preset or file given by ``--config``, then
-the flags given on the command line. The resolved config is saved as ``config.json`` in the run folder.
+Every field of :class:`TrainConfig` is a ``vlgrasp train`` flag (``stage1_episodes`` is
+``--stage1-episodes``), so the parser can never drift from the config. Precedence: the preset or file
+given by ``--config``, then the flags given on the command line. The resolved config is saved as ``config.json`` in the run folder.
 
 Presets:
 - ``default``: what this project measured to train well on 2 CPU cores inside the time bar (see the model
@@ -19,11 +19,14 @@ import argparse
 import dataclasses
 import json
 import os
-import tomllib
 import typing
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
+
+import tomllib
+
+from vlgrasp_agents.common.dataclass_cli import add_dataclass_arguments, given_arguments
 
 METHODS: dict[str, dict[str, Any]] = {
     # method name -> (fusion mode, CLIP-guided prior on or off)
@@ -44,7 +47,9 @@ class TrainConfig:
 
     method: str = field(default="vlg", metadata={"help": f"one of {', '.join(METHODS)}"})
     stage1_episodes: int = field(default=250, metadata={"help": "stage I: 8 scattered objects, <= 5 grasps"})
-    stage2_episodes: int = field(default=750, metadata={"help": "stage II: 15 cluttered objects, <= 8 grasps"})
+    stage2_episodes: int = field(
+        default=750, metadata={"help": "stage II: 15 cluttered objects, <= 8 grasps"}
+    )
     seed: int = field(default=0, metadata={"help": "seeds episodes, network init and sampling"})
     split: str = field(default="seen", metadata={"help": "object split trained on"})
     templates: str = field(default="train", metadata={"help": "instruction templates trained on"})
@@ -68,7 +73,9 @@ class TrainConfig:
     max_boxes: int = field(default=20, metadata={"help": "N of the padded layout"})
     train_grasps: int = field(default=48, metadata={"help": "grasp queries per training state (best first)"})
     eval_grasps: int = field(default=100, metadata={"help": "grasp queries per state in evaluation"})
-    prior_episodes: int = field(default=800, metadata={"help": "episodes with the CLIP-guided KL (vlg-prior)"})
+    prior_episodes: int = field(
+        default=800, metadata={"help": "episodes with the CLIP-guided KL (vlg-prior)"}
+    )
     prior_weight: float = field(default=1.0, metadata={"help": "weight of the CLIP-guided KL"})
     prior_scale: float = field(default=100.0, metadata={"help": "logit scale of the box similarity prior"})
     checkpoint_every: int = field(default=50, metadata={"help": "episodes between checkpoints"})
@@ -86,14 +93,21 @@ class TrainConfig:
         if self.robot not in ("floating", "ur5e"):
             raise ConfigError(f"robot {self.robot!r} is not one of 'floating', 'ur5e'")
         positive = (
-            "width heads layers grasp_hidden position_hidden buffer_size batch_size train_freq gradient_steps "
-            "max_boxes train_grasps eval_grasps checkpoint_every validation_scenes torch_threads"
+            "width heads layers grasp_hidden position_hidden buffer_size batch_size train_freq "
+            "gradient_steps max_boxes train_grasps eval_grasps checkpoint_every validation_scenes "
+            "torch_threads"
         ).split()
         for name in positive:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ConfigError(f"{name} must be an integer >= 1, got {value!r}")
-        for name in ("stage1_episodes", "stage2_episodes", "learning_starts", "prior_episodes", "validation_every"):
+        for name in (
+            "stage1_episodes",
+            "stage2_episodes",
+            "learning_starts",
+            "prior_episodes",
+            "validation_every",
+        ):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                 raise ConfigError(f"{name} must be an integer >= 0, got {value!r}")
@@ -196,9 +210,7 @@ def load_config(spec: str | os.PathLike[str] | None = None, **overrides: Any) ->
         else:
             path = Path(name)
             if not path.is_file():
-                raise ConfigError(
-                    f"--config {name!r} is neither a preset ({', '.join(PRESETS)}) nor a file"
-                )
+                raise ConfigError(f"--config {name!r} is neither a preset ({', '.join(PRESETS)}) nor a file")
             base = _read_file(path)
     return TrainConfig(**_coerce({**base, **overrides}))
 
@@ -211,7 +223,9 @@ def _read_file(path: Path) -> dict[str, Any]:
     try:
         data = tomllib.loads(text) if path.suffix == ".toml" else json.loads(text)
     except (json.JSONDecodeError, tomllib.TOMLDecodeError) as error:
-        raise ConfigError(f"config file {path} is not valid {'TOML' if path.suffix == '.toml' else 'JSON'}: {error}") from error
+        raise ConfigError(
+            f"config file {path} is not valid {'TOML' if path.suffix == '.toml' else 'JSON'}: {error}"
+        ) from error
     if not isinstance(data, dict):
         raise ConfigError(f"config file {path} must hold a table/object of config keys")
     data.pop("preset", None)
@@ -220,24 +234,9 @@ def _read_file(path: Path) -> dict[str, Any]:
 
 def add_config_arguments(parser: argparse.ArgumentParser) -> None:
     """One ``--flag`` per :class:`TrainConfig` field (default None: 'not given')."""
-    types = _field_types()
-    for f in fields(TrainConfig):
-        flag = "--" + f.name.replace("_", "-")
-        help_text = f"{f.metadata.get('help', '')} (default: {_default_text(f)})"
-        want = types[f.name]
-        if want == tuple[int, ...]:
-            parser.add_argument(flag, type=int, nargs="+", default=None, help=help_text, dest=f.name)
-        else:
-            parser.add_argument(flag, type=want, default=None, help=help_text, dest=f.name)
-
-
-def _default_text(f: dataclasses.Field[Any]) -> str:
-    return str(f.default)
+    add_dataclass_arguments(parser, TrainConfig)
 
 
 def config_from_args(args: argparse.Namespace) -> TrainConfig:
     """The config a parsed ``vlgrasp train`` command line asks for."""
-    overrides = {
-        f.name: getattr(args, f.name) for f in fields(TrainConfig) if getattr(args, f.name, None) is not None
-    }
-    return load_config(getattr(args, "config", None), **overrides)
+    return load_config(getattr(args, "config", None), **given_arguments(args, TrainConfig))

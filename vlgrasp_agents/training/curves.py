@@ -58,9 +58,7 @@ def _label(run_dir: Path) -> str:
     return run_dir.name
 
 
-def plot_runs(
-    runs: Sequence[str | os.PathLike[str]], out: str | os.PathLike[str], window: int = 50
-) -> Path:
+def plot_runs(runs: Sequence[str | os.PathLike[str]], out: str | os.PathLike[str], window: int = 50) -> Path:
     """Draw reward and success rate of every run; writes ``out`` atomically and returns its path."""
     import matplotlib
 
@@ -79,7 +77,9 @@ def plot_runs(
         episodes = data["episode"] + 1
         label = _label(run_dir)
         (line,) = ax_reward.plot(episodes, moving_average(data["reward"], window), label=label)
-        ax_success.plot(episodes, moving_average(data["success"], window), color=line.get_color(), label=label)
+        ax_success.plot(
+            episodes, moving_average(data["success"], window), color=line.get_color(), label=label
+        )
         change = np.flatnonzero(np.diff(data["stage"]) > 0)
         stage_changes.update(float(episodes[i]) + 0.5 for i in change)
         validation = read_validation(run_dir)

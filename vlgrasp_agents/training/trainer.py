@@ -41,7 +41,12 @@ from vlgrasp_agents.evaluation import run_episode
 from vlgrasp_agents.sac.agent import SACGraspAgent
 from vlgrasp_agents.sac.prior import BoxSimilarityPrior, EpisodeWindow
 from vlgrasp_agents.sac.sac import DiscreteSAC
-from vlgrasp_agents.training.checkpoint import CheckpointError, read_checkpoint, restore_checkpoint, save_checkpoint
+from vlgrasp_agents.training.checkpoint import (
+    CheckpointError,
+    read_checkpoint,
+    restore_checkpoint,
+    save_checkpoint,
+)
 from vlgrasp_agents.training.config import METHODS, TrainConfig, load_config
 from vlgrasp_env.atomic import atomic_path, write_json_atomic
 from vlgrasp_env.wrappers import FixedSizeObservation
@@ -196,7 +201,13 @@ class Trainer:
             self.episode = int(progress["episode"])
             self.elapsed_before = float(progress.get("elapsed_s", 0.0))
             self.best = progress.get("best")
-            self.timings = StepTimings(**{k: v for k, v in progress.get("timings", {}).items() if k in StepTimings.__dataclass_fields__})
+            self.timings = StepTimings(
+                **{
+                    k: v
+                    for k, v in progress.get("timings", {}).items()
+                    if k in StepTimings.__dataclass_fields__
+                }
+            )
             self._truncate_log("episodes.csv", EPISODE_COLUMNS, self.episode)
             self._truncate_log("validation.csv", VALIDATION_COLUMNS, self.episode)
         else:
@@ -299,8 +310,8 @@ class Trainer:
             done = bool(terminated or truncated)
             # the grasp budget is part of the task, so every episode end is terminal (no bootstrapping)
             model.replay_buffer.add(  # type: ignore[union-attr]
-                {k: v[None] for k, v in obs.items()},
-                {k: v[None] for k, v in next_obs.items()},
+                {k: v[None] for k, v in obs.items()},  # type: ignore[arg-type]  (a DictReplayBuffer)
+                {k: v[None] for k, v in next_obs.items()},  # type: ignore[arg-type]
                 np.array([action]),
                 np.array([float(reward)], dtype=np.float32),
                 np.array([done]),
@@ -436,7 +447,9 @@ def train(
             raise CheckpointError(f"{run_dir} has no config.json: it is not a training run folder")
         stored = load_config(None, **json.loads(saved.read_text(encoding="utf-8")))
         if isinstance(config, TrainConfig) and config != stored:
-            raise ValueError(f"the config differs from the one {run_dir} was started with; resume uses its own")
+            raise ValueError(
+                f"the config differs from the one {run_dir} was started with; resume uses its own"
+            )
         config = stored
     elif not isinstance(config, TrainConfig):
         config = load_config(config)

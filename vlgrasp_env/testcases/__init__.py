@@ -1,6 +1,6 @@
 """Test arrangements: the reader/writer of the arrangement format and the shipped seen/unseen cases.
 
-Format (DESIGN.md §5, the public VLG repository's ``testing_cases/*.txt``; docs/testcases.md)::
+Format (the public VLG repository's ``testing_cases/*.txt``; docs/testcases.md)::
 
     <instruction>
     <indices of the target objects in the list below, space separated>

@@ -1,0 +1,226 @@
+"""Where the time of a training step goes, and how long each named training config takes end to end.
+
+    python -m benchmarks.train_speed --json [--runs runs/A runs/B ...]
+
+Measured here, in one process at one torch thread: the env's reset and step (native), encoding an
+observation (frozen encoder), choosing an action (policy forward) and one SAC update at each preset's width,
+batch and grasp count (on a replay buffer filled with observations of the real shapes). Acting and learning
+run one after the other in this trainer (no overlap); the overlap field says so.
+
+Extrapolated wall time per preset = episodes x (reset + grasps per episode x (step + encode + act))
++ updates x update time + validation; grasps per episode and validation cost come from the run logs when
+given, else from the paper's figure (7,000 grasps in 2,000 episodes). The wall time of each full run given with ``--runs`` is
+read from its ``summary.json``. The 1-minute load average is recorded beside the timings.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch as th
+
+from benchmarks.common import publish
+from vlgrasp_agents.training.config import PRESETS, TrainConfig, load_config
+from vlgrasp_agents.training.trainer import build_model, make_training_env
+
+BARS_MIN = {"paper": 90.0, "default": 45.0}
+PAPER_GRASPS_PER_EPISODE = 7000 / 2000
+
+
+def _median(values: Sequence[float]) -> float:
+    return float(np.median(values))
+
+
+def measure_env(config: TrainConfig, episodes: int) -> dict[str, Any]:
+    """Median reset, native step, encode and act times in stage I and II with a random valid policy."""
+    from vlgrasp_agents.encoders import load_default_encoder
+
+    env = make_training_env(config, load_default_encoder())
+    padded = env.env
+    native = padded.env
+    encoder = env.encoder
+    model = build_model(config, env)
+    out: dict[str, Any] = {}
+    rng = np.random.default_rng(0)
+    try:
+        for stage in (1, 2):
+            resets, steps, encodes, acts = [], [], [], []
+            for episode in range(episodes):
+                t0 = time.perf_counter()
+                raw, _ = native.reset(seed=50_000 + episode, options={"stage": stage})
+                resets.append(time.perf_counter() - t0)
+                done = False
+                while not done:
+                    t0 = time.perf_counter()
+                    obs = encoder.encode_batch([padded.pad(raw)])[0]
+                    t1 = time.perf_counter()
+                    model.predict(obs, deterministic=False)
+                    t2 = time.perf_counter()
+                    valid = np.flatnonzero(native.unwrapped.action_masks())
+                    raw, _, terminated, truncated, _ = native.step(int(rng.choice(valid)))
+                    t3 = time.perf_counter()
+                    encodes.append(t1 - t0)
+                    acts.append(t2 - t1)
+                    steps.append(t3 - t2)
+                    done = terminated or truncated
+            out[f"stage{stage}"] = {
+                "reset_s": _median(resets),
+                "step_s": _median(steps),
+                "encode_s": _median(encodes),
+                "act_s": _median(acts),
+                "episodes": episodes,
+                "steps": len(steps),
+            }
+    finally:
+        env.close()
+    return out
+
+
+def measure_update(config: TrainConfig, repeats: int) -> float:
+    """Median seconds of one SAC update (``gradient_steps`` = 1) at the config's sizes."""
+    from stable_baselines3.common.logger import configure
+
+    from vlgrasp_agents.common.synthetic import SyntheticGroundingEnv
+
+    env = SyntheticGroundingEnv(
+        max_boxes=config.max_boxes,
+        max_grasps=config.train_grasps,
+        n_objects=(8, min(15, config.max_boxes)),
+        grasps_per_object=(1, max(1, config.train_grasps // 16)),
+        stray_grasps=(0, 0),
+        feature_dim=512,
+    )
+    model = build_model(config.replace(learning_starts=0), env)
+    model.set_logger(configure(None, []))
+    obs, _ = env.reset(seed=0)
+    for _ in range(max(config.batch_size * 2, 64)):
+        action = int(np.flatnonzero(obs["grasp_mask"])[0])
+        nxt, reward, terminated, truncated, _ = env.step(action)
+        model.replay_buffer.add(  # type: ignore[union-attr]
+            {k: v[None] for k, v in obs.items()},
+            {k: v[None] for k, v in nxt.items()},
+            np.array([action]),
+            np.array([reward]),
+            np.array([terminated or truncated]),
+            [{}],
+        )
+        obs = nxt if not (terminated or truncated) else env.reset()[0]
+    model.train(1, config.batch_size)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        model.train(1, config.batch_size)
+        times.append(time.perf_counter() - t0)
+    return _median(times)
+
+
+def run_log(run: Path) -> dict[str, Any]:
+    """Grasps per episode per stage, validation seconds and wall time of a finished (or running) run."""
+    rows = list(csv.DictReader((run / "episodes.csv").open(encoding="utf-8")))
+    per_stage = {}
+    for stage in ("1", "2"):
+        grasps = [int(r["grasps"]) for r in rows if r["stage"] == stage]
+        if grasps:
+            per_stage[f"stage{stage}_grasps_per_episode"] = float(np.mean(grasps))
+    summary_path = run / "summary.json"
+    info: dict[str, Any] = {"run": str(run), "episodes_logged": len(rows), **per_stage}
+    if summary_path.is_file():
+        summary = json.loads(summary_path.read_text(encoding="utf-8"))
+        info.update(
+            wall_s=summary["wall_s"],
+            wall_min=round(summary["wall_s"] / 60, 1),
+            config_method=summary["config"]["method"],
+            timings=summary["timings"],
+            load_average_start=summary.get("load_average_start"),
+            load_average_end=summary.get("load_average_end"),
+        )
+    return info
+
+
+def extrapolate(
+    config: TrainConfig, env: dict[str, Any], update_s: float, grasps: dict[str, float], validation_s: float
+) -> dict[str, Any]:
+    total = 0.0
+    updates = 0.0
+    for stage, episodes in ((1, config.stage1_episodes), (2, config.stage2_episodes)):
+        timing = env[f"stage{stage}"]
+        per_episode = grasps.get(f"stage{stage}_grasps_per_episode", PAPER_GRASPS_PER_EPISODE)
+        steps = episodes * per_episode
+        total += episodes * timing["reset_s"] + steps * (
+            timing["step_s"] + timing["encode_s"] + timing["act_s"]
+        )
+        updates += steps * config.gradient_steps / config.train_freq
+    validations = config.total_episodes // config.validation_every if config.validation_every else 0
+    total += updates * update_s + validations * validation_s
+    return {
+        "wall_s": round(total, 1),
+        "wall_min": round(total / 60, 1),
+        "updates": int(updates),
+        "update_s": update_s,
+    }
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--json", action="store_true")
+    parser.add_argument("--episodes", type=int, default=6, help="episodes per stage for env timings")
+    parser.add_argument("--repeats", type=int, default=7, help="timed updates per preset")
+    parser.add_argument("--runs", nargs="*", default=[], help="run folders whose logs to read")
+    args = parser.parse_args(argv)
+    th.set_num_threads(1)
+    load_start = os.getloadavg()[0]
+    default = load_config("default")
+    env = measure_env(default, args.episodes)
+    logs = [run_log(Path(r)) for r in args.runs]
+    grasps: dict[str, float] = {}
+    validation_s = 0.0
+    for log in logs:
+        for key in ("stage1_grasps_per_episode", "stage2_grasps_per_episode"):
+            if key in log and key not in grasps:
+                grasps[key] = log[key]
+        timings = log.get("timings")
+        if timings and not validation_s and default.validation_every:
+            count = max(1, default.total_episodes // default.validation_every)
+            validation_s = float(timings["validation_s"]) / count
+    presets: dict[str, Any] = {}
+    for name in ("default", "paper"):
+        config = load_config(name)
+        update_s = measure_update(config, args.repeats)
+        presets[name] = {
+            "width": config.width,
+            "batch_size": config.batch_size,
+            "train_grasps": config.train_grasps,
+            "episodes": config.total_episodes,
+            **extrapolate(config, env, update_s, grasps, validation_s),
+            "bar_min": BARS_MIN.get(name),
+        }
+    result = {
+        "benchmark": "train_speed",
+        "env": env,
+        "overlap": "none: acting and learning alternate in one process",
+        "presets": presets,
+        "runs": logs,
+        "grasps_per_episode_source": "run logs" if grasps else "paper (3.5)",
+        "load_average_1min": load_start,
+        "load_average_1min_end": os.getloadavg()[0],
+        "torch_threads": th.get_num_threads(),
+        "cpu_count": os.cpu_count(),
+        "preset_names": sorted(PRESETS),
+    }
+    publish("train_speed", result, args.json)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

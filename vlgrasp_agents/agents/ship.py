@@ -1,0 +1,245 @@
+"""Ship a trained run as the package's default agent, and (re)generate its model card.
+
+    python -m vlgrasp_agents.agents.ship runs/NAME [--evaluation benchmarks/results/vlg_evaluation.json]
+    python -m vlgrasp_agents.agents.ship --card-only [--evaluation ...]
+
+Copies the run's ``best_policy.pt`` (chosen on the validation scenes, never on the test arrangements) to
+``vlgrasp_agents/agents/vlg_default.pt``, records its SHA-256, config, training wall time, machine and load,
+validation history and, when given, the evaluation JSON written by ``vlgrasp evaluate``
+(``--out``) in ``vlg_default.json``, draws the run's curve to ``docs/training_curve.png`` and writes
+``MODEL_CARD.md`` from the record. Every file is written atomically.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import platform
+import shutil
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from vlgrasp_agents.agents import DEFAULT_AGENT, DEFAULT_AGENT_INFO, HERE
+from vlgrasp_agents.sac.agent import sha256_of
+from vlgrasp_agents.training.config import PRESETS, load_config
+from vlgrasp_env.atomic import atomic_path, write_json_atomic, write_text_atomic
+
+CARD = HERE / "MODEL_CARD.md"
+ROOT = HERE.parent.parent
+CURVE = ROOT / "docs" / "training_curve.png"
+MAX_BYTES = 20 * 1024 * 1024
+
+
+def reproducing_command(config: dict[str, Any], run_name: str) -> str:
+    """``vlgrasp train`` with a flag for every value that differs from the default preset."""
+    default = load_config("default").to_dict()
+    flags = []
+    for key, value in config.items():
+        if default.get(key) != value:
+            shown = " ".join(str(v) for v in value) if isinstance(value, list) else str(value)
+            flags.append(f"--{key.replace('_', '-')} {shown}")
+    return " ".join(["vlgrasp train --run-dir", f"runs/{run_name}", *flags])
+
+
+def differences_from_paper(config: dict[str, Any]) -> list[dict[str, Any]]:
+    """Config keys whose value differs from the ``paper`` preset."""
+    paper = load_config("paper").to_dict()
+    skip = {"method", "checkpoint_every", "validation_every", "validation_scenes"}
+    return [
+        {"key": key, "paper": paper[key], "shipped": value}
+        for key, value in config.items()
+        if key not in skip and paper.get(key) != value
+    ]
+
+
+def _validation(run: Path) -> list[dict[str, str]]:
+    path = run / "validation.csv"
+    if not path.is_file():
+        return []
+    with path.open(newline="", encoding="utf-8") as handle:
+        return list(csv.DictReader(handle))
+
+
+def ship(run: Path, evaluation: Path | None) -> dict[str, Any]:
+    best = run / "best_policy.pt"
+    summary_path = run / "summary.json"
+    if not best.is_file() or not summary_path.is_file():
+        raise SystemExit(f"{run} is not a finished training run (needs best_policy.pt and summary.json)")
+    if best.stat().st_size > MAX_BYTES:
+        raise SystemExit(
+            f"{best} is {best.stat().st_size / 2**20:.1f} MB, over the 20 MB limit of a shipped agent"
+        )
+    with atomic_path(DEFAULT_AGENT, suffix=".pt") as temp:
+        shutil.copyfile(best, temp)
+    summary = json.loads(summary_path.read_text(encoding="utf-8"))
+    from vlgrasp_agents.training.curves import plot_runs
+
+    plot_runs([run], CURVE)
+    record = {
+        "sha256": sha256_of(DEFAULT_AGENT),
+        "bytes": DEFAULT_AGENT.stat().st_size,
+        "source_run": run.name,
+        "reproduce": reproducing_command(summary["config"], run.name),
+        "config": summary["config"],
+        "differences_from_paper": differences_from_paper(summary["config"]),
+        "training": {
+            "episodes": summary["episodes"],
+            "timesteps": summary["timesteps"],
+            "wall_s": summary["wall_s"],
+            "timings": summary["timings"],
+            "load_average_start": summary.get("load_average_start"),
+            "load_average_end": summary.get("load_average_end"),
+            "cpu_count": summary.get("cpu_count"),
+            "torch_threads": summary.get("torch_threads"),
+            "machine": platform.machine(),
+            "python": platform.python_version(),
+        },
+        "selected": summary.get("best_validation"),
+        "validation": _validation(run),
+    }
+    if evaluation is not None:
+        record["evaluation"] = _evaluation(evaluation)
+    write_json_atomic(DEFAULT_AGENT_INFO, record)
+    return record
+
+
+def _evaluation(path: Path) -> dict[str, Any]:
+    data = json.loads(path.read_text(encoding="utf-8"))
+    out: dict[str, Any] = {
+        "file": path.name,
+        "templates": data.get("templates"),
+        "runs_per_case": data.get("runs_per_case"),
+    }
+    out["splits"] = {
+        k: {m: v[m] for m in ("success_rate", "success_ci95", "motion_number", "episodes")}
+        for k, v in data["splits"].items()
+    }
+    for other, comp in data.get("compare", {}).items():
+        out.setdefault("compare", {})[other] = {
+            "splits": {
+                k: {m: v[m] for m in ("success_rate", "motion_number")} for k, v in comp["splits"].items()
+            },
+            "success_ratio": comp["success_ratio"],
+        }
+    return out
+
+
+def _pct(value: float | None) -> str:
+    return "-" if value is None else f"{100 * value:.1f}%"
+
+
+def _num(value: float | None) -> str:
+    return "-" if value is None else f"{value:.2f}"
+
+
+def render_card(record: dict[str, Any]) -> str:
+    """The model card (Markdown) from the record; a test checks the shipped card equals this."""
+    cfg = record["config"]
+    tr = record["training"]
+    lines = [
+        "# Shipped VLG agent (`load_default_agent()`)",
+        "",
+        "Generated by `python -m vlgrasp_agents.agents.ship` from `vlg_default.json`; do not edit by hand.",
+        "",
+        f"- file: `vlg_default.pt`, {record['bytes'] / 2**20:.2f} MB, "
+        f"SHA-256 `{record['sha256']}` (checked at load)",
+        f"- method: `{cfg['method']}`, fusion width {cfg['width']}, {cfg['heads']} heads, "
+        f"{cfg['layers']} layer(s); embedded encoder (frozen); floating Robotiq 2F-85; seen split, "
+        "training templates",
+        f"- reproduce: `{record['reproduce']}`, then `python -m vlgrasp_agents.agents.ship "
+        f"runs/{record['source_run']} --evaluation <file written by vlgrasp evaluate --out>`",
+        f"- trained: {tr['episodes']} episodes ({cfg['stage1_episodes']} stage I + "
+        f"{cfg['stage2_episodes']} stage II), {tr['timesteps']} grasps, {tr['wall_s'] / 60:.1f} min wall "
+        "time "
+        f"on {tr['cpu_count']} CPU cores ({tr['torch_threads']} torch thread), 1-minute load average "
+        f"{_num(tr['load_average_start'])} at the start, {_num(tr['load_average_end'])} at the end",
+    ]
+    sel = record.get("selected")
+    if sel:
+        lines.append(
+            f"- selected: the policy after episode {sel['episode']}, best on {cfg['validation_scenes']} "
+            "random stage-II validation scenes (seeds disjoint from training; never the test "
+            f"arrangements): success {_pct(sel['success_rate'])}, motions {_num(sel['motion_number'])}"
+        )
+    lines += [
+        "",
+        "![training curve](../../docs/training_curve.png)",
+        "",
+        "## Differences from the `paper` preset",
+        "",
+    ]
+    lines += ["| setting | paper | shipped |", "|---|---|---|"]
+    for diff in record["differences_from_paper"]:
+        lines.append(f"| {diff['key']} | {diff['paper']} | {diff['shipped']} |")
+    lines += [
+        "",
+        "Their measured effect on speed is in `benchmarks/results/train_speed.json`",
+        "(`python -m benchmarks.train_speed`): the update at width 512 with 100 grasp queries is the cost",
+        "that the smaller width, grasp count and episode count remove. Their effect on the final success rate was",
+        "not measured separately (one training run each would be needed).",
+        "",
+    ]
+    ev = record.get("evaluation")
+    if ev:
+        lines += [
+            f"## Evaluation on the shipped test arrangements ({ev['runs_per_case']} runs per case, seed 0)",
+            "",
+            "| split | success (95% CI) | motions | CLIP Grounding success | CLIP Grounding motions "
+            "| ratio |",
+            "|---|---|---|---|---|---|",
+        ]
+        clip = ev.get("compare", {}).get("clip-grounding", {})
+        for split, row in ev["splits"].items():
+            low, high = row["success_ci95"]
+            other = clip.get("splits", {}).get(split, {})
+            ratio = clip.get("success_ratio", {}).get(split)
+            lines.append(
+                f"| {split} | {_pct(row['success_rate'])} ({_pct(low)}-{_pct(high)}) | "
+                f"{_num(row['motion_number'])} | {_pct(other.get('success_rate'))} | "
+                f"{_num(other.get('motion_number'))} | {_num(ratio)} |"
+            )
+        for extra in record.get("evaluation_extra", []):
+            lines.append(
+                f"| {extra['label']} | {_pct(extra['success_rate'])} | {_num(extra['motion_number'])} | | | |"
+            )
+        lines.append("")
+    lines.append(f"Presets available: {', '.join(sorted(PRESETS))}.")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("run", nargs="?", help="finished run folder to ship")
+    parser.add_argument("--evaluation", type=Path, default=None, help="JSON of `vlgrasp evaluate ... --out`")
+    parser.add_argument(
+        "--novel", type=Path, default=None, help="JSON of the same evaluation with --templates novel"
+    )
+    parser.add_argument("--card-only", action="store_true", help="regenerate the card from the record")
+    args = parser.parse_args(argv)
+    if args.card_only:
+        record = json.loads(DEFAULT_AGENT_INFO.read_text(encoding="utf-8"))
+        if args.evaluation is not None:
+            record["evaluation"] = _evaluation(args.evaluation)
+    elif args.run:
+        record = ship(Path(args.run), args.evaluation)
+    else:
+        parser.error("give a run folder or --card-only")
+    if args.novel is not None:
+        novel = _evaluation(args.novel)
+        record["evaluation_extra"] = [
+            {"label": f"{split}, novel templates", **{k: row[k] for k in ("success_rate", "motion_number")}}
+            for split, row in novel["splits"].items()
+        ]
+    write_json_atomic(DEFAULT_AGENT_INFO, record)
+    write_text_atomic(CARD, render_card(record))
+    print(f"wrote {DEFAULT_AGENT}, {DEFAULT_AGENT_INFO.name}, {CARD.name}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
