@@ -24,9 +24,20 @@ import numpy as np
 from tqdm import tqdm
 
 from benchmarks.common import write_result
+from vlgrasp_agents.evaluation import run_episode as episode_loop
 from vlgrasp_env.env import VLGraspClutterEnv
 from vlgrasp_env.testcases import list_test_cases, load_test_case
 
+#: What each attempt records, in the order of the results file.
+ATTEMPT_KEYS = (
+    "rule",
+    "outcome",
+    "grasped",
+    "target_visible",
+    "grasps",
+    "grasps_on_target",
+    "grasps_assigned_to_target",
+)
 SUCCESS_BAR = 0.90
 MOTION_BAR = 2.5
 
@@ -94,47 +105,60 @@ def oracle_action(
     return (best(np.arange(k)) or 0) if k else 0, "any"
 
 
-def random_action(env: VLGraspClutterEnv, rng: np.random.Generator) -> int:
-    return int(rng.integers(len(env.grasp_set)))
+class ScriptedPolicy:
+    """The oracle (or the random policy) as a ``NativePolicy`` that also records why each attempt ended.
+
+    The oracle reads the env's ground truth (targets, grasp owners), so it holds the env; before each
+    attempt it notes what the scene offered, and the episode loop's ``on_step`` hook adds the outcome.
+    """
+
+    def __init__(self, env: VLGraspClutterEnv, kind: str) -> None:
+        self.env = env
+        self.kind = kind
+        self.attempts: list[dict[str, Any]] = []
+        self._failed: list[tuple[np.ndarray, np.ndarray]] = []
+        self._pending: dict[str, Any] = {}
+        self._rng = np.random.default_rng(0)
+
+    def reset(self, seed: int | None = None) -> None:
+        self._rng = np.random.default_rng([0 if seed is None else seed, 7])
+        self.attempts, self._failed, self._pending = [], [], {}
+
+    def act(self, observation: dict[str, Any], action_mask: np.ndarray) -> int:
+        env = self.env
+        if self.kind == "oracle":
+            action, rule = oracle_action(env, observation, self._failed)
+        else:
+            action, rule = int(self._rng.integers(len(env.grasp_set))), "random"
+        rows = [i for i, b in enumerate(env.box_bodies) if b in env.target_bodies]
+        assigned = int(np.asarray(observation["box_grasp_map"])[rows].any(axis=0).sum()) if rows else 0
+        self._pending = {
+            "rule": rule,
+            "target_visible": bool(set(env.box_bodies.tolist()) & env.target_bodies),
+            "grasps": len(env.grasp_set),
+            "grasps_on_target": int(np.isin(env.grasp_owners(), list(env.target_bodies)).sum()),
+            "grasps_assigned_to_target": assigned,
+            "tried": (env.grasp_set.positions[action].copy(), env.grasp_set.quaternions[action].copy()),
+        }
+        return action
+
+    def on_step(self, action: int, info: dict[str, Any]) -> None:
+        del action
+        tried = self._pending.pop("tried")
+        if info["outcome"] == "failed":
+            self._failed.append(tried)
+        self.attempts.append({**self._pending, "outcome": info["outcome"], "grasped": info["grasped"]})
 
 
 def run_episode(env: VLGraspClutterEnv, case: Any, seed: int, policy: str) -> dict[str, Any]:
-    obs, info = env.reset(seed=seed, options={"test_case": case})
-    rng = np.random.default_rng([seed, 7])
-    attempts: list[dict[str, Any]] = []
-    failed: list[tuple[np.ndarray, np.ndarray]] = []
-    terminated = truncated = False
-    while not (terminated or truncated):
-        if len(env.grasp_set) == 0:
-            break
-        if policy == "oracle":
-            action, rule = oracle_action(env, obs, failed)
-        else:
-            action, rule = random_action(env, rng), "random"
-        target_visible = bool(set(env.box_bodies.tolist()) & env.target_bodies)
-        owners = env.grasp_owners()
-        on_target = int(np.isin(owners, list(env.target_bodies)).sum())
-        rows = [i for i, b in enumerate(env.box_bodies) if b in env.target_bodies]
-        assigned = int(np.asarray(obs["box_grasp_map"])[rows].any(axis=0).sum()) if rows else 0
-        tried = (env.grasp_set.positions[action].copy(), env.grasp_set.quaternions[action].copy())
-        obs, _, terminated, truncated, info = env.step(action)
-        if info["outcome"] == "failed":
-            failed.append(tried)
-        attempts.append(
-            {
-                "rule": rule,
-                "outcome": info["outcome"],
-                "grasped": info["grasped"],
-                "target_visible": target_visible,
-                "grasps": len(env.grasp_set),
-                "grasps_on_target": on_target,
-                "grasps_assigned_to_target": assigned,
-            }
-        )
+    """One episode through the project's episode loop, with the per-attempt record."""
+    scripted = ScriptedPolicy(env, policy)
+    result = episode_loop(env, scripted, seed, {"test_case": case}, on_step=scripted.on_step)
+    attempts = [{k: a[k] for k in ATTEMPT_KEYS} for a in scripted.attempts]
     return {
         "case": case.name,
         "seed": seed,
-        "success": bool(info["is_success"]),
+        "success": result.success,
         "grasps": len(attempts),
         "attempts": attempts,
     }

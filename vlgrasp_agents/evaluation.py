@@ -18,6 +18,7 @@ from tqdm.auto import tqdm
 from vlgrasp_agents.baselines.base import NativePolicy
 
 FrameSink = Callable[[np.ndarray], None]
+StepHook = Callable[[int, dict[str, Any]], None]
 
 
 @dataclass(frozen=True)
@@ -101,8 +102,13 @@ def run_episode(
     case_name: str = "",
     run: int = 0,
     frame_sink: FrameSink | None = None,
+    on_step: StepHook | None = None,
 ) -> EpisodeResult:
-    """One episode of ``policy`` in a native-observation env; frames go to ``frame_sink`` if given."""
+    """One episode of ``policy`` in a native-observation env: the one episode loop of the project.
+
+    Frames go to ``frame_sink`` if given; ``on_step(action, info)`` is called after every step (benchmarks
+    record per-attempt diagnostics with it). An observation without any grasp ends the episode.
+    """
     observation, info = env.reset(seed=seed, options=options)
     targets = tuple(info.get("targets", ()))  # the env lists targets still in the scene: keep the reset's
     policy.reset(seed)
@@ -112,10 +118,15 @@ def run_episode(
     total_reward = 0.0
     terminated = truncated = False
     while not (terminated or truncated):
-        action = policy.act(observation, env.unwrapped.action_masks())
+        mask = env.unwrapped.action_masks()
+        if not mask.any():
+            break
+        action = policy.act(observation, mask)
         observation, reward, terminated, truncated, info = env.step(action)
         total_reward += float(reward)
         grasped.append(info.get("grasped"))
+        if on_step is not None:
+            on_step(int(action), info)
         if frame_sink is not None:
             frame_sink(env.render())
     return EpisodeResult(

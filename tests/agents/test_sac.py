@@ -332,3 +332,19 @@ def test_zip_without_model_members_is_reported(tmp_path: Path) -> None:
         DiscreteSAC.load(path, device="cpu")
     with pytest.raises(FileNotFoundError):  # a missing file is still SB3's error
         DiscreteSAC.load(tmp_path / "missing.zip", device="cpu")
+
+
+def test_a_custom_fusion_class_plugs_in_without_a_new_algorithm() -> None:
+    from vlgrasp_agents.fusion import VLGFusion
+
+    class FiLMOnly(VLGFusion):
+        def __init__(self, feature_dim: int, **kwargs: object) -> None:
+            super().__init__(feature_dim, mode="film", **kwargs)  # type: ignore[arg-type]
+
+    kwargs = {**TINY, "fusion_class": FiLMOnly}
+    model = DiscreteSAC(
+        "VLGPolicy", small_env(), policy_kwargs=kwargs, learning_starts=5, batch_size=4, seed=0
+    )
+    assert isinstance(model.policy.fusion, FiLMOnly) and model.policy.fusion.mode == "film"
+    model.learn(12)
+    assert model.policy._get_constructor_parameters()["fusion_class"] is FiLMOnly

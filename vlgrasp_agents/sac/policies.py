@@ -108,15 +108,19 @@ class DiscreteSACPolicy(BasePolicy):
     """VLG fusion + per-grasp actor + twin per-grasp critics, with target copies of fusion and critics.
 
     :param net_arch: hidden sizes of the actor and of each critic head (applied per grasp).
-    :param fusion_kwargs: passed to :class:`~vlgrasp_agents.fusion.VLGFusion` (width, heads, layers, mode...).
+    :param fusion_class: the per-grasp feature module (SB3's ``features_extractor_class`` idea): called as
+        ``fusion_class(feature_dim, grasp_dim=..., **fusion_kwargs)``, it must have a ``width`` attribute and
+        return a :class:`~vlgrasp_agents.fusion.FusionOutput` from the same arguments as ``VLGFusion``, so
+        baselines plug in other fusions without a new algorithm class.
+    :param fusion_kwargs: passed to ``fusion_class`` (for ``VLGFusion``: width, heads, layers, mode...).
     :param n_critics: number of Q heads (2 = clipped double Q).
     """
 
     actor: GraspActor
     critic: GraspCritic
     critic_target: GraspCritic
-    fusion: VLGFusion
-    fusion_target: VLGFusion
+    fusion: nn.Module
+    fusion_target: nn.Module
     fusion_optimizer: th.optim.Optimizer
     grasp_dim: int
 
@@ -128,6 +132,7 @@ class DiscreteSACPolicy(BasePolicy):
         net_arch: list[int] | None = None,
         activation_fn: type[nn.Module] = nn.ReLU,
         fusion_kwargs: dict[str, Any] | None = None,
+        fusion_class: type[nn.Module] = VLGFusion,
         n_critics: int = 2,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
@@ -146,13 +151,14 @@ class DiscreteSACPolicy(BasePolicy):
         self.net_arch = [256] if net_arch is None else list(net_arch)
         self.activation_fn = activation_fn
         self.fusion_kwargs = dict(fusion_kwargs or {})
+        self.fusion_class = fusion_class
         self.n_critics = n_critics
         self._build(lr_schedule)
 
     def _build(self, lr_schedule: Schedule) -> None:
         grasp_dim = self.grasp_dim
-        self.fusion = VLGFusion(self.feature_dim, grasp_dim=grasp_dim, **self.fusion_kwargs)
-        width = self.fusion.width
+        self.fusion = self.fusion_class(self.feature_dim, grasp_dim=grasp_dim, **self.fusion_kwargs)
+        width = int(self.fusion.width)
         self.actor = GraspActor(width, self.net_arch, self.activation_fn)
         self.critic = GraspCritic(width, self.net_arch, self.activation_fn, self.n_critics)
         self.fusion_target = copy.deepcopy(self.fusion)
@@ -182,6 +188,7 @@ class DiscreteSACPolicy(BasePolicy):
                 net_arch=self.net_arch,
                 activation_fn=self.activation_fn,
                 fusion_kwargs=self.fusion_kwargs,
+                fusion_class=self.fusion_class,
                 n_critics=self.n_critics,
                 lr_schedule=self._dummy_schedule,
             )
