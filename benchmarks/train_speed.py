@@ -9,8 +9,8 @@ run one after the other in this trainer (no overlap); the overlap field says so.
 
 Extrapolated wall time per preset = episodes x (reset + grasps per episode x (step + encode + act))
 + updates x update time + validation; grasps per episode and validation cost come from the run logs when
-given, else from the paper's figure (7,000 grasps in 2,000 episodes). The wall time of each full run given with ``--runs`` is
-read from its ``summary.json``. The 1-minute load average is recorded beside the timings.
+given, else from the paper's figure (7,000 grasps in 2,000 episodes). The wall time of each full run given
+with ``--runs`` is read from its ``summary.json``. The 1-minute load average is recorded beside the timings.
 """
 
 from __future__ import annotations

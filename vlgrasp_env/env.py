@@ -362,7 +362,10 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
             )
         if instruction is not None:
             self._check_text(instruction)
-        case = test_case if isinstance(test_case, TestCase) else load_test_case(test_case, self.catalog, workspace=self.workspace)
+        if isinstance(test_case, TestCase):
+            case = test_case
+        else:
+            case = load_test_case(test_case, self.catalog, workspace=self.workspace)
         scene = self._build_world()
         with self.sim.no_rendering():
             objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])

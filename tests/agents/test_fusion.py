@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-
 import pytest
 import torch as th
 
@@ -34,15 +32,6 @@ def _inputs(seed: int = 0) -> dict[str, th.Tensor]:
 def _fusion(mode: str = "vlg") -> VLGFusion:
     th.manual_seed(0)
     return VLGFusion(D, width=32, heads=4, layers=1, grasp_hidden=32, position_hidden=32, mode=mode).eval()  # type: ignore[arg-type]
-
-
-@pytest.fixture(autouse=True)
-def _one_torch_thread() -> Iterator[None]:
-    """Tiny models on a shared 2-core machine: a second intra-op thread only spin-waits (about 9x slower)."""
-    previous = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(previous)
 
 
 def test_positional_encoding_dims_and_input_passthrough() -> None:

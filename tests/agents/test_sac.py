@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import io
 import zipfile
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -25,15 +24,6 @@ TINY = {
     "fusion_kwargs": {"width": 16, "heads": 2, "grasp_hidden": 16, "position_hidden": 16},
     "net_arch": [16],
 }
-
-
-@pytest.fixture(autouse=True)
-def _one_torch_thread() -> Iterator[None]:
-    """Tiny models on a shared 2-core machine: a second intra-op thread only spin-waits (about 9x slower)."""
-    previous = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(previous)
 
 
 def small_env(**kwargs: object) -> SyntheticGroundingEnv:

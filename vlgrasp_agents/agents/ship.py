@@ -178,8 +178,8 @@ def render_card(record: dict[str, Any]) -> str:
         "",
         "Their measured effect on speed is in `benchmarks/results/train_speed.json`",
         "(`python -m benchmarks.train_speed`): the update at width 512 with 100 grasp queries is the cost",
-        "that the smaller width, grasp count and episode count remove. Their effect on the final success rate was",
-        "not measured separately (one training run each would be needed).",
+        "that the smaller width, grasp count and episode count remove. Their effect on the final success",
+        "rate was not measured separately (one training run each would be needed).",
         "",
     ]
     ev = record.get("evaluation")

@@ -2,7 +2,8 @@
 
 Every field of :class:`TrainConfig` is a ``vlgrasp train`` flag (``stage1_episodes`` is
 ``--stage1-episodes``), so the parser can never drift from the config. Precedence: the preset or file
-given by ``--config``, then the flags given on the command line. The resolved config is saved as ``config.json`` in the run folder.
+given by ``--config``, then the flags given on the command line. The resolved config is saved as
+``config.json`` in the run folder.
 
 Presets:
 - ``default``: what this project measured to train well on 2 CPU cores inside the time bar (see the model

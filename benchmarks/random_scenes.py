@@ -1,0 +1,63 @@
+"""Policies on random stage-II scenes that neither training nor model selection used.
+
+    python -m benchmarks.random_scenes --json [--scenes 50] [--policies vlg clip-grounding random]
+        [--checkpoint vlg=runs/NAME/best_policy.pt]
+
+Training validates on the first ``validation_scenes`` scenes above the validation seed base (they choose
+the checkpoint to ship); this benchmark takes the next ``--scenes`` seeds, so the shipped agent's figure
+is not biased by its selection. The test arrangements are not used. Success = a target within 8 grasps;
+motions = mean grasps of the successful episodes; 95% Wilson intervals.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+
+import vlgrasp_env  # noqa: F401  (registers the envs)
+from benchmarks.common import publish
+from vlgrasp_agents.evaluation import EvaluationReport, run_episode
+from vlgrasp_agents.registry import make_policy
+from vlgrasp_agents.training.config import load_config
+from vlgrasp_agents.training.trainer import VALIDATION_SEED_BASE
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--json", action="store_true")
+    parser.add_argument("--scenes", type=int, default=50)
+    parser.add_argument("--policies", nargs="+", default=["vlg", "clip-grounding", "random"])
+    parser.add_argument("--checkpoint", action="append", default=[], help="NAME=FILE: a policy file for NAME")
+    parser.add_argument("--out", default="random_scenes", help="results file name (benchmarks/results/)")
+    args = parser.parse_args(argv)
+    checkpoints = dict(item.split("=", 1) for item in args.checkpoint)
+    first = VALIDATION_SEED_BASE + load_config("default").validation_scenes
+    seeds = [first + i for i in range(args.scenes)]
+    load = os.getloadavg()[0]
+    result: dict[str, Any] = {"scenes": args.scenes, "first_seed": first, "load_average_1min": load}
+    env = gym.make("VLGraspClutter-v0", split="seen", templates="train")
+    try:
+        for name in args.policies:
+            options = {"checkpoint": checkpoints[name]} if name in checkpoints else {}
+            policy = make_policy(name, seed=0, **options)
+            start = time.perf_counter()
+            report = EvaluationReport(
+                [run_episode(env, policy, seed, {"stage": 2}, case_name="random", run=i) for i, seed in enumerate(seeds)]
+            )
+            summary = report.summary()
+            summary.pop("per_case")
+            result[name] = {**summary, "checkpoint": checkpoints.get(name), "wall_s": time.perf_counter() - start}
+    finally:
+        env.close()
+    publish(args.out, result, args.json)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
