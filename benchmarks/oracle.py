@@ -26,6 +26,7 @@ from tqdm import tqdm
 from benchmarks.common import write_result
 from vlgrasp_agents.evaluation import run_episode as episode_loop
 from vlgrasp_env.env import VLGraspClutterEnv
+from vlgrasp_env.grasping.base import unlike_failed
 from vlgrasp_env.testcases import list_test_cases, load_test_case
 
 #: What each attempt records, in the order of the results file.
@@ -42,19 +43,9 @@ SUCCESS_BAR = 0.90
 MOTION_BAR = 2.5
 
 
-#: A candidate this close to a grasp that already failed (position, rotation) would fail the same way.
-SAME_GRASP_M = 0.015
-SAME_GRASP_COS_HALF_ANGLE = float(np.cos(np.radians(20.0) / 2))
-
-
 def untried(grasps: Any, failed: Sequence[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
     """(K,) bool: True for candidates unlike every grasp that already failed in this episode."""
-    fresh = np.ones(len(grasps), dtype=bool)
-    for position, quaternion in failed:
-        close = np.linalg.norm(grasps.positions - position, axis=1) < SAME_GRASP_M
-        aligned = np.abs(grasps.quaternions @ quaternion) > SAME_GRASP_COS_HALF_ANGLE
-        fresh &= ~(close & aligned)
-    return fresh
+    return unlike_failed(grasps.positions, grasps.quaternions, failed)
 
 
 def oracle_action(

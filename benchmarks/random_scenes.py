@@ -27,32 +27,58 @@ from vlgrasp_agents.registry import make_policy
 from vlgrasp_agents.training.config import load_config
 from vlgrasp_agents.training.trainer import VALIDATION_SEED_BASE
 
+#: Acting modes of a trained agent that this benchmark can compare.
+MODES: dict[str, dict[str, bool]] = {
+    "greedy": {"deterministic": True, "avoid_failed": False},
+    "greedy-avoid": {"deterministic": True, "avoid_failed": True},
+    "sample": {"deterministic": False, "avoid_failed": False},
+    "sample-avoid": {"deterministic": False, "avoid_failed": True},
+}
+
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--scenes", type=int, default=50)
     parser.add_argument("--policies", nargs="+", default=["vlg", "clip-grounding", "random"])
     parser.add_argument("--checkpoint", action="append", default=[], help="NAME=FILE: a policy file for NAME")
     parser.add_argument("--out", default="random_scenes", help="results file name (benchmarks/results/)")
+    parser.add_argument(
+        "--vlg-modes",
+        nargs="*",
+        default=[],
+        choices=sorted(MODES),
+        help="also run the vlg policy in these acting modes (greedy, greedy-avoid, sample, sample-avoid)",
+    )
     args = parser.parse_args(argv)
     checkpoints = dict(item.split("=", 1) for item in args.checkpoint)
+    jobs: list[tuple[str, str, dict[str, Any]]] = []
+    for name in args.policies:
+        options: dict[str, Any] = {"checkpoint": checkpoints[name]} if name in checkpoints else {}
+        jobs.append((name, name, options))
+    for mode in args.vlg_modes:
+        options = {"checkpoint": checkpoints["vlg"]} if "vlg" in checkpoints else {}
+        jobs.append((f"vlg[{mode}]", "vlg", {**options, **MODES[mode]}))
     first = VALIDATION_SEED_BASE + load_config("default").validation_scenes
     seeds = [first + i for i in range(args.scenes)]
     load = os.getloadavg()[0]
     result: dict[str, Any] = {"scenes": args.scenes, "first_seed": first, "load_average_1min": load}
     env = gym.make("VLGraspClutter-v0", split="seen", templates="train")
     try:
-        for name in args.policies:
-            options = {"checkpoint": checkpoints[name]} if name in checkpoints else {}
+        for label, name, options in jobs:
             policy = make_policy(name, seed=0, **options)
             start = time.perf_counter()
             report = EvaluationReport(
-                [run_episode(env, policy, seed, {"stage": 2}, case_name="random", run=i) for i, seed in enumerate(seeds)]
+                [
+                    run_episode(env, policy, seed, {"stage": 2}, case_name="random", run=i)
+                    for i, seed in enumerate(seeds)
+                ]
             )
             summary = report.summary()
             summary.pop("per_case")
-            result[name] = {**summary, "checkpoint": checkpoints.get(name), "wall_s": time.perf_counter() - start}
+            result[label] = {**summary, "options": options, "wall_s": round(time.perf_counter() - start, 1)}
     finally:
         env.close()
     publish(args.out, result, args.json)

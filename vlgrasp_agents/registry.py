@@ -60,14 +60,29 @@ def _clip_grounding(seed: int = 0) -> NativePolicy:
     return CLIPGroundingPolicy(load_default_encoder(), seed)
 
 
-def _vlg(seed: int = 0, checkpoint: str | None = None, max_grasps: int | None = None) -> NativePolicy:
+def _vlg(
+    seed: int = 0,
+    checkpoint: str | None = None,
+    max_grasps: int | None = None,
+    deterministic: bool | None = None,
+    avoid_failed: bool | None = None,
+) -> NativePolicy:
+    """The shipped agent in its recorded acting mode, or a trained file (greedy unless told otherwise)."""
     from vlgrasp_agents.sac.agent import SACGraspAgent
 
     if checkpoint is None:
         from vlgrasp_agents.agents import load_default_agent
 
-        return load_default_agent(seed=seed, max_grasps=max_grasps)
-    return SACGraspAgent.load(checkpoint, seed=seed, max_grasps=max_grasps)
+        return load_default_agent(
+            seed=seed, max_grasps=max_grasps, deterministic=deterministic, avoid_failed=avoid_failed
+        )
+    return SACGraspAgent.load(
+        checkpoint,
+        seed=seed,
+        max_grasps=max_grasps,
+        deterministic=True if deterministic is None else deterministic,
+        avoid_failed=avoid_failed,
+    )
 
 
 register_policy("random", _random)

@@ -199,3 +199,31 @@ def test_a_discrete_sac_zip_loads_as_an_agent(tmp_path: Path) -> None:
         assert agent.last_probs is not None and np.isclose(agent.last_probs.sum(), 1.0, atol=1e-5)
     finally:
         native.close()
+
+
+def test_avoid_failed_passes_over_a_grasp_that_lifted_nothing(uninterrupted: Path) -> None:
+    import numpy as np
+
+    from vlgrasp_agents.sac.agent import SACGraspAgent
+
+    agent = SACGraspAgent.load(uninterrupted / "final_policy.pt", avoid_failed=True)
+    rng = np.random.default_rng(0)
+    k = 12
+    positions = np.column_stack([np.linspace(0.35, 0.65, k), np.zeros(k), np.full(k, 0.03)])
+    observation = {
+        "crops": rng.integers(0, 255, (3, 64, 64, 3), dtype=np.uint8),
+        "box_positions": np.array([[0.4, 0.0, 0.03], [0.5, 0.0, 0.03], [0.6, 0.0, 0.03]], np.float32),
+        "instruction": "give me the banana",
+        "grasps": np.column_stack([positions, np.tile([0.0, 0.0, 0.0, 1.0], (k, 1))]).astype(np.float32),
+        "box_grasp_map": np.ones((3, k), dtype=np.int8),
+    }
+    mask = np.ones(agent.max_grasps, dtype=bool)
+    mask[k:] = False
+    agent.reset(0)
+    first = agent.act(observation, mask)
+    second = agent.act(observation, mask)  # same boxes: the first attempt lifted nothing
+    assert second != first
+    agent.reset(0)
+    assert agent.act(observation, mask) == first  # a new episode forgets
+    greedy = SACGraspAgent.load(uninterrupted / "final_policy.pt")
+    assert greedy.act(observation, mask) == greedy.act(observation, mask) == first

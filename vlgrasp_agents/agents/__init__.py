@@ -31,12 +31,25 @@ def default_agent_info() -> dict[str, Any]:
 
 
 def load_default_agent(
-    seed: int = 0, max_grasps: int | None = None, deterministic: bool = True
+    seed: int = 0,
+    max_grasps: int | None = None,
+    deterministic: bool | None = None,
+    avoid_failed: bool | None = None,
 ) -> SACGraspAgent:
-    """The shipped VLG agent with the embedded encoder; its SHA-256 is checked against the record."""
+    """The shipped VLG agent with the embedded encoder; its SHA-256 is checked against the record.
+
+    The acting mode (greedy or sampling, passing over failed grasps or not) defaults to the one recorded in
+    ``vlg_default.json``, chosen on random scenes that neither training nor the test arrangements use.
+    """
     info = default_agent_info()
+    mode = info.get("acting", {})
     return SACGraspAgent.load(
-        DEFAULT_AGENT, sha256=info["sha256"], max_grasps=max_grasps, deterministic=deterministic, seed=seed
+        DEFAULT_AGENT,
+        sha256=info["sha256"],
+        max_grasps=max_grasps,
+        deterministic=bool(mode.get("deterministic", True)) if deterministic is None else deterministic,
+        avoid_failed=bool(mode.get("avoid_failed", False)) if avoid_failed is None else avoid_failed,
+        seed=seed,
     )
 
 

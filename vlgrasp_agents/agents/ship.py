@@ -63,6 +63,15 @@ def _validation(run: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(handle))
 
 
+#: Acting modes ``--acting`` can record (the agent's ``deterministic`` and ``avoid_failed``).
+ACTING = {
+    "greedy": {"deterministic": True, "avoid_failed": False},
+    "greedy-avoid": {"deterministic": True, "avoid_failed": True},
+    "sample": {"deterministic": False, "avoid_failed": False},
+    "sample-avoid": {"deterministic": False, "avoid_failed": True},
+}
+
+
 def ship(run: Path, evaluation: Path | None) -> dict[str, Any]:
     best = run / "best_policy.pt"
     summary_path = run / "summary.json"
@@ -157,6 +166,13 @@ def render_card(record: dict[str, Any]) -> str:
         f"on {tr['cpu_count']} CPU cores ({tr['torch_threads']} torch thread), 1-minute load average "
         f"{_num(tr['load_average_start'])} at the start, {_num(tr['load_average_end'])} at the end",
     ]
+    acting = record.get("acting")
+    if acting:
+        lines.append(
+            f"- acting: `{acting['mode']}` (deterministic={acting['deterministic']}, "
+            f"avoid_failed={acting['avoid_failed']}), chosen on held-out random scenes "
+            f"(`{acting.get('chosen_from') or 'benchmarks.random_scenes'}`)"
+        )
     sel = record.get("selected")
     if sel:
         lines.append(
@@ -220,6 +236,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--novel", type=Path, default=None, help="JSON of the same evaluation with --templates novel"
     )
     parser.add_argument("--card-only", action="store_true", help="regenerate the card from the record")
+    parser.add_argument(
+        "--acting",
+        choices=sorted(ACTING),
+        default=None,
+        help="acting mode to record (chosen with benchmarks.random_scenes --vlg-modes, never on test cases)",
+    )
+    parser.add_argument("--acting-source", default=None, help="results file the acting mode was chosen from")
     args = parser.parse_args(argv)
     if args.card_only:
         record = json.loads(DEFAULT_AGENT_INFO.read_text(encoding="utf-8"))
@@ -229,6 +252,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         record = ship(Path(args.run), args.evaluation)
     else:
         parser.error("give a run folder or --card-only")
+    if args.acting is not None:
+        record["acting"] = {"mode": args.acting, **ACTING[args.acting], "chosen_from": args.acting_source}
     if args.novel is not None:
         novel = _evaluation(args.novel)
         record["evaluation_extra"] = [

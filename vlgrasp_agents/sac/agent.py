@@ -30,6 +30,7 @@ from vlgrasp_agents.encoders.base import VisionLanguageEncoder
 from vlgrasp_agents.encoders.observation import ObservationEncoder
 from vlgrasp_agents.sac.policies import DiscreteSACPolicy
 from vlgrasp_env.atomic import atomic_path
+from vlgrasp_env.grasping.base import unlike_failed
 from vlgrasp_env.wrappers import pad_observation
 
 POLICY_FORMAT = "vlgrasp-sac-policy/1"
@@ -71,6 +72,10 @@ class SACGraspAgent:
     :param max_boxes: N of the padded layout (20 in training).
     :param max_grasps: K at evaluation; every proposed grasp is a query when it is the proposer's maximum.
     :param deterministic: argmax of the logits (evaluation) instead of sampling.
+    :param avoid_failed: pass over grasps like one that already lifted nothing in this episode (within
+        1.5 cm and 20 degrees; :func:`vlgrasp_env.grasping.base.unlike_failed`). A failed grasp leaves the
+        scene as it was, so a greedy policy would choose the same grasp again; the attempt is known to have
+        failed when the next observation has as many boxes as the one it was chosen in.
     """
 
     def __init__(
@@ -83,6 +88,7 @@ class SACGraspAgent:
         deterministic: bool = True,
         seed: int = 0,
         metadata: dict[str, Any] | None = None,
+        avoid_failed: bool = False,
     ) -> None:
         if max_boxes < 1 or max_grasps < 1:
             raise ValueError(f"max_boxes and max_grasps must be >= 1, got {max_boxes}, {max_grasps}")
@@ -93,6 +99,9 @@ class SACGraspAgent:
         self.max_grasps = int(max_grasps)
         self.crop_shape = (int(crop_size), int(crop_size), 3)
         self.deterministic = deterministic
+        self.avoid_failed = avoid_failed
+        self._failed: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
+        self._last: tuple[int, NDArray[np.float64], NDArray[np.float64]] | None = None
         self._seed = seed
         self._generator = th.Generator().manual_seed(seed)
         self.metadata = dict(metadata or {})
@@ -102,6 +111,20 @@ class SACGraspAgent:
     # -- NativePolicy ---------------------------------------------------------------------------------
     def reset(self, seed: int | None = None) -> None:
         self._generator = th.Generator().manual_seed(self._seed if seed is None else int(seed))
+        self._failed, self._last = [], None
+
+    def _fresh(self, observation: dict[str, Any], mask: NDArray[np.bool_]) -> NDArray[np.bool_]:
+        """``mask`` without grasps like one that already failed (unchanged if that leaves nothing)."""
+        grasps = np.asarray(observation["grasps"], dtype=np.float64).reshape(-1, 7)
+        n_boxes = len(observation["crops"])
+        if self._last is not None and n_boxes >= self._last[0]:
+            self._failed.append((self._last[1], self._last[2]))
+        if not self._failed:
+            return mask
+        fresh = np.zeros_like(mask)
+        k = min(len(grasps), mask.shape[0])
+        fresh[:k] = unlike_failed(grasps[:k, :3], grasps[:k, 3:], self._failed)
+        return mask & fresh if (mask & fresh).any() else mask
 
     def encode(self, observation: dict[str, Any]) -> dict[str, Any]:
         """The padded, encoded form of a native observation (what the policy reads)."""
@@ -113,6 +136,8 @@ class SACGraspAgent:
         batch = policy_to_tensors(encoded, self.policy.device)
         limit = np.zeros(self.max_grasps, dtype=bool)
         mask = np.asarray(action_mask, dtype=bool)[: self.max_grasps]
+        if self.avoid_failed:
+            mask = self._fresh(observation, mask)
         limit[: mask.shape[0]] = mask
         batch["grasp_mask"] = batch["grasp_mask"] * th.as_tensor(limit, dtype=batch["grasp_mask"].dtype)
         with th.no_grad():
@@ -129,6 +154,9 @@ class SACGraspAgent:
         choice = int(index[0])
         if choice >= mask.shape[0] or not mask[choice]:
             raise RuntimeError(f"the policy chose grasp {choice}, which the action mask excludes")
+        if self.avoid_failed:
+            grasp = np.asarray(observation["grasps"], dtype=np.float64).reshape(-1, 7)[choice]
+            self._last = (len(observation["crops"]), grasp[:3].copy(), grasp[3:].copy())
         return choice
 
     # -- files ----------------------------------------------------------------------------------------
@@ -156,11 +184,13 @@ class SACGraspAgent:
         max_grasps: int | None = None,
         deterministic: bool = True,
         seed: int = 0,
+        avoid_failed: bool | None = None,
     ) -> SACGraspAgent:
         """Load a policy file (``.pt`` from :meth:`save`) or a ``DiscreteSAC`` ``.zip``.
 
         ``sha256``, when given, must match the file (the shipped agent's model card publishes it). The
-        embedded default encoder is used when ``encoder`` is None.
+        embedded default encoder is used when ``encoder`` is None. ``avoid_failed`` None takes the value
+        stored in the file's metadata (False when absent).
         """
         file = Path(path)
         if not file.is_file():
@@ -179,7 +209,9 @@ class SACGraspAgent:
 
             encoder = load_default_encoder()
         if _is_sb3_zip(file):
-            return cls._from_sb3_zip(file, encoder, max_grasps, deterministic, seed)
+            agent = cls._from_sb3_zip(file, encoder, max_grasps, deterministic, seed)
+            agent.avoid_failed = bool(avoid_failed)
+            return agent
         try:
             payload = th.load(io.BytesIO(file.read_bytes()), map_location="cpu", weights_only=False)
         except Exception as error:
@@ -205,6 +237,9 @@ class SACGraspAgent:
             deterministic=deterministic,
             seed=seed,
             metadata=dict(payload.get("metadata", {})),
+            avoid_failed=bool(payload.get("metadata", {}).get("avoid_failed", False))
+            if avoid_failed is None
+            else avoid_failed,
         )
 
     @classmethod

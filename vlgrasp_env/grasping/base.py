@@ -15,6 +15,7 @@ the object at the grasp (metres, without the clearance margin the executor adds)
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
@@ -91,3 +92,26 @@ class GraspProposer(Protocol):
     ) -> GraspSet:
         """Return at most ``max_grasps`` candidates, best first; an empty cloud gives an empty set."""
         ...
+
+
+#: A candidate this close to a grasp that already failed (position, rotation) would fail the same way.
+SAME_GRASP_M = 0.015
+SAME_GRASP_COS_HALF_ANGLE = float(np.cos(np.radians(20.0) / 2))
+
+
+def unlike_failed(
+    positions: NDArray[np.floating],
+    quaternions: NDArray[np.floating],
+    failed: Sequence[tuple[NDArray[np.floating], NDArray[np.floating]]],
+) -> NDArray[np.bool_]:
+    """(K,) bool: True for candidates unlike every grasp that already failed (within 1.5 cm and 20 deg).
+
+    A grasp that lifted nothing leaves the scene as it was, so the same grasp would fail again; scripted
+    and learned policies use this to try something else.
+    """
+    fresh = np.ones(len(positions), dtype=bool)
+    for position, quaternion in failed:
+        close = np.linalg.norm(np.asarray(positions) - position, axis=1) < SAME_GRASP_M
+        aligned = np.abs(np.asarray(quaternions) @ quaternion) > SAME_GRASP_COS_HALF_ANGLE
+        fresh &= ~(close & aligned)
+    return fresh
