@@ -65,6 +65,7 @@ def evaluate_policy(
     robot: str = "floating",
     templates: str = "train",
     checkpoint: str | None = None,
+    assets: str | None = None,
 ) -> dict[str, Any]:
     """Evaluate one policy on ``cases``, each split in its own env; per-split and overall summaries."""
     import gymnasium as gym
@@ -84,7 +85,14 @@ def evaluate_policy(
             return gym.make("VLGraspClutter-v0", split=split, robot=robot, templates=templates)
 
         part = evaluate(
-            factory, policy, split_cases, runs=runs, seed=seed, desc=f"{name} {split}", templates=templates
+            factory,
+            policy,
+            split_cases,
+            runs=runs,
+            seed=seed,
+            desc=f"{name} {split}",
+            templates=templates,
+            assets=assets,
         )
         splits[split] = part.summary()
         report.episodes.extend(part.episodes)
@@ -104,7 +112,9 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from vlgrasp_env.atomic import write_json_atomic
 
     cases = resolve_cases(args.cases)
-    options = dict(runs=args.runs, seed=args.seed, robot=args.robot, templates=args.templates)
+    options = dict(
+        runs=args.runs, seed=args.seed, robot=args.robot, templates=args.templates, assets=args.assets
+    )
     result = evaluate_policy(args.policy, cases, checkpoint=args.checkpoint, **options)
     compared: dict[str, Any] = {}
     for other in args.compare or []:
@@ -231,6 +241,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--out", default=None, help="write the full JSON report here")
     ev.add_argument("--checkpoint", default=None, help="a trained policy file (.pt) or DiscreteSAC .zip")
     ev.add_argument("--templates", default="train", choices=("train", "novel"), help="instruction templates")
+    ev.add_argument(
+        "--assets", default=None, help="folder of the public VLG object set, for the paper's own case files"
+    )
     ev.add_argument("--compare", nargs="*", default=None, help="policies to evaluate in the same command")
     ev.set_defaults(func=_cmd_evaluate)
 

@@ -141,12 +141,14 @@ def run_episode(
     )
 
 
-def novel_instruction(case: str | os.PathLike[str], catalog: Any, run: int = 0) -> str:
+def novel_instruction(
+    case: str | os.PathLike[str], catalog: Any, run: int = 0, assets: str | os.PathLike[str] | None = None
+) -> str:
     """The arrangement's keyword in the ``run``-th novel template that fits its keyword type."""
     from vlgrasp_env.language import NOVEL_TEMPLATES
     from vlgrasp_env.testcases import load_test_case
 
-    keyword, keyword_type = load_test_case(case, catalog).keyword(catalog)
+    keyword, keyword_type = load_test_case(case, catalog, assets=assets).keyword(catalog)
     if keyword is None or keyword_type is None:
         raise ValueError(f"{case}: the instruction fits no known template, so it cannot be rephrased")
     fitting = [t for t in NOVEL_TEMPLATES if keyword_type in t.keyword_types]
@@ -162,13 +164,15 @@ def evaluate(
     progress: bool = True,
     desc: str = "evaluate",
     templates: str = "train",
+    assets: str | os.PathLike[str] | None = None,
 ) -> EvaluationReport:
     """Run every case ``runs`` times; run r of every case uses seed ``seed + r``.
 
     ``env`` is an env or a zero-argument factory of one (built here and closed at the end), so the same
     call can later run in a worker process that builds its own env. ``templates="novel"`` rephrases each
     arrangement's instruction with a template training never used (same keyword; run r takes the r-th
-    fitting novel template), the paper's language-generalisation test.
+    fitting novel template), the paper's language-generalisation test. ``assets`` is the folder of the
+    public VLG object set, for arrangement files that name its URDFs (docs/testcases.md).
     """
     if templates not in ("train", "novel"):
         raise ValueError(f"templates {templates!r} is not one of 'train', 'novel'")
@@ -179,8 +183,10 @@ def evaluate(
     try:
         for case, run in tqdm(list(jobs), desc=desc, disable=not progress, unit="run"):
             options: dict[str, Any] = {"test_case": case}
+            if assets is not None:
+                options["assets"] = str(assets)
             if templates == "novel":
-                options["instruction"] = novel_instruction(case, environment.unwrapped.catalog, run)
+                options["instruction"] = novel_instruction(case, environment.unwrapped.catalog, run, assets)
             report.episodes.append(
                 run_episode(environment, policy, seed + run, options, case_name=Path(case).stem, run=run)
             )

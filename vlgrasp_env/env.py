@@ -55,7 +55,7 @@ STAGE_OBJECTS = {1: 8, 2: 15}
 STAGE_MAX_GRASPS = {1: 5, 2: 8}
 #: Reward of a grasp that lifts nothing.
 FAILURE_REWARD = -1.0
-RESET_OPTIONS = ("stage", "num_objects", "test_case", "instruction")
+RESET_OPTIONS = ("stage", "num_objects", "test_case", "instruction", "assets")
 #: Trailing characters an instruction may end with that the templates do not hold ("... banana!!").
 _TRAILING = re.compile(r"[\s.!?,;:]+$")
 #: Reset redraws a random scene (bounded) when no target survived the drop or nothing can be grasped.
@@ -220,9 +220,14 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
                         f"reset options {ignored} cannot be combined with options['test_case']: a test case "
                         "fixes its objects and uses the stage II rules; leave them out"
                     )
-                self._reset_test_case(test_case, options.get("instruction"))
+                self._reset_test_case(test_case, options.get("instruction"), options.get("assets"))
                 self._observe()
                 return self._finish_reset()
+            if "assets" in options:
+                raise ValueError(
+                    "options['assets'] (a folder of the public VLG object set) only applies with "
+                    "options['test_case']"
+                )
             stage = self._stage_option(options.get("stage", self.default_stage))
             n = options.get("num_objects", self.default_num_objects)
             n = STAGE_OBJECTS[stage] if n is None else self._num_objects_option(n)
@@ -352,7 +357,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
 
         return name in self.catalog and satisfies(self.catalog[name], inst.keyword, inst.keyword_type)
 
-    def _reset_test_case(self, test_case: Any, instruction: Any) -> None:
+    def _reset_test_case(self, test_case: Any, instruction: Any, assets: Any = None) -> None:
         from vlgrasp_env.testcases import TestCase, load_test_case
 
         if instruction is not None and not isinstance(instruction, str):
@@ -365,7 +370,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         if isinstance(test_case, TestCase):
             case = test_case
         else:
-            case = load_test_case(test_case, self.catalog, workspace=self.workspace)
+            case = load_test_case(test_case, self.catalog, assets=assets, workspace=self.workspace)
         scene = self._build_world()
         with self.sim.no_rendering():
             objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])

@@ -389,3 +389,23 @@ def test_more_objects_than_the_environment_holds_are_rejected(tmp_path: Path) ->
 def test_a_folder_is_not_an_arrangement_file(tmp_path: Path) -> None:
     with pytest.raises(TestCaseError, match="is a folder"):
         load_test_case(tmp_path)
+
+
+def test_reset_and_the_cli_pass_the_assets_folder_through(tmp_path: Path) -> None:
+    import gymnasium as gym
+
+    from vlgrasp_agents.cli import main
+
+    path = sorted(VLG_DIR.glob("*.txt"))[0]
+    env = gym.make("VLGraspClutter-v0")
+    try:
+        with pytest.raises(TestCaseError, match="assets folder does not exist"):
+            env.reset(options={"test_case": str(path), "assets": str(tmp_path / "nowhere")})
+        with pytest.raises(ValueError, match="only applies with"):
+            env.reset(options={"assets": str(tmp_path)})
+    finally:
+        env.close()
+    with pytest.raises(TestCaseError, match="assets folder does not exist"):
+        main(
+            ["evaluate", "random", "--cases", str(path), "--runs", "1", "--assets", str(tmp_path / "nowhere")]
+        )
