@@ -77,6 +77,8 @@ BENCHMARKS = (
     "grasp_quality",
     "encoder_zeroshot",
     "synthetic_grounding",
+    "train_speed",
+    "random_scenes",
 )
 
 

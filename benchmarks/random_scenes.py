@@ -42,7 +42,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--scenes", type=int, default=50)
-    parser.add_argument("--policies", nargs="+", default=["vlg", "clip-grounding", "random"])
+    parser.add_argument("--policies", nargs="*", default=["vlg", "clip-grounding", "random"])
     parser.add_argument("--checkpoint", action="append", default=[], help="NAME=FILE: a policy file for NAME")
     parser.add_argument("--out", default="random_scenes", help="results file name (benchmarks/results/)")
     parser.add_argument(
@@ -52,6 +52,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         choices=sorted(MODES),
         help="also run the vlg policy in these acting modes (greedy, greedy-avoid, sample, sample-avoid)",
     )
+    parser.add_argument(
+        "--max-grasps", type=int, default=None, help="grasp queries of the vlg agent (default: its file's)"
+    )
     args = parser.parse_args(argv)
     checkpoints = dict(item.split("=", 1) for item in args.checkpoint)
     jobs: list[tuple[str, str, dict[str, Any]]] = []
@@ -60,6 +63,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         jobs.append((name, name, options))
     for mode in args.vlg_modes:
         options = {"checkpoint": checkpoints["vlg"]} if "vlg" in checkpoints else {}
+        if args.max_grasps is not None:
+            options["max_grasps"] = args.max_grasps
         jobs.append((f"vlg[{mode}]", "vlg", {**options, **MODES[mode]}))
     first = VALIDATION_SEED_BASE + load_config("default").validation_scenes
     seeds = [first + i for i in range(args.scenes)]

@@ -112,6 +112,33 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ),
         ],
     ),
+    "Policies on 30 held-out random stage-II scenes (seen objects)": (
+        "python -m benchmarks.random_scenes --json --scenes 30 --policies clip-grounding random "
+        "--vlg-modes greedy --checkpoint vlg=runs/default-vlg/best_policy.pt (and --vlg-modes/--max-grasps "
+        "for the other rows)",
+        [
+            ("CLIP Grounding success", "random_scenes", "clip-grounding.success_rate", pct, ""),
+            ("CLIP Grounding motions", "random_scenes", "clip-grounding.motion_number", num(".2f"), ""),
+            ("random valid grasp success", "random_scenes", "random.success_rate", pct, ""),
+            ("VLG greedy, all 100 proposals", "random_scenes", "vlg[greedy].success_rate", pct, ""),
+            (
+                "VLG greedy passing over failed grasps, 100",
+                "random_scenes_modes",
+                "vlg[greedy-avoid].success_rate",
+                pct,
+                "",
+            ),
+            ("VLG sampling, 100", "random_scenes_modes", "vlg[sample].success_rate", pct, ""),
+            ("VLG greedy, 48 (as trained)", "random_scenes_k48_greedy", "vlg[greedy].success_rate", pct, ""),
+            (
+                "VLG sampling, 48 (as trained; shipped)",
+                "random_scenes_k48_sample",
+                "vlg[sample].success_rate",
+                pct,
+                "",
+            ),
+        ],
+    ),
     "Training speed (2 CPU cores, 1 torch thread)": (
         "python -m benchmarks.train_speed --json --runs runs/vlg-default",
         [

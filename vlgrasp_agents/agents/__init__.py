@@ -46,7 +46,7 @@ def load_default_agent(
     return SACGraspAgent.load(
         DEFAULT_AGENT,
         sha256=info["sha256"],
-        max_grasps=max_grasps,
+        max_grasps=mode.get("max_grasps") if max_grasps is None else max_grasps,
         deterministic=bool(mode.get("deterministic", True)) if deterministic is None else deterministic,
         avoid_failed=bool(mode.get("avoid_failed", False)) if avoid_failed is None else avoid_failed,
         seed=seed,

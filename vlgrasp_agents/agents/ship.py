@@ -170,7 +170,8 @@ def render_card(record: dict[str, Any]) -> str:
     if acting:
         lines.append(
             f"- acting: `{acting['mode']}` (deterministic={acting['deterministic']}, "
-            f"avoid_failed={acting['avoid_failed']}), chosen on held-out random scenes "
+            f"avoid_failed={acting['avoid_failed']}, grasp queries {acting.get('max_grasps') or 'all'}), "
+            "chosen on held-out random scenes "
             f"(`{acting.get('chosen_from') or 'benchmarks.random_scenes'}`)"
         )
     sel = record.get("selected")
@@ -243,6 +244,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="acting mode to record (chosen with benchmarks.random_scenes --vlg-modes, never on test cases)",
     )
     parser.add_argument("--acting-source", default=None, help="results file the acting mode was chosen from")
+    parser.add_argument("--acting-max-grasps", type=int, default=None, help="grasp queries when acting")
     args = parser.parse_args(argv)
     if args.card_only:
         record = json.loads(DEFAULT_AGENT_INFO.read_text(encoding="utf-8"))
@@ -253,7 +255,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     else:
         parser.error("give a run folder or --card-only")
     if args.acting is not None:
-        record["acting"] = {"mode": args.acting, **ACTING[args.acting], "chosen_from": args.acting_source}
+        record["acting"] = {
+            "mode": args.acting,
+            **ACTING[args.acting],
+            "max_grasps": args.acting_max_grasps,
+            "chosen_from": args.acting_source,
+        }
     if args.novel is not None:
         novel = _evaluation(args.novel)
         record["evaluation_extra"] = [

@@ -221,6 +221,7 @@ class SACGraspAgent:
         if not isinstance(payload, dict) or payload.get("format") != POLICY_FORMAT:
             raise AgentFileError(f"{file} is not a {POLICY_FORMAT} file")
         kwargs = dict(payload["policy"])
+        kwargs.pop("normalize_images", None)  # written by files saved before the policy dropped it
         policy = DiscreteSACPolicy(**kwargs)
         try:
             policy.load_state_dict(payload["state_dict"])

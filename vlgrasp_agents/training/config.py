@@ -73,7 +73,10 @@ class TrainConfig:
     gradient_steps: int = field(default=1, metadata={"help": "gradient steps per update"})
     max_boxes: int = field(default=20, metadata={"help": "N of the padded layout"})
     train_grasps: int = field(default=48, metadata={"help": "grasp queries per training state (best first)"})
-    eval_grasps: int = field(default=100, metadata={"help": "grasp queries per state in evaluation"})
+    # As many queries as in training: the policy never saw the proposer's lower-ranked grasps, and with all
+    # 100 of them its sampling success on held-out scenes fell from 50% to 13% (benchmarks/results/
+    # random_scenes_k48_sample.json vs random_scenes_modes.json)
+    eval_grasps: int = field(default=48, metadata={"help": "grasp queries per state in validation"})
     prior_episodes: int = field(
         default=800, metadata={"help": "episodes with the CLIP-guided KL (vlg-prior)"}
     )
@@ -152,6 +155,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "batch_size": 1,
         "learning_starts": 1,
         "train_grasps": 100,
+        "eval_grasps": 100,
         "checkpoint_every": 100,
         "validation_every": 250,
     },
