@@ -140,11 +140,11 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
         ],
     ),
     "Training speed (2 CPU cores, 1 torch thread)": (
-        "python -m benchmarks.train_speed --json --runs runs/vlg-default",
+        "python -m benchmarks.train_speed --json --runs runs/default-vlg runs/default-vlg-prior",
         [
             ("median env step, stage II (s)", "train_speed", "env.stage2.step_s", num(".2f"), ""),
             ("median reset, stage II (s)", "train_speed", "env.stage2.reset_s", num(".2f"), ""),
-            ("median encode, stage II (ms)", "train_speed", "env.stage2.encode_s", ms, ""),
+            ("median encode, stage II", "train_speed", "env.stage2.encode_s", ms, ""),
             ("SAC update, default preset (s)", "train_speed", "presets.default.update_s", num(".3f"), ""),
             ("SAC update, paper preset (s)", "train_speed", "presets.paper.update_s", num(".3f"), ""),
             (
@@ -161,7 +161,13 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                 num(".1f"),
                 "<= 90",
             ),
-            ("shipped agent's run, measured (min)", "train_speed", "runs.0.wall_min", num(".1f"), "<= 45"),
+            (
+                "shipped agent's run, measured (min; 2 runs shared the 2 cores)",
+                "train_speed",
+                "runs.0.wall_min",
+                num(".1f"),
+                "<= 45",
+            ),
         ],
     ),
     "Scripted oracle and random policy on the test arrangements": (

@@ -23,7 +23,7 @@ from vlgrasp_env import camera as cam
 from vlgrasp_env.atomic import atomic_path
 
 PANEL = 480
-HEADER = 60
+HEADER = 64  # 480 + 64 = 544: both sides of an MP4 frame must be multiples of 16
 SCENE_WIDTH = 640
 #: Frames per phase of a grasp (the GIF shows each for ``1 / fps`` seconds).
 PHASES = ("pre-grasp", "descended", "closed", "lifted")

@@ -63,6 +63,10 @@ def _validation(run: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(handle))
 
 
+#: The paper's Table I, "Ours" (success, motions): for reference only; its objects, grasp network and CLIP
+#: encoder differ from this package's.
+PAPER_OURS = {"seen": ("74.3%", "4.11"), "unseen": ("78.7%", "3.98")}
+
 #: Acting modes ``--acting`` can record (the agent's ``deterministic`` and ``avoid_failed``).
 ACTING = {
     "greedy": {"deterministic": True, "avoid_failed": False},
@@ -218,6 +222,8 @@ def render_card(record: dict[str, Any]) -> str:
                 f"{_num(row['motion_number'])} | {_pct(other.get('success_rate'))} | "
                 f"{_num(other.get('motion_number'))} | {_num(ratio)} |"
             )
+        for split, (success, motions) in PAPER_OURS.items():
+            lines.append(f"| paper's Ours, {split} (Table I) | {success} | {motions} | | | |")
         for extra in record.get("evaluation_extra", []):
             lines.append(
                 f"| {extra['label']} | {_pct(extra['success_rate'])} | {_num(extra['motion_number'])} | | | |"
