@@ -158,7 +158,7 @@ class DiscreteSACPolicy(BasePolicy):
     def _build(self, lr_schedule: Schedule) -> None:
         grasp_dim = self.grasp_dim
         self.fusion = self.fusion_class(self.feature_dim, grasp_dim=grasp_dim, **self.fusion_kwargs)
-        width = int(self.fusion.width)
+        width = int(getattr(self.fusion, "width"))  # noqa: B009 (a protocol attribute of any fusion_class)
         self.actor = GraspActor(width, self.net_arch, self.activation_fn)
         self.critic = GraspCritic(width, self.net_arch, self.activation_fn, self.n_critics)
         self.fusion_target = copy.deepcopy(self.fusion)

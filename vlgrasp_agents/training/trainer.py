@@ -310,7 +310,7 @@ class Trainer:
             done = bool(terminated or truncated)
             # the grasp budget is part of the task, so every episode end is terminal (no bootstrapping)
             model.replay_buffer.add(  # type: ignore[union-attr]
-                {k: v[None] for k, v in obs.items()},  # type: ignore[arg-type]  (a DictReplayBuffer)
+                {k: v[None] for k, v in obs.items()},  # type: ignore[arg-type]
                 {k: v[None] for k, v in next_obs.items()},  # type: ignore[arg-type]
                 np.array([action]),
                 np.array([float(reward)], dtype=np.float32),
