@@ -79,6 +79,7 @@ BENCHMARKS = (
     "synthetic_grounding",
     "train_speed",
     "random_scenes",
+    "replay_memory",
 )
 
 

@@ -24,16 +24,9 @@ import vlgrasp_env  # noqa: F401  (registers the envs)
 from benchmarks.common import publish
 from vlgrasp_agents.evaluation import EvaluationReport, run_episode
 from vlgrasp_agents.registry import make_policy
+from vlgrasp_agents.sac.agent import ACTING_MODES
 from vlgrasp_agents.training.config import load_config
 from vlgrasp_agents.training.trainer import VALIDATION_SEED_BASE
-
-#: Acting modes of a trained agent that this benchmark can compare.
-MODES: dict[str, dict[str, bool]] = {
-    "greedy": {"deterministic": True, "avoid_failed": False},
-    "greedy-avoid": {"deterministic": True, "avoid_failed": True},
-    "sample": {"deterministic": False, "avoid_failed": False},
-    "sample-avoid": {"deterministic": False, "avoid_failed": True},
-}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -49,7 +42,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--vlg-modes",
         nargs="*",
         default=[],
-        choices=sorted(MODES),
+        choices=sorted(ACTING_MODES),
         help="also run the vlg policy in these acting modes (greedy, greedy-avoid, sample, sample-avoid)",
     )
     parser.add_argument(
@@ -65,7 +58,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         options = {"checkpoint": checkpoints["vlg"]} if "vlg" in checkpoints else {}
         if args.max_grasps is not None:
             options["max_grasps"] = args.max_grasps
-        jobs.append((f"vlg[{mode}]", "vlg", {**options, **MODES[mode]}))
+        jobs.append((f"vlg[{mode}]", "vlg", {**options, **ACTING_MODES[mode]}))
     first = VALIDATION_SEED_BASE + load_config("default").validation_scenes
     seeds = [first + i for i in range(args.scenes)]
     load = os.getloadavg()[0]

@@ -16,7 +16,6 @@ with ``--runs`` is read from its ``summary.json``. The 1-minute load average is 
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import os
 import sys
@@ -30,6 +29,7 @@ import torch as th
 
 from benchmarks.common import publish
 from vlgrasp_agents.training.config import PRESETS, TrainConfig, load_config
+from vlgrasp_agents.training.curves import read_episodes
 from vlgrasp_agents.training.trainer import build_model, make_training_env
 
 BARS_MIN = {"paper": 90.0, "default": 45.0}
@@ -125,14 +125,14 @@ def measure_update(config: TrainConfig, repeats: int) -> float:
 
 def run_log(run: Path) -> dict[str, Any]:
     """Grasps per episode per stage, validation seconds and wall time of a finished (or running) run."""
-    rows = list(csv.DictReader((run / "episodes.csv").open(encoding="utf-8")))
+    episodes = read_episodes(run)
     per_stage = {}
-    for stage in ("1", "2"):
-        grasps = [int(r["grasps"]) for r in rows if r["stage"] == stage]
-        if grasps:
+    for stage in (1, 2):
+        grasps = episodes["grasps"][episodes["stage"] == stage]
+        if grasps.size:
             per_stage[f"stage{stage}_grasps_per_episode"] = float(np.mean(grasps))
     summary_path = run / "summary.json"
-    info: dict[str, Any] = {"run": str(run), "episodes_logged": len(rows), **per_stage}
+    info: dict[str, Any] = {"run": str(run), "episodes_logged": int(episodes["episode"].size), **per_stage}
     if summary_path.is_file():
         summary = json.loads(summary_path.read_text(encoding="utf-8"))
         info.update(

@@ -134,22 +134,9 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             }
     if args.out:
         write_json_atomic(args.out, result)
-    brief = {
-        "policy": args.policy,
-        "templates": args.templates,
-        "splits": {
-            k: {m: v[m] for m in ("success_rate", "success_ci95", "motion_number", "episodes")}
-            for k, v in result["splits"].items()
-        },
-    }
-    for other, data in result.get("compare", {}).items():
-        brief[other] = {
-            "splits": {
-                k: {m: v[m] for m in ("success_rate", "motion_number")} for k, v in data["splits"].items()
-            },
-            "success_ratio": data["success_ratio"],
-        }
-    print(json.dumps(brief, indent=2))
+    from vlgrasp_agents.evaluation import brief_result
+
+    print(json.dumps(brief_result(result), indent=2))
     return 0
 
 
@@ -175,11 +162,12 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    from vlgrasp_agents.training import train
+    from vlgrasp_agents.common.dataclass_cli import given_arguments
+    from vlgrasp_agents.training import TrainConfig, train
     from vlgrasp_agents.training.config import config_from_args
 
     if args.resume:
-        given = [f for f in _config_flags() if getattr(args, f, None) is not None]
+        given = ["--" + name.replace("_", "-") for name in given_arguments(args, TrainConfig)]
         if given or args.config:
             raise SystemExit(
                 "vlgrasp: --resume continues a run with its own config.json; "
@@ -197,14 +185,6 @@ def _cmd_train(args: argparse.Namespace) -> int:
             json.dumps({k: data[k] for k in ("episodes", "timesteps", "wall_s", "best_validation")}, indent=2)
         )
     return 0
-
-
-def _config_flags() -> list[str]:
-    from dataclasses import fields
-
-    from vlgrasp_agents.training.config import TrainConfig
-
-    return [f.name for f in fields(TrainConfig)]
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:

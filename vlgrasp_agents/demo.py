@@ -131,6 +131,62 @@ def _box_weights(policy: Any, observation: dict[str, Any], action: int) -> tuple
     return np.zeros(n), "weight"
 
 
+class _Recorder:
+    """Wraps the policy so the project's one episode loop drives the video: a frame when the episode
+    starts (``reset``), when a grasp is chosen (``act``), during the grasp (the env's phase hook) and after
+    it (the loop's ``on_step``)."""
+
+    def __init__(self, env: Any, policy: Any, progress: Callable[[str], None] | None) -> None:
+        self.base = env.unwrapped
+        self.policy = policy
+        self.progress = progress
+        self.camera = demo_camera()
+        self.frames: list[NDArray[np.uint8]] = []
+        self.instruction = ""
+        self.status = ""
+        self.attempts = 0
+        self.view: StepView | None = None  # set at reset, when there is a top-down render
+
+    def _plain_view(self) -> StepView:
+        return StepView(self.base.top_view, self.base.box_pixels, np.zeros(0), None)
+
+    def frame(self, status: str) -> None:
+        assert self.view is not None, "frames start at reset"
+        scene = cam.render(self.camera, self.base.sim.client).rgb.copy()
+        self.frames.append(compose(scene, self.view, self.instruction, status))
+
+    def reset(self, seed: int | None = None) -> None:
+        self.policy.reset(seed)
+        self.instruction = self.base.instruction
+        self.view = self._plain_view()
+        self.frame(f"targets: {', '.join(self.base.target_names) or '-'}")
+
+    def act(self, observation: dict[str, Any], action_mask: NDArray[np.bool_]) -> int:
+        action = int(self.policy.act(observation, action_mask))
+        weights, label = _box_weights(self.policy, observation, action)
+        g = self.base.grasp_set
+        jaws = grasp_jaw_pixels(
+            self.base.top_camera, g.positions[action], g.quaternions[action], g.widths[action]
+        )
+        self.view = StepView(self.base.top_view, self.base.box_pixels, weights, jaws, weights_label=label)
+        self.attempts += 1
+        self.status = f"attempt {self.attempts}: grasp {action} of {int(action_mask.sum())}"
+        self.frame(self.status + " - chosen")
+        return action
+
+    def on_phase(self, name: str) -> None:
+        self.frame(f"{self.status} - {name}")
+
+    def on_step(self, action: int, info: dict[str, Any]) -> None:
+        del action
+        result = f"lifted {info['grasped']}" if info.get("grasped") else "nothing lifted"
+        status = f"attempt {self.attempts}: {result} ({info.get('outcome', '')})"
+        if self.progress is not None:
+            self.progress(status)
+        self.view = self._plain_view()
+        self.frame(status)
+
+
 def record_episode(
     env: Any,
     policy: Any,
@@ -138,63 +194,26 @@ def record_episode(
     options: dict[str, Any] | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> tuple[list[NDArray[np.uint8]], dict[str, Any]]:
-    """Run one episode and return its frames and a summary (instruction, grasps, success)."""
-    base = env.unwrapped
-    camera = demo_camera()
-    frames: list[NDArray[np.uint8]] = []
-    observation, info = env.reset(seed=seed, options=options)
-    targets = list(info.get("targets", ()))
-    policy.reset(seed)
-    instruction = str(observation["instruction"])
-    grasped: list[str | None] = []
-    view = StepView(base._top_image.rgb, base._detections.boxes, np.zeros(0), None)
+    """Run one episode (through :func:`vlgrasp_agents.evaluation.run_episode`) and return its frames and
+    a summary (instruction, targets, grasps, success)."""
+    from vlgrasp_agents.evaluation import run_episode
 
-    def scene() -> NDArray[np.uint8]:
-        return cam.render(camera, base.sim.client).rgb.copy()
-
-    frames.append(compose(scene(), view, instruction, f"targets: {', '.join(targets) or '-'}"))
-    state = {"status": ""}
-
-    def on_phase(name: str) -> None:
-        frames.append(compose(scene(), view, instruction, f"{state['status']} - {name}"))
-
-    base.phase_hook = on_phase
-    terminated = truncated = False
+    recorder = _Recorder(env, policy, progress)
+    recorder.base.phase_hook = recorder.on_phase
     try:
-        while not (terminated or truncated):
-            mask = base.action_masks()
-            action = int(policy.act(observation, mask))
-            weights, label = _box_weights(policy, observation, action)
-            g = base.grasp_set
-            jaws = grasp_jaw_pixels(
-                base.top_camera, g.positions[action], g.quaternions[action], g.widths[action]
-            )
-            view = StepView(base._top_image.rgb, base._detections.boxes, weights, jaws, weights_label=label)
-            attempt = len(grasped) + 1
-            state["status"] = f"attempt {attempt}: grasp {action} of {int(mask.sum())}"
-            frames.append(compose(scene(), view, instruction, state["status"] + " - chosen"))
-            observation, _, terminated, truncated, info = env.step(action)
-            grasped.append(info.get("grasped"))
-            outcome = info.get("outcome", "")
-            result = f"lifted {info['grasped']}" if info.get("grasped") else "nothing lifted"
-            status = f"attempt {attempt}: {result} ({outcome})"
-            if progress is not None:
-                progress(status)
-            view = StepView(base._top_image.rgb, base._detections.boxes, np.zeros(0), None)
-            frames.append(compose(scene(), view, instruction, status))
+        episode = run_episode(env, recorder, seed, options, on_step=recorder.on_step)
     finally:
-        base.phase_hook = None
-    success = bool(info.get("is_success", False))
-    final = "SUCCESS" if success else "no target within the budget"
-    frames.append(compose(scene(), view, instruction, f"{final}: {len(grasped)} grasp(s)"))
+        recorder.base.phase_hook = None
+    final = "SUCCESS" if episode.success else "no target within the budget"
+    recorder.frame(f"{final}: {episode.grasps} grasp(s)")
     summary = {
-        "instruction": instruction,
-        "targets": targets,
-        "grasped": grasped,
-        "success": success,
-        "motions": len(grasped),
+        "instruction": episode.instruction,
+        "targets": list(episode.targets),
+        "grasped": list(episode.grasped),
+        "success": episode.success,
+        "motions": episode.grasps,
     }
-    return frames, summary
+    return recorder.frames, summary
 
 
 def write_videos(

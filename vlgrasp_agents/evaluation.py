@@ -194,3 +194,22 @@ def evaluate(
         if owned:
             environment.close()
     return report
+
+
+def brief_result(result: dict[str, Any]) -> dict[str, Any]:
+    """The headline of a ``vlgrasp evaluate`` result: per split success (95% CI), motions and episodes,
+    and for each compared policy its success, motions and the success ratio."""
+    out: dict[str, Any] = {k: result.get(k) for k in ("policy", "templates", "runs_per_case")}
+    out["splits"] = {
+        split: {m: row[m] for m in ("success_rate", "success_ci95", "motion_number", "episodes")}
+        for split, row in result["splits"].items()
+    }
+    for other, comp in result.get("compare", {}).items():
+        out.setdefault("compare", {})[other] = {
+            "splits": {
+                split: {m: row[m] for m in ("success_rate", "motion_number")}
+                for split, row in comp["splits"].items()
+            },
+            "success_ratio": comp["success_ratio"],
+        }
+    return out

@@ -423,7 +423,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     def _info(self, grasped: str | None, reward_reason: str, physics_steps: int = 0) -> dict[str, Any]:
         assert self._episode is not None and self.scene is not None
         ep = self._episode
-        names = sorted(obj.name for obj in self.scene.objects if obj.body in ep.target_bodies)
+        names = self.target_names
         info = {
             "is_success": bool(grasped is not None and reward_reason == "target"),
             "grasped": grasped,
@@ -598,6 +598,31 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         """World position of a body (the oracle uses the targets' true positions)."""
         self._require_open("body_position()")
         return np.array(Pose.from_body(body, self.sim.client).position)
+
+    @property
+    def top_view(self) -> NDArray[np.uint8]:
+        """RGB of the last top-down render, the image boxes and crops were cut from (figures, videos)."""
+        self._require_open("top_view")
+        return self._top_image.rgb
+
+    @property
+    def box_pixels(self) -> NDArray[np.int64]:
+        """(N, 4) pixel boxes x0, y0, x1, y1 of the observed boxes in :attr:`top_view`."""
+        self._require_open("box_pixels")
+        return self._detections.boxes if self._detections is not None else np.zeros((0, 4), np.int64)
+
+    @property
+    def instruction(self) -> str:
+        """The current episode's instruction ("" before the first reset)."""
+        return self._episode.instruction if self._episode is not None else ""
+
+    @property
+    def target_names(self) -> list[str]:
+        """Names of the targets still on the table, sorted (what ``info["targets"]`` lists)."""
+        self._require_open("target_names")
+        if self.scene is None or self._episode is None:
+            return []
+        return sorted(obj.name for obj in self.scene.objects if obj.body in self._episode.target_bodies)
 
     @property
     def box_bodies(self) -> NDArray[np.int64]:

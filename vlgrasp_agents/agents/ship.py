@@ -23,7 +23,8 @@ from pathlib import Path
 from typing import Any
 
 from vlgrasp_agents.agents import DEFAULT_AGENT, DEFAULT_AGENT_INFO, HERE
-from vlgrasp_agents.sac.agent import sha256_of
+from vlgrasp_agents.common.dataclass_cli import flag_line
+from vlgrasp_agents.sac.agent import ACTING_MODES, sha256_of
 from vlgrasp_agents.training.config import PRESETS, load_config
 from vlgrasp_env.atomic import atomic_path, write_json_atomic, write_text_atomic
 
@@ -35,12 +36,7 @@ MAX_BYTES = 20 * 1024 * 1024
 
 def reproducing_command(config: dict[str, Any], run_name: str) -> str:
     """``vlgrasp train`` with a flag for every value that differs from the default preset."""
-    default = load_config("default").to_dict()
-    flags = []
-    for key, value in config.items():
-        if default.get(key) != value:
-            shown = " ".join(str(v) for v in value) if isinstance(value, list) else str(value)
-            flags.append(f"--{key.replace('_', '-')} {shown}")
+    flags = flag_line(config, load_config("default").to_dict())
     return " ".join(["vlgrasp train --run-dir", f"runs/{run_name}", *flags])
 
 
@@ -66,14 +62,6 @@ def _validation(run: Path) -> list[dict[str, str]]:
 #: The paper's Table I, "Ours" (success, motions): for reference only; its objects, grasp network and CLIP
 #: encoder differ from this package's.
 PAPER_OURS = {"seen": ("74.3%", "4.11"), "unseen": ("78.7%", "3.98")}
-
-#: Acting modes ``--acting`` can record (the agent's ``deterministic`` and ``avoid_failed``).
-ACTING = {
-    "greedy": {"deterministic": True, "avoid_failed": False},
-    "greedy-avoid": {"deterministic": True, "avoid_failed": True},
-    "sample": {"deterministic": False, "avoid_failed": False},
-    "sample-avoid": {"deterministic": False, "avoid_failed": True},
-}
 
 
 def ship(run: Path, evaluation: Path | None) -> dict[str, Any]:
@@ -120,24 +108,9 @@ def ship(run: Path, evaluation: Path | None) -> dict[str, Any]:
 
 
 def _evaluation(path: Path) -> dict[str, Any]:
-    data = json.loads(path.read_text(encoding="utf-8"))
-    out: dict[str, Any] = {
-        "file": path.name,
-        "templates": data.get("templates"),
-        "runs_per_case": data.get("runs_per_case"),
-    }
-    out["splits"] = {
-        k: {m: v[m] for m in ("success_rate", "success_ci95", "motion_number", "episodes")}
-        for k, v in data["splits"].items()
-    }
-    for other, comp in data.get("compare", {}).items():
-        out.setdefault("compare", {})[other] = {
-            "splits": {
-                k: {m: v[m] for m in ("success_rate", "motion_number")} for k, v in comp["splits"].items()
-            },
-            "success_ratio": comp["success_ratio"],
-        }
-    return out
+    from vlgrasp_agents.evaluation import brief_result
+
+    return {"file": path.name, **brief_result(json.loads(path.read_text(encoding="utf-8")))}
 
 
 def _pct(value: float | None) -> str:
@@ -245,7 +218,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--card-only", action="store_true", help="regenerate the card from the record")
     parser.add_argument(
         "--acting",
-        choices=sorted(ACTING),
+        choices=sorted(ACTING_MODES),
         default=None,
         help="acting mode to record (chosen with benchmarks.random_scenes --vlg-modes, never on test cases)",
     )
@@ -263,7 +236,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.acting is not None:
         record["acting"] = {
             "mode": args.acting,
-            **ACTING[args.acting],
+            **ACTING_MODES[args.acting],
             "max_grasps": args.acting_max_grasps,
             "chosen_from": args.acting_source,
         }
@@ -275,7 +248,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         ]
     write_json_atomic(DEFAULT_AGENT_INFO, record)
     write_text_atomic(CARD, render_card(record))
-    print(f"wrote {DEFAULT_AGENT}, {DEFAULT_AGENT_INFO.name}, {CARD.name}")
+    written = (
+        [DEFAULT_AGENT_INFO.name, CARD.name]
+        if args.card_only
+        else [str(DEFAULT_AGENT), DEFAULT_AGENT_INFO.name, CARD.name]
+    )
+    print(f"wrote {', '.join(written)}")
     return 0
 
 

@@ -15,7 +15,6 @@ encoder's name and padding sizes), a few MB; :meth:`SACGraspAgent.load` reads it
 from __future__ import annotations
 
 import hashlib
-import io
 import os
 import zipfile
 from pathlib import Path
@@ -34,6 +33,13 @@ from vlgrasp_env.grasping.base import unlike_failed
 from vlgrasp_env.wrappers import pad_observation
 
 POLICY_FORMAT = "vlgrasp-sac-policy/1"
+#: Named ways for a trained agent to act: ``deterministic`` and ``avoid_failed`` of :class:`SACGraspAgent`.
+ACTING_MODES: dict[str, dict[str, bool]] = {
+    "greedy": {"deterministic": True, "avoid_failed": False},
+    "greedy-avoid": {"deterministic": True, "avoid_failed": True},
+    "sample": {"deterministic": False, "avoid_failed": False},
+    "sample-avoid": {"deterministic": False, "avoid_failed": True},
+}
 
 
 class AgentFileError(ValueError):
@@ -213,7 +219,7 @@ class SACGraspAgent:
             agent.avoid_failed = bool(avoid_failed)
             return agent
         try:
-            payload = th.load(io.BytesIO(file.read_bytes()), map_location="cpu", weights_only=False)
+            payload = th.load(file, map_location="cpu", weights_only=False)
         except Exception as error:
             raise AgentFileError(
                 f"{file} is not a readable policy file (damaged or another format): {error}"

@@ -11,7 +11,6 @@ mid-save keeps its previous checkpoint; a damaged or foreign file is reported wi
 
 from __future__ import annotations
 
-import io
 import os
 import random
 import zipfile
@@ -104,7 +103,7 @@ def read_checkpoint(path: str | os.PathLike[str]) -> dict[str, Any]:
             f"checkpoint {file} is damaged (not a complete torch archive); it cannot be resumed"
         )
     try:
-        payload = th.load(io.BytesIO(file.read_bytes()), map_location="cpu", weights_only=False)
+        payload = th.load(file, map_location="cpu", weights_only=False)
     except Exception as error:
         raise CheckpointError(f"checkpoint {file} is damaged and cannot be read: {error}") from error
     if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:

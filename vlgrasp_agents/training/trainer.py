@@ -24,7 +24,7 @@ import os
 import time
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -37,7 +37,7 @@ from tqdm.auto import tqdm
 from vlgrasp_agents.common.masks import sample_valid_indices
 from vlgrasp_agents.encoders.base import VisionLanguageEncoder
 from vlgrasp_agents.encoders.observation import EncodeObservation
-from vlgrasp_agents.evaluation import run_episode
+from vlgrasp_agents.evaluation import EvaluationReport, finite_or_none, run_episode
 from vlgrasp_agents.sac.agent import SACGraspAgent
 from vlgrasp_agents.sac.prior import BoxSimilarityPrior, EpisodeWindow
 from vlgrasp_agents.sac.sac import DiscreteSAC
@@ -143,10 +143,9 @@ class StepTimings:
     steps: int = 0
     resets: int = 0
     updates: int = 0
-    extra: dict[str, float] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, float]:
-        return {k: v for k, v in self.__dict__.items() if k != "extra"} | self.extra
+        return dict(self.__dict__)
 
 
 def _load_average() -> float | None:
@@ -249,8 +248,6 @@ class Trainer:
         writer = csv.DictWriter(episodes_csv, fieldnames=list(EPISODE_COLUMNS), lineterminator="\n")
         try:
             while self.episode < cfg.total_episodes:
-                if self.episode == cfg.stage1_episodes and self.episode > 0 and cfg.stage2_episodes > 0:
-                    self._checkpoint(start)  # the stage change: a place to restart stage II from
                 row = self._run_episode(self.episode)
                 writer.writerow(row)
                 episodes_csv.flush()
@@ -271,7 +268,11 @@ class Trainer:
                     self.episode % cfg.validation_every == 0 or self.episode == cfg.total_episodes
                 ):
                     self._validate(start)
-                if self.episode % cfg.checkpoint_every == 0 or self.episode == cfg.total_episodes:
+                # every checkpoint_every episodes, at the stage change (a place to restart stage II from)
+                # and at the end; never twice for one episode
+                if self.episode in (cfg.stage1_episodes, cfg.total_episodes) or (
+                    self.episode % cfg.checkpoint_every == 0
+                ):
                     self._checkpoint(start)
                 if self.on_episode is not None:
                     self.on_episode(self.episode)
@@ -369,9 +370,9 @@ class Trainer:
             for i, seed in enumerate(validation_seeds(self.config))
         ]
         self.model.policy.set_training_mode(True)
-        success = float(np.mean([r.success for r in results]))
-        motions = [r.grasps for r in results if r.success]
-        motion_number = float(np.mean(motions)) if motions else None
+        report = EvaluationReport(results)
+        success = report.success_rate
+        motion_number = finite_or_none(report.motion_number)
         row = {
             "episode": self.episode,
             "timesteps": self.model.num_timesteps,
