@@ -39,8 +39,8 @@ ATTEMPT_KEYS = (
     "grasps_on_target",
     "grasps_assigned_to_target",
 )
-SUCCESS_BAR = 0.90
-MOTION_BAR = 2.5
+SUCCESS_BAR = 0.97
+MOTION_BAR = 1.6
 
 
 def untried(grasps: Any, failed: Sequence[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:

@@ -41,8 +41,10 @@ from gymnasium.error import ClosedEnvironmentError, ResetNeeded
 from numpy.typing import NDArray
 
 from vlgrasp_env import camera as cam
+from vlgrasp_env.grasping.assignment import grasp_owners
 from vlgrasp_env.grasping.base import GraspProposer, GraspSet
 from vlgrasp_env.perception import CROP_SOURCES, Detections, box_grasp_map, detect
+from vlgrasp_env.robots.base import GraspOutcome
 from vlgrasp_env.scene import ObjectLoadError, Pose, Scene, SceneObject
 from vlgrasp_env.sim import Sim
 from vlgrasp_env.testcases import MAX_OBJECTS
@@ -173,8 +175,10 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         self.robot: Any = None
         self._episode: _Episode | None = None
         self._grasps = GraspSet()
+        self._owners = np.zeros(0, dtype=np.int64)
         self._detections: Detections | None = None
         self.last_timings: dict[str, float] = {}
+        self.last_grasp_outcome: GraspOutcome | None = None
         #: Called with each grasp phase's name while a grasp runs (videos; see ``vlgrasp demo``).
         self.phase_hook: Callable[[str], None] | None = None
 
@@ -248,6 +252,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         self._episode = None
         self.scene = None
         self._grasps = GraspSet()
+        self._owners = np.zeros(0, dtype=np.int64)
         self._detections = None
         self.action_space.valid_count = None
 
@@ -399,7 +404,13 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         self._cloud = cloud
         self._top_image = top
         self._detections = detect(top, bodies, self.crop_size, self.crop_source, grid=self.grid)
-        self._map = box_grasp_map(self._detections, grasps.positions, top)
+        ids = cloud.object_ids
+        self._owners = (
+            grasp_owners(cloud.points, ids, grasps.positions)
+            if ids is not None
+            else np.full(len(grasps), -1, dtype=np.int64)
+        )
+        self._map = box_grasp_map(self._detections, grasps.positions, top, owners=self._owners)
         self.action_space.valid_count = len(grasps)
 
     def _observation(self) -> dict[str, Any]:
@@ -480,6 +491,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         outcome = self.robot.execute_grasp(
             g.positions[index], g.quaternions[index], float(g.widths[index]), scene.bodies
         )
+        self.last_grasp_outcome = outcome  # diagnostics: blocked descent, pads touched after closing
         grasped_obj: SceneObject | None = None
         if outcome.grasped_body is not None:
             grasped_obj = scene.by_body(outcome.grasped_body)
@@ -583,16 +595,9 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         return set(self._episode.target_bodies) if self._episode is not None else set()
 
     def grasp_owners(self) -> NDArray[np.int64]:
-        """Body whose cloud point is nearest each grasp position (-1 if none): diagnostics only."""
+        """Body each grasp lies on (-1: none within 2 cm of its centre), the rule of the box-grasp map."""
         self._require_open("grasp_owners()")
-        cloud = getattr(self, "_cloud", None)
-        k = len(self._grasps)
-        if cloud is None or cloud.object_ids is None or len(cloud) == 0 or k == 0:
-            return np.full(k, -1, dtype=np.int64)
-        from scipy.spatial import cKDTree
-
-        _, idx = cKDTree(cloud.points).query(self._grasps.positions)
-        return cloud.object_ids[np.asarray(idx)].astype(np.int64)
+        return self._owners.copy()
 
     def body_position(self, body: int) -> NDArray[np.float64]:
         """World position of a body (the oracle uses the targets' true positions)."""

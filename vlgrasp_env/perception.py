@@ -3,7 +3,8 @@
 A box is what is *visible* of an object in the segmentation image (not its ground-truth extent), and
 boxes smaller than ``min_box`` pixels on either side are dropped, as a detector would miss them. Crops
 are the image inside the box, zero-padded to a square and resized to ``crop_size``. The 3D centre comes
-from the depth at the box's centre pixel and the camera extrinsics.
+from the depth at the box's centre pixel and the camera extrinsics. A grasp belongs to the box of the
+object it lies on (see :mod:`vlgrasp_env.grasping.assignment`).
 
 ``crop_source`` selects the inputs of the baselines: ``"boxes"`` (one crop per visible object),
 ``"image"`` (the whole image as one box, every grasp on it) and ``"grid"`` (a ``grid x grid`` tiling of
@@ -21,11 +22,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vlgrasp_env.camera import CameraImage, deproject
+from vlgrasp_env.grasping.assignment import ASSIGNMENT_RADIUS, assign_grasps_by_owner, assign_grasps_to_boxes
 
 CropSource = Literal["boxes", "image", "grid"]
 CROP_SOURCES: tuple[str, ...] = ("boxes", "image", "grid")
 MIN_BOX = 15
-ASSIGN_RADIUS = 0.05
 
 
 @dataclass(frozen=True)
@@ -129,49 +130,26 @@ def detect(
     return Detections(boxes, ids, crops, positions, source)
 
 
-def assign_nearest(
-    box_positions: NDArray[np.floating], grasp_positions: NDArray[np.floating], radius: float = ASSIGN_RADIUS
-) -> NDArray[np.int8]:
-    """(N, K) map: grasp k belongs to the nearest box centre, if that is within ``radius`` metres."""
-    boxes = np.asarray(box_positions, dtype=np.float64).reshape(-1, 3)
-    grasps = np.asarray(grasp_positions, dtype=np.float64).reshape(-1, 3)
-    out = np.zeros((len(boxes), len(grasps)), dtype=np.int8)
-    if len(boxes) == 0 or len(grasps) == 0:
-        return out
-    dist = np.linalg.norm(boxes[:, None, :] - grasps[None, :, :], axis=2)
-    nearest = np.argmin(dist, axis=0)
-    close = dist[nearest, np.arange(len(grasps))] <= radius
-    out[nearest[close], np.flatnonzero(close)] = 1
-    return out
-
-
-def _assign_to_boxes(
-    box_positions: NDArray[np.floating], grasp_positions: NDArray[np.floating], radius: float
-) -> NDArray[np.int8]:
-    """The grasping package's assignment when it is there (one rule for the whole project)."""
-    try:
-        from vlgrasp_env.grasping import assign_grasps_to_boxes  # type: ignore[attr-defined,unused-ignore]
-    except ImportError:
-        return assign_nearest(box_positions, grasp_positions, radius)
-    result = assign_grasps_to_boxes(box_positions, grasp_positions, radius=radius)
-    return np.asarray(result, dtype=np.int8)
-
-
 def box_grasp_map(
     detections: Detections,
     grasp_positions: NDArray[np.floating],
     image: CameraImage | None = None,
-    radius: float = ASSIGN_RADIUS,
+    radius: float = ASSIGNMENT_RADIUS,
+    owners: NDArray[np.integer] | None = None,
 ) -> NDArray[np.int8]:
     """The (N, K) int8 box-grasp map for ``detections``.
 
-    Object boxes use the distance rule (nearest box centre within ``radius``); the whole image owns every
-    grasp; a grid tile owns the grasps that project into it (``image`` gives the camera for that).
+    Object boxes: with ``owners`` (the body each grasp lies on, see
+    :func:`~vlgrasp_env.grasping.assignment.grasp_owners`) a grasp belongs to its object's box; without,
+    the distance rule (nearest box centre within ``radius``). The whole image owns every grasp; a grid tile
+    owns the grasps that project into it (``image`` gives the camera for that).
     """
     grasps = np.asarray(grasp_positions, dtype=np.float64).reshape(-1, 3)
     n, k = len(detections), len(grasps)
     if detections.source == "boxes":
-        return _assign_to_boxes(detections.positions, grasps, radius).reshape(n, k)
+        if owners is None:
+            return assign_grasps_to_boxes(detections.positions, grasps, radius).reshape(n, k)
+        return assign_grasps_by_owner(detections.body_ids, owners, detections.positions, grasps, radius)
     if detections.source == "image":
         return np.ones((n, k), dtype=np.int8)
     if image is None:

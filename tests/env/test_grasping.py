@@ -16,7 +16,9 @@ from vlgrasp_env.grasping import (
     GraspProposer,
     GraspSet,
     PointCloud,
+    assign_grasps_by_owner,
     assign_grasps_to_boxes,
+    grasp_owners,
 )
 from vlgrasp_env.robots import FloatingGripper, configure_physics
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
@@ -181,6 +183,28 @@ def test_assignment_handles_empty_inputs_and_rejects_nans() -> None:
         assign_grasps_to_boxes(np.zeros((1, 3)), np.array([[np.nan, 0.0, 0.0]]))
     with pytest.raises(ValueError, match="radius"):
         assign_grasps_to_boxes(np.zeros((1, 3)), np.zeros((1, 3)), radius=-1.0)
+
+
+def test_owner_is_the_object_of_the_nearest_cloud_point_within_the_radius() -> None:
+    points = np.array([[0.5, 0.0, 0.03], [0.56, 0.0, 0.03]])
+    ids = np.array([7, 9])
+    grasps = np.array([[0.5, 0.0, 0.015], [0.545, 0.0, 0.02], [0.7, 0.0, 0.02]])
+    np.testing.assert_array_equal(grasp_owners(points, ids, grasps, radius=0.02), [7, 9, -1])
+    assert grasp_owners(np.zeros((0, 3)), np.zeros(0), grasps).tolist() == [-1, -1, -1]
+    with pytest.raises(ValueError, match="object_ids"):
+        grasp_owners(points, ids[:1], grasps)
+
+
+def test_a_grasp_belongs_to_the_box_of_its_object_not_the_nearest_centre() -> None:
+    centres = np.array([[0.5, 0.0, 0.0], [0.56, 0.0, 0.0]])
+    bodies = np.array([7, 9])
+    # grasp 0 lies nearer box 0's centre but on body 9 (the end of a long object); grasp 1 lies on a
+    # hidden body (no box): neither box owns it; grasp 2 lies on no known object: the distance rule
+    grasps = np.array([[0.51, 0.0, 0.0], [0.55, 0.0, 0.0], [0.57, 0.0, 0.0]])
+    m = assign_grasps_by_owner(bodies, [9, 4, -1], centres, grasps)
+    np.testing.assert_array_equal(m, [[0, 0, 0], [1, 0, 1]])
+    with pytest.raises(ValueError, match="owners"):
+        assign_grasps_by_owner(bodies, [9], centres, grasps)
 
 
 def _vertical_frames(n: int, rng: np.random.Generator) -> np.ndarray:

@@ -65,12 +65,17 @@ def test_detect_sources() -> None:
         per.detect(image, [5], source="pixels")
 
 
-def test_assignment_takes_the_nearest_box_within_the_radius() -> None:
-    boxes = np.array([[0.5, 0.0, 0.02], [0.56, 0.0, 0.02]])
-    grasps = np.array([[0.51, 0.0, 0.02], [0.545, 0.0, 0.02], [0.7, 0.1, 0.02]])
-    m = per.assign_nearest(boxes, grasps, radius=0.05)
-    assert m.dtype == np.int8 and m.tolist() == [[1, 0, 0], [0, 1, 0]]
-    assert per.assign_nearest(np.zeros((0, 3)), grasps).shape == (0, 3)
+def test_object_boxes_own_the_grasps_that_lie_on_their_object() -> None:
+    image = synthetic_image()
+    det = per.detect(image, [5, 6, 7])  # body 6 is too thin for a box
+    grasps = np.array([[0.5, 0.0, 0.02], [0.52, 0.0, 0.02], [0.6, 0.0, 0.02]])
+    # the owner decides, not the distance: grasp 0 lies on body 7, grasp 1 on body 6 (no box),
+    # grasp 2 on no known object (the distance rule: nearest box centre within 5 cm, here none)
+    owners = np.array([7, 6, -1])
+    m = per.box_grasp_map(det, grasps, image, owners=owners)
+    assert m.dtype == np.int8 and m.shape == (2, 3)
+    assert m[:, 0].tolist() == [0, 1] and not m[:, 1].any()
+    assert m[:, 2].tolist() == per.box_grasp_map(det, grasps[2:], image)[:, 0].tolist()
 
 
 def test_grid_map_puts_each_grasp_in_the_tile_it_projects_into() -> None:

@@ -64,11 +64,23 @@ def test_floating_gripper_lifts_simple_shapes(client: int, gripper: FloatingGrip
     assert 0 < outcome.physics_steps <= max_grasp_steps()
 
 
+def test_the_lift_carries_a_heavy_object_and_reports_what_the_pads_held(
+    client: int, gripper: FloatingGripper
+) -> None:
+    # 1 kg with friction 0.4: the pads must hold m (g + a), and a lift at 5 g shook it loose
+    body, width = _drop(client, "box", mass=1.0)
+    p.changeDynamics(body, -1, lateralFriction=0.4, physicsClientId=client)
+    start = _position(client, body)
+    outcome = gripper.execute_grasp(start, TOP_DOWN, width, [body])
+    assert outcome.grasped_body == body, outcome
+    assert dict(outcome.touching_after_close) == {body: 2} and not outcome.blocked
+
+
 def test_a_miss_reports_empty_within_the_step_bound(client: int, gripper: FloatingGripper) -> None:
     body, width = _drop(client, "box")
     outcome = gripper.execute_grasp((0.65, 0.15, 0.03), TOP_DOWN, width, [body])
     assert outcome.grasped_body is None
-    assert outcome.reason == "empty"
+    assert outcome.reason == "empty" and outcome.touching_after_close == ()
     assert outcome.physics_steps <= max_grasp_steps()
 
 

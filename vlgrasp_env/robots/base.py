@@ -7,7 +7,7 @@ steps, never in wall-clock time.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -24,6 +24,10 @@ class GraspOutcome:
     physics_steps: int
     #: Why it ended, for logs: "grasped", "empty", "unreachable", "collision", ...
     reason: str = ""
+    #: Diagnostics (they never change what happens): whether the descent stopped early against something,
+    #: and which bodies touched how many pads (1 or 2) once the fingers had closed, as (body, pads) pairs.
+    blocked: bool = False
+    touching_after_close: tuple[tuple[int, int], ...] = field(default=())
 
 
 class GraspPrimitive(Protocol):

@@ -35,8 +35,11 @@ BLOCKED_LAG = 0.025
 #: After the descent schedule, wait (at most SETTLE_STEPS) until the base is this close to the target.
 ARRIVED_LAG = 0.002
 LIFT_HEIGHT = 0.16
-LIFT_SPEED = 2.0
-LIFT_ACCEL = 50.0
+#: The lift's top speed (m/s) and acceleration (m/s^2), about what a UR5e's tool does. The pads must hold
+#: m (g + a): at 50 m/s^2 (the first profile) a 120 g object squeezed with 5 N slipped out, and 54% of the
+#: oracle's attempts in random stage-II piles lifted nothing; at 2 m/s^2, 23% (benchmarks.clutter_grasps).
+LIFT_SPEED = 0.3
+LIFT_ACCEL = 2.0
 #: Step bounds of the phases that end on a condition rather than a schedule.
 MAX_CLOSE_STEPS = 60
 HOLD_STEPS = 4
@@ -184,6 +187,7 @@ class GripperPrimitive(ABC):
         for _ in range(HOLD_STEPS):
             self._step()
             steps += 1
+        touching_after_close = tuple(sorted(g.bodies_touching_pads().items()))
         self._phase("closed")
         # lift straight up in the world
         held_pos = self._base_position()
@@ -196,7 +200,8 @@ class GripperPrimitive(ABC):
             steps += 1
         self._phase("lifted")
         held = self._held_body(object_bodies, start_z)
-        return GraspOutcome(held, steps, "grasped" if held is not None else "empty")
+        reason = "grasped" if held is not None else "empty"
+        return GraspOutcome(held, steps, reason, blocked, touching_after_close)
 
     def _phase(self, name: str) -> None:
         if self.on_phase is not None:

@@ -1,0 +1,281 @@
+"""Why grasps fail in dense clutter: every oracle attempt classified, on test arrangements and random scenes.
+
+    python -m benchmarks.clutter_grasps --json            # 15 arrangements x 3 runs + 30 random scenes
+    python -m benchmarks.clutter_grasps --scenes 30 --runs 0 --figure docs/clutter_failures.png
+
+The oracle (:mod:`benchmarks.oracle`) knows the targets, so what it fails at is the grasping, not the
+grounding. Each attempt that lifts nothing, or lifts another object although the grasp lay on a target, is
+put in one class, read from the robot's own report (:class:`~vlgrasp_env.robots.base.GraspOutcome`: the
+descent stopped early, which bodies touched the pads after closing) and the grasp's owner (the body of the
+cloud point nearest the grasp centre):
+
+- ``pre-grasp collision`` / ``unreachable``: refused before any motion;
+- ``blocked descent``: the gripper met something on the way down and nothing was lifted;
+- ``closed on a neighbour``: after closing, a body other than the grasp's owner touched the pads;
+- ``not between the pads``: after closing, the owner did not touch both pads and no other body did;
+- ``slip during lift``: the owner was held between both pads after closing, yet not lifted;
+- ``lifted the wrong object``: a grasp on a target lifted another object.
+
+Observations are counted too: a target hidden from the top camera, a visible target without any proposed
+grasp on it, and a visible target whose box owns none of the grasps (the box-grasp map a policy sees).
+The random scenes (stage II, seeds from ``SCENE_SEED_BASE``, disjoint from training and validation) are
+where the grasping is developed; the test arrangements only measure it. ``--figure`` draws a few failures
+of each class (top-down view, the grasp's closing line and centre).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections import Counter
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+from tqdm import tqdm
+
+from benchmarks.common import publish, write_result
+from benchmarks.oracle import ScriptedPolicy
+from vlgrasp_agents.evaluation import run_episode
+from vlgrasp_env.env import VLGraspClutterEnv
+from vlgrasp_env.testcases import list_test_cases, load_test_case
+
+#: Random scenes are seeded from here: above the training (seed * 1e6 + episode) and validation (2e9 + i)
+#: seeds, so the grasping is never developed on a scene any other job uses.
+SCENE_SEED_BASE = 3_000_000_000
+FAILURE_CLASSES = (
+    "pre-grasp collision",
+    "unreachable",
+    "blocked descent",
+    "closed on a neighbour",
+    "not between the pads",
+    "slip during lift",
+    "lifted the wrong object",
+)
+FIGURE_PER_CLASS = 3
+
+
+def classify(attempt: dict[str, Any]) -> str | None:
+    """The failure class of one attempt (None: it lifted what it aimed at, or cleared a neighbour)."""
+    outcome, owner = attempt["outcome"], attempt["owner"]
+    if outcome in ("target", "other") and not (outcome == "other" and attempt["on_target"]):
+        return None
+    if outcome == "other":
+        return "lifted the wrong object"
+    reason = attempt["reason"]
+    if reason == "collision":
+        return "pre-grasp collision"
+    if reason == "unreachable":
+        return "unreachable"
+    touching = dict(attempt["touching_after_close"])
+    if touching.get(owner, 0) == 2:
+        return "slip during lift"
+    if attempt["blocked"]:
+        return "blocked descent"
+    if any(body != owner for body in touching):
+        return "closed on a neighbour"
+    return "not between the pads"
+
+
+class DiagnosedOracle(ScriptedPolicy):
+    """The oracle, recording per attempt the grasp's owner and the robot's report (and a picture)."""
+
+    def __init__(self, env: VLGraspClutterEnv, keep_pictures: bool = False) -> None:
+        super().__init__(env, "oracle")
+        self.keep_pictures = keep_pictures
+        self._extra: dict[str, Any] = {}
+
+    def act(self, observation: dict[str, Any], action_mask: np.ndarray) -> int:
+        action = super().act(observation, action_mask)
+        env = self.env
+        owner = int(env.grasp_owners()[action])
+        bodies = env.box_bodies.tolist()
+        self._extra = {"owner": owner, "on_target": owner in env.target_bodies}
+        if self.keep_pictures:
+            g = env.grasp_set
+            self._extra["picture"] = (
+                env.top_view.copy(),
+                g.positions[action].copy(),
+                g.quaternions[action].copy(),
+                float(g.widths[action]),
+                [b for b in bodies if b in env.target_bodies],
+            )
+        return action
+
+    def on_step(self, action: int, info: dict[str, Any]) -> None:
+        super().on_step(action, info)
+        report = self.env.last_grasp_outcome
+        assert report is not None
+        self.attempts[-1].update(
+            self._extra,
+            reason=report.reason,
+            blocked=report.blocked,
+            touching_after_close=[list(pair) for pair in report.touching_after_close],
+        )
+
+
+def run(env: VLGraspClutterEnv, seed: int, options: dict[str, Any], pictures: bool) -> dict[str, Any]:
+    policy = DiagnosedOracle(env, keep_pictures=pictures)
+    result = run_episode(env, policy, seed, options, on_step=policy.on_step)
+    for attempt in policy.attempts:
+        attempt["class"] = classify(attempt)
+    case = options.get("test_case")
+    return {
+        "case": None if case is None else case.name,
+        "seed": seed,
+        "success": result.success,
+        "attempts": policy.attempts,
+    }
+
+
+def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Success, motions and the failure breakdown of one set of episodes."""
+    attempts = [a for e in episodes for a in e["attempts"]]
+    wins = [e for e in episodes if e["success"]]
+    on_target = [a for a in attempts if a["on_target"]]
+    visible = [a for a in attempts if a["target_visible"]]
+    classes = Counter(a["class"] for a in attempts if a["class"] is not None)
+    failed = sum(a["outcome"] == "failed" for a in attempts)
+    return {
+        "episodes": len(episodes),
+        "success_rate": len(wins) / len(episodes) if episodes else None,
+        "motions": float(np.mean([len(e["attempts"]) for e in wins])) if wins else None,
+        "attempts": len(attempts),
+        "failed_attempts": failed,
+        "failed_fraction": failed / len(attempts) if attempts else None,
+        "target_attempts": len(on_target),
+        "target_lift_rate": (
+            sum(a["outcome"] == "target" for a in on_target) / len(on_target) if on_target else None
+        ),
+        "failures": {name: classes.get(name, 0) for name in FAILURE_CLASSES},
+        "observations": len(attempts),
+        "target_hidden": sum(not a["target_visible"] for a in attempts),
+        "visible_target_without_grasp": sum(a["grasps_on_target"] == 0 for a in visible),
+        "visible_target_box_without_grasp": sum(a["grasps_assigned_to_target"] == 0 for a in visible),
+        "visible_target_box_with_grasp_rate": (
+            sum(a["grasps_assigned_to_target"] > 0 for a in visible) / len(visible) if visible else None
+        ),
+    }
+
+
+def draw_attempt(picture: tuple[Any, ...], env: VLGraspClutterEnv, label: str) -> NDArray[np.uint8]:
+    """The top-down view scaled up, with the grasp's closing line (red) and centre (yellow), labelled."""
+    rgb, position, quaternion, width, _ = picture
+    scale = 2
+    image = cv2.resize(rgb, None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
+    image = np.ascontiguousarray(image)
+    closing = Rotation.from_quat(quaternion).as_matrix()[:, 0]
+    half = 0.5 * width + 0.012
+    ends = env.top_camera.project(np.stack([position - half * closing, position + half * closing]))
+    centre = env.top_camera.project(position[None])[0]
+    a, b = (tuple(round(v * scale) for v in end) for end in ends)
+    cv2.line(image, a, b, (255, 40, 40), 2, cv2.LINE_AA)
+    cv2.circle(image, tuple(round(v * scale) for v in centre), 4, (255, 230, 0), -1, cv2.LINE_AA)
+    cv2.rectangle(image, (0, 0), (image.shape[1], 22), (0, 0, 0), -1)
+    cv2.putText(image, label, (6, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
+    return image
+
+
+def write_figure(path: Path, examples: dict[str, list[NDArray[np.uint8]]]) -> None:
+    """One row per failure class, up to FIGURE_PER_CLASS pictures each (blank where fewer)."""
+    rows = []
+    tile = next(iter(next(iter(examples.values())))) if examples else None
+    if tile is None:
+        return
+    for name in FAILURE_CLASSES:
+        pics = examples.get(name, [])
+        if not pics:
+            continue
+        pics = pics + [np.zeros_like(tile)] * (FIGURE_PER_CLASS - len(pics))
+        rows.append(np.concatenate(pics, axis=1))
+    figure = np.concatenate(rows, axis=0)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temp = path.with_name(path.name + ".tmp.png")
+    cv2.imwrite(str(temp), cv2.cvtColor(figure, cv2.COLOR_RGB2BGR))
+    temp.replace(path)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cases", default="seen,unseen", help="comma-separated splits of test arrangements")
+    parser.add_argument("--runs", type=int, default=3, help="runs per arrangement (0: none)")
+    parser.add_argument("--scenes", type=int, default=30, help="random stage-II scenes (seen split)")
+    parser.add_argument("--robot", default="floating", choices=["floating", "ur5e"])
+    parser.add_argument("--figure", type=Path, default=None, help="PNG of typical failures")
+    parser.add_argument("--name", default="clutter_grasps", help="results file name (benchmarks/results/)")
+    parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    args = parser.parse_args(argv)
+    splits = [s.strip() for s in args.cases.split(",") if s.strip()]
+    for s in splits:
+        if s not in ("seen", "unseen"):
+            parser.error(f"--cases: {s!r} is not one of seen, unseen")
+    if args.runs < 0 or args.scenes < 0:
+        parser.error("--runs and --scenes must be >= 0")
+    pictures = args.figure is not None
+    examples: dict[str, list[NDArray[np.uint8]]] = {}
+    groups: dict[str, list[dict[str, Any]]] = {}
+    start = time.perf_counter()
+
+    def collect(env: VLGraspClutterEnv, group: str, episode: dict[str, Any]) -> None:
+        groups.setdefault(group, []).append(episode)
+        drawn: set[str] = set()  # one picture per class and episode: the figure shows different scenes
+        for attempt in episode["attempts"]:
+            picture = attempt.pop("picture", None)
+            name = attempt["class"]
+            if picture is None or name is None or name in drawn:
+                continue
+            if len(examples.setdefault(name, [])) < FIGURE_PER_CLASS:
+                examples[name].append(draw_attempt(picture, env, f"{name} ({group})"))
+                drawn.add(name)
+
+    jobs: list[tuple[str, str, Any, int]] = []
+    for split in splits if args.runs else []:
+        for path in list_test_cases(split):
+            jobs += [(split, split, path, seed) for seed in range(args.runs)]
+    jobs += [("random", "seen", None, SCENE_SEED_BASE + i) for i in range(args.scenes)]
+    envs: dict[str, VLGraspClutterEnv] = {}
+    try:
+        for group, split, path, seed in tqdm(jobs, desc="clutter grasps", file=sys.stderr):
+            if split not in envs:
+                envs[split] = VLGraspClutterEnv(robot=args.robot, split=split)
+            env = envs[split]
+            options: dict[str, Any] = (
+                {"stage": 2} if path is None else {"test_case": load_test_case(path, env.catalog)}
+            )
+            collect(env, group, run(env, seed, options, pictures))
+        proposer = type(next(iter(envs.values())).proposer).__name__ if envs else None
+    finally:
+        for env in envs.values():
+            env.close()
+    result: dict[str, Any] = {
+        "benchmark": "clutter_grasps",
+        "robot": args.robot,
+        "runs": args.runs,
+        "scenes": args.scenes,
+        "scene_seed_base": SCENE_SEED_BASE,
+        "proposer": proposer,
+        "summary": {group: summarise(eps) for group, eps in groups.items()},
+        "episodes": groups,
+        "wall_s": round(time.perf_counter() - start, 1),
+    }
+    if pictures and examples:
+        write_figure(args.figure, examples)
+        result["figure"] = str(args.figure)
+    if args.json:
+        publish(args.name, result, as_json=True)
+        return 0
+    path = write_result(args.name, result)
+    for group, summary in result["summary"].items():
+        print(f"{group:7s} " + "  ".join(f"{k} {v}" for k, v in summary.items() if k != "failures"))
+        print("        failures: " + ", ".join(f"{k} {v}" for k, v in summary["failures"].items()))
+    print(f"written to {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
