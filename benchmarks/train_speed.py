@@ -4,13 +4,23 @@
 
 Measured here, in one process at one torch thread: the env's reset and step (native), encoding an
 observation (frozen encoder), choosing an action (policy forward) and one SAC update at each preset's width,
-batch and grasp count (on a replay buffer filled with observations of the real shapes). Acting and learning
-run one after the other in this trainer (no overlap); the overlap field says so.
+batch and grasp count (on a replay buffer filled with observations of the real shapes).
 
-Extrapolated wall time per preset = episodes x (reset + grasps per episode x (step + encode + act))
-+ updates x update time + validation; grasps per episode and validation cost come from the run logs when
-given, else from the paper's figure (7,000 grasps in 2,000 episodes). The wall time of each full run given
-with ``--runs`` is read from its ``summary.json``. The 1-minute load average is recorded beside the timings.
+The trainer acts in a child process (env + a policy copy, one episode behind the learner) and validates in
+another, while the main process learns (``TrainConfig.actor_process``, on by default); the overlap field
+says which mode the default config uses. Per preset:
+
+- acting = episodes x (reset + grasps per episode x (step + encode + act)),
+- learning = updates x update time,
+- validation = validations x validation cost,
+- wall (actor process) = max(acting, learning, (acting + learning + validation) / cores): the three
+  overlap, but share ``min(2, cpu_count)`` cores;
+- wall (single process) = acting + learning + validation (also reported).
+
+Grasps per episode and validation cost come from the run logs when given, else from the paper's figure
+(7,000 grasps in 2,000 episodes). The wall time of each full run given with ``--runs`` is read from its
+``summary.json``, with how long each side waited for the other. The 1-minute load average is recorded
+beside the timings.
 """
 
 from __future__ import annotations
@@ -45,7 +55,7 @@ def measure_env(config: TrainConfig, episodes: int) -> dict[str, Any]:
     from vlgrasp_agents.encoders import load_default_encoder
 
     env = make_training_env(config, load_default_encoder())
-    padded = env.env
+    padded: Any = env.env  # the FixedSizeObservation wrapper
     native = padded.env
     encoder = env.encoder
     model = build_model(config, env)
@@ -106,8 +116,8 @@ def measure_update(config: TrainConfig, repeats: int) -> float:
         action = int(np.flatnonzero(obs["grasp_mask"])[0])
         nxt, reward, terminated, truncated, _ = env.step(action)
         model.replay_buffer.add(  # type: ignore[union-attr]
-            {k: v[None] for k, v in obs.items()},
-            {k: v[None] for k, v in nxt.items()},
+            {k: v[None] for k, v in obs.items()},  # type: ignore[arg-type]
+            {k: v[None] for k, v in nxt.items()},  # type: ignore[arg-type]
             np.array([action]),
             np.array([reward]),
             np.array([terminated or truncated]),
@@ -142,28 +152,60 @@ def run_log(run: Path) -> dict[str, Any]:
             timings=summary["timings"],
             load_average_start=summary.get("load_average_start"),
             load_average_end=summary.get("load_average_end"),
+            actor_process=bool(summary["config"].get("actor_process", False)),
         )
+        timings = summary["timings"]
+        wall = float(summary["wall_s"])
+        acting = sum(float(timings.get(k, 0.0)) for k in ("reset_s", "act_s", "env_step_s"))
+        if info["actor_process"]:
+            learner_busy = wall - float(timings.get("learner_wait_s", 0.0))
+            overlapped = max(0.0, acting + learner_busy - wall)
+        else:  # one process: acting and validation are inside the learner's wall time, nothing overlaps
+            learner_busy = wall - acting - float(timings.get("validation_s", 0.0))
+            overlapped = 0.0
+        info["overlap"] = {
+            "acting_s": round(acting, 1),
+            "learner_busy_s": round(learner_busy, 1),
+            "learner_wait_s": timings.get("learner_wait_s", 0.0),
+            "actor_wait_s": timings.get("actor_wait_s", 0.0),
+            "validation_wait_s": timings.get("validation_wait_s", 0.0),
+            # seconds of acting that ran while the learner worked (0 in single-process mode); in actor
+            # mode "learner busy" is the wall time less its waits, so it includes logging and checkpoints
+            "overlapped_s": round(overlapped, 1),
+        }
     return info
 
 
 def extrapolate(
     config: TrainConfig, env: dict[str, Any], update_s: float, grasps: dict[str, float], validation_s: float
 ) -> dict[str, Any]:
-    total = 0.0
+    """Wall time of a full run of ``config``, in the mode it trains in (see the module docstring)."""
+    acting = 0.0
     updates = 0.0
     for stage, episodes in ((1, config.stage1_episodes), (2, config.stage2_episodes)):
         timing = env[f"stage{stage}"]
         per_episode = grasps.get(f"stage{stage}_grasps_per_episode", PAPER_GRASPS_PER_EPISODE)
         steps = episodes * per_episode
-        total += episodes * timing["reset_s"] + steps * (
+        acting += episodes * timing["reset_s"] + steps * (
             timing["step_s"] + timing["encode_s"] + timing["act_s"]
         )
         updates += steps * config.gradient_steps / config.train_freq
     validations = config.total_episodes // config.validation_every if config.validation_every else 0
-    total += updates * update_s + validations * validation_s
+    learning = updates * update_s
+    validating = validations * validation_s
+    single = acting + learning + validating
+    cores = min(2, os.cpu_count() or 1)
+    overlapped = max(acting, learning, (acting + learning + validating) / cores)
+    total = overlapped if config.actor_process else single
     return {
         "wall_s": round(total, 1),
         "wall_min": round(total / 60, 1),
+        "mode": "actor process" if config.actor_process else "single process",
+        "acting_s": round(acting, 1),
+        "learning_s": round(learning, 1),
+        "validation_s": round(validating, 1),
+        "wall_min_single_process": round(single / 60, 1),
+        "wall_min_actor_process": round(overlapped / 60, 1),
         "updates": int(updates),
         "update_s": update_s,
     }
@@ -208,7 +250,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     result = {
         "benchmark": "train_speed",
         "env": env,
-        "overlap": "none: acting and learning alternate in one process",
+        "overlap": (
+            "actor process: a child acts (env + policy one episode behind) and another validates while "
+            "the main process learns; wall ~ max(acting, learning, all work / cores)"
+            if default.actor_process
+            else "none: acting and learning alternate in one process"
+        ),
         "presets": presets,
         "runs": logs,
         "grasps_per_episode_source": "run logs" if grasps else "paper (3.5)",

@@ -32,6 +32,8 @@ def test_every_config_field_is_a_flag_and_flags_override_the_preset() -> None:
     config = config_from_args(args)
     assert (config.width, config.stage1_episodes, config.stage2_episodes) == (512, 500, 1500)
     assert config.seed == 3 and config.net_arch == (64, 64)
+    assert config.actor_process  # on by default; the single-process path is one flag away
+    assert not config_from_args(parser.parse_args(["--no-actor-process"])).actor_process
 
 
 def test_config_files_and_bad_values_name_the_problem(tmp_path: Path) -> None:
@@ -79,6 +81,42 @@ def test_a_run_folder_holds_config_logs_checkpoint_and_policies(uninterrupted: P
     summary = json.loads((uninterrupted / "summary.json").read_text())
     assert summary["episodes"] == 4 and summary["wall_s"] > 0
     assert summary["timings"]["steps"] == summary["timesteps"]
+    # acting ran in the actor process: its env time came back with the episodes
+    assert summary["config"]["actor_process"] and summary["timings"]["resets"] == 4
+    assert summary["timings"]["env_step_s"] > 0 and summary["timings"]["learner_wait_s"] > 0
+
+
+def test_the_single_process_path_trains_the_same_schedule(tmp_path: Path) -> None:
+    config = load_config("smoke", **SMOKE, actor_process=False, validation_every=0)
+    run = train(config, tmp_path / "run", progress=False)
+    rows = (run / "episodes.csv").read_text().splitlines()
+    assert len(rows) == 1 + 4 and [r.split(",")[2] for r in rows[1:]] == ["0", "1", "2", "3"]
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["timings"]["steps"] == summary["timesteps"]
+    assert summary["timings"]["learner_wait_s"] == 0.0
+
+
+def test_a_child_error_surfaces_with_its_traceback_and_waits_are_bounded() -> None:
+    import operator
+
+    from vlgrasp_agents.training.actor import Channel, Worker, WorkerError
+
+    failing = Worker("probe", operator.truediv, 0)  # called as truediv(channel, 0): a TypeError
+    try:
+        with pytest.raises(WorkerError, match=r"(?s)probe process failed.*TypeError"):
+            failing.recv(timeout=240)
+    finally:
+        failing.close()
+    silent = Worker("probe", Channel.recv)  # waits for a message that never comes
+    try:
+        with pytest.raises(WorkerError, match="sent nothing for 1 s"):
+            silent.recv(timeout=1)
+        silent.conn.close()  # the learner is gone: the child must exit, not linger
+        silent.process.join(timeout=120)
+        assert silent.process.exitcode == 0
+    finally:
+        if silent.process.is_alive():
+            silent.process.kill()
 
 
 def test_a_killed_run_resumes_to_the_same_episodes(uninterrupted: Path, tmp_path: Path) -> None:

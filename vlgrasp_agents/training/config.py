@@ -86,6 +86,13 @@ class TrainConfig:
     validation_every: int = field(default=125, metadata={"help": "episodes between validations (0: off)"})
     validation_scenes: int = field(default=20, metadata={"help": "random stage-II scenes per validation"})
     torch_threads: int = field(default=1, metadata={"help": "torch threads (1 is fastest on 2 cores)"})
+    actor_process: bool = field(
+        default=True,
+        metadata={
+            "help": "act (env + policy copy) and validate in child processes, overlapping the updates; "
+            "off: act and learn alternately in one process"
+        },
+    )
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -200,6 +207,8 @@ def _coerce(values: dict[str, Any]) -> dict[str, Any]:
             out[key] = float(value)
         elif want in (int, float, str) and not isinstance(value, want):
             raise ConfigError(f"config key {key!r} must be {want.__name__}, got {value!r}")
+        elif want is bool and not isinstance(value, bool):
+            raise ConfigError(f"config key {key!r} must be true or false, got {value!r}")
         elif want is int and isinstance(value, bool):
             raise ConfigError(f"config key {key!r} must be int, got {value!r}")
     return out

@@ -7,7 +7,14 @@ pieces are SB3's: its replay buffer, its ``train()`` update, its logger (tensorb
 
 Speed on 2 CPU cores (``python -m benchmarks.train_speed``): the encoder is frozen, so states enter the
 buffer as features (no crops, no re-encoding at update time); training states carry the best
-``train_grasps`` proposals as queries; one torch thread.
+``train_grasps`` proposals as queries; one torch thread per process; and, with ``actor_process`` (the
+default), acting and learning overlap: a child process (:mod:`vlgrasp_agents.training.actor`) owns the env,
+the frozen encoder and a policy copy and plays episodes, while this process adds their transitions to the
+buffer and runs the updates on the usual schedule; a second child runs the validation scenes. The actor
+plays episode ``i`` with the weights as they were after the episodes before ``i - 1`` (a fixed lag of one
+episode, never a timing-dependent one) and samples from a generator seeded by ``(seed, episode)``, so a
+run is deterministic and a resume (whose checkpoint holds that stale snapshot) continues it exactly.
+``actor_process=False`` keeps the single-process loop, where acting and learning alternate.
 
 A run folder holds ``config.json``, ``episodes.csv`` (one row per episode), ``validation.csv``, ``tb/``
 (tensorboard), ``checkpoint.pt`` (every ``checkpoint_every`` episodes, at the stage change and at the end),
@@ -17,6 +24,7 @@ no training episode uses, never the test arrangements), ``final_policy.pt`` and 
 
 from __future__ import annotations
 
+import copy
 import csv
 import io
 import json
@@ -41,6 +49,13 @@ from vlgrasp_agents.evaluation import EvaluationReport, finite_or_none, run_epis
 from vlgrasp_agents.sac.agent import SACGraspAgent
 from vlgrasp_agents.sac.prior import BoxSimilarityPrior, EpisodeWindow
 from vlgrasp_agents.sac.sac import DiscreteSAC
+from vlgrasp_agents.training.actor import (
+    Weights,
+    Worker,
+    actor_main,
+    policy_weights,
+    validator_main,
+)
 from vlgrasp_agents.training.checkpoint import (
     CheckpointError,
     read_checkpoint,
@@ -132,7 +147,12 @@ def build_model(config: TrainConfig, env: gym.Env[Any, Any], tensorboard: bool =
 
 @dataclass
 class StepTimings:
-    """Wall seconds spent per part of training, summed (the speed benchmark reads them)."""
+    """Wall seconds spent per part of training, summed (the speed benchmark reads them).
+
+    With the actor process, ``reset_s``, ``act_s`` and ``env_step_s`` are the actor's (sent with each
+    episode), ``validation_s`` the validator's, the rest the learner's; the ``*_wait_s`` fields say how long
+    each side idled for the other, which is what is left of the overlap.
+    """
 
     reset_s: float = 0.0
     act_s: float = 0.0
@@ -143,6 +163,12 @@ class StepTimings:
     steps: int = 0
     resets: int = 0
     updates: int = 0
+    #: learner waiting for the actor's next episode (and for the children to start)
+    learner_wait_s: float = 0.0
+    #: actor waiting for the weight snapshot of its next episode (or for the learner to take an episode)
+    actor_wait_s: float = 0.0
+    #: learner waiting for validation results it cannot go on without (before the final checkpoint)
+    validation_wait_s: float = 0.0
 
     def as_dict(self) -> dict[str, float]:
         return dict(self.__dict__)
@@ -168,6 +194,8 @@ class Trainer:
     ) -> None:
         self.config = config
         self.run_dir = Path(run_dir)
+        # children load the default encoder themselves; a given one travels to them (pickled)
+        self._encoder_given = encoder is not None
         if encoder is None:
             from vlgrasp_agents.encoders import load_default_encoder
 
@@ -180,6 +208,14 @@ class Trainer:
         self.elapsed_before = 0.0
         self.best: dict[str, Any] | None = None
         self._validation_env: gym.Env[Any, Any] | None = None
+        # actor-process mode: the children, the snapshot the actor plays episode ``self.episode`` with and
+        # the one it plays the next with, and validations sent but not answered yet (oldest first)
+        self._actor: Worker | None = None
+        self._validator: Worker | None = None
+        self._actor_weights: Weights | None = None
+        self._next_actor_weights: Weights | None = None
+        self._pending: list[dict[str, Any]] = []
+        self._scratch_policy: Any = None
 
     @property
     def checkpoint_path(self) -> Path:
@@ -207,21 +243,41 @@ class Trainer:
                     if k in StepTimings.__dataclass_fields__
                 }
             )
+            self._actor_weights = progress.get("actor_weights")
+            self._pending = list(progress.get("pending_validations", []))
             self._truncate_log("episodes.csv", EPISODE_COLUMNS, self.episode)
-            self._truncate_log("validation.csv", VALIDATION_COLUMNS, self.episode)
+            # validations answered by the checkpoint (those of its own episode included) stay; pending
+            # ones are run again
+            pending = {int(p["episode"]) for p in self._pending}
+            self._truncate_log(
+                "validation.csv",
+                VALIDATION_COLUMNS,
+                self.episode + 1,
+                lambda row: int(row["episode"]) not in pending,
+            )
         else:
             write_json_atomic(self.run_dir / "config.json", self.config.to_dict())
             for name, columns in (("episodes.csv", EPISODE_COLUMNS), ("validation.csv", VALIDATION_COLUMNS)):
                 with atomic_path(self.run_dir / name) as temp:
                     temp.write_text(",".join(columns) + "\n", encoding="utf-8")
 
-    def _truncate_log(self, name: str, columns: tuple[str, ...], episode: int) -> None:
+    def _truncate_log(
+        self,
+        name: str,
+        columns: tuple[str, ...],
+        episode: int,
+        keep: Callable[[dict[str, str]], bool] | None = None,
+    ) -> None:
         """Drop rows written after the checkpoint: the resumed run writes them again, identically."""
         path = self.run_dir / name
         rows = []
         if path.is_file():
             with path.open(newline="", encoding="utf-8") as handle:
-                rows = [row for row in csv.DictReader(handle) if int(row["episode"]) < episode]
+                rows = [
+                    row
+                    for row in csv.DictReader(handle)
+                    if int(row["episode"]) < episode and (keep is None or keep(row))
+                ]
         buffer = io.StringIO()
         writer = csv.DictWriter(buffer, fieldnames=list(columns), lineterminator="\n")
         writer.writeheader()
@@ -247,13 +303,20 @@ class Trainer:
         episodes_csv = (self.run_dir / "episodes.csv").open("a", newline="", encoding="utf-8")
         writer = csv.DictWriter(episodes_csv, fieldnames=list(EPISODE_COLUMNS), lineterminator="\n")
         try:
+            if cfg.actor_process:
+                self._start_children()
             while self.episode < cfg.total_episodes:
-                row = self._run_episode(self.episode)
+                if cfg.actor_process:
+                    row = self._learn_episode()
+                else:
+                    row = self._run_episode(self.episode)
+                self.episode += 1
+                self.model._episode_num = self.episode
+                if cfg.actor_process:
+                    self._send_snapshot()  # first: the actor may be waiting for it
                 writer.writerow(row)
                 episodes_csv.flush()
                 recent.append((bool(row["success"]), int(row["grasps"]), float(row["reward"])))
-                self.episode += 1
-                self.model._episode_num = self.episode
                 self._log_episode(row)
                 bar.update(1)
                 successes = [s for s, _, _ in recent]
@@ -267,7 +330,13 @@ class Trainer:
                 if cfg.validation_every and (
                     self.episode % cfg.validation_every == 0 or self.episode == cfg.total_episodes
                 ):
-                    self._validate(start)
+                    if cfg.actor_process:
+                        self._submit_validation()
+                    else:
+                        self._validate(start)
+                if cfg.actor_process:
+                    # answered validations are recorded as they come; the last ones are waited for
+                    self._collect_validations(wait=self.episode == cfg.total_episodes)
                 # every checkpoint_every episodes, at the stage change (a place to restart stage II from)
                 # and at the end; never twice for one episode
                 if self.episode in (cfg.stage1_episodes, cfg.total_episodes) or (
@@ -276,11 +345,142 @@ class Trainer:
                     self._checkpoint(start)
                 if self.on_episode is not None:
                     self.on_episode(self.episode)
+            if cfg.actor_process:
+                self._collect_validations(wait=True)  # a resume of a finished run's pending ones
         finally:
             episodes_csv.close()
             bar.close()
+            self._close_children()
         self._finish(start, load_start)
         return self.run_dir
+
+    # -- actor-process mode ---------------------------------------------------------------------------
+    def _start_children(self) -> None:
+        """Start actor and validator; send the actor its first two snapshots and resend pending validations.
+
+        The actor plays episode ``i`` with the weights after episodes ``< i - 1``: on a fresh run the
+        initial ones for episodes 0 and 1; on resume the checkpoint's stale snapshot for ``self.episode``
+        and the current weights for the one after.
+        """
+        cfg = self.config
+        encoder = self.encoder if self._encoder_given else None
+        if self.episode < cfg.total_episodes:
+            self._actor = Worker("actor", actor_main, cfg, encoder, self.episode, self.model.num_timesteps)
+        if cfg.validation_every and (self._pending or self.episode < cfg.total_episodes):
+            self._validator = Worker("validator", validator_main, cfg, encoder)
+        current = policy_weights(self.model.policy)
+        self._actor_weights = self._actor_weights if self._actor_weights is not None else current
+        self._next_actor_weights = current
+        t0 = time.perf_counter()
+        for worker in (self._actor, self._validator):
+            if worker is not None:
+                worker.recv()  # "ready": set-up errors surface here, before any episode
+        self.timings.learner_wait_s += time.perf_counter() - t0
+        if self._actor is not None:
+            self._actor.send(("weights", self.episode, self._actor_weights))
+            if self.episode + 1 < cfg.total_episodes:
+                self._actor.send(("weights", self.episode + 1, current))
+        for entry in self._pending:
+            self._send_validation(entry)
+
+    def _close_children(self) -> None:
+        for worker in (self._actor, self._validator):
+            if worker is not None:
+                worker.close()
+        self._actor = self._validator = None
+
+    def _learn_episode(self) -> dict[str, Any]:
+        """Take the actor's next episode: add its transitions and run the updates on today's schedule."""
+        cfg = self.config
+        model = self.model
+        assert self._actor is not None
+        t0 = time.perf_counter()
+        message = self._actor.recv()
+        self.timings.learner_wait_s += time.perf_counter() - t0
+        _, episode, observations, actions, rewards, dones, info, timings = message
+        if episode != self.episode:
+            raise RuntimeError(f"the actor sent episode {episode}, the learner expected {self.episode}")
+        for key in ("reset_s", "act_s", "env_step_s", "actor_wait_s"):
+            setattr(self.timings, key, getattr(self.timings, key) + float(timings[key]))
+        self.timings.resets += 1
+        self.timings.steps += len(actions)
+        for j, action in enumerate(actions):
+            # the grasp budget is part of the task, so every episode end is terminal (no bootstrapping)
+            model.replay_buffer.add(  # type: ignore[union-attr]
+                {k: v[None] for k, v in observations[j].items()},  # type: ignore[arg-type]
+                {k: v[None] for k, v in observations[j + 1].items()},  # type: ignore[arg-type]
+                np.array([action]),
+                np.array([rewards[j]], dtype=np.float32),
+                np.array([dones[j]]),
+                [{}],
+            )
+            model.num_timesteps += 1
+            if model.num_timesteps >= cfg.learning_starts and model.num_timesteps % cfg.train_freq == 0:
+                t1 = time.perf_counter()
+                model.train(cfg.gradient_steps, cfg.batch_size)
+                self.timings.update_s += time.perf_counter() - t1
+                self.timings.updates += cfg.gradient_steps
+        return {
+            "episode": episode,
+            "stage": cfg.stage_of(episode),
+            "seed": episode_seed(cfg, episode),
+            "instruction": info["instruction"],
+            "keyword": info["keyword"],
+            "keyword_type": info["keyword_type"],
+            "grasps": len(actions),
+            "reward": round(float(sum(rewards)), 6),
+            "success": int(info["success"]),
+            "timesteps": model.num_timesteps,
+        }
+
+    def _send_snapshot(self) -> None:
+        """At the boundary before episode ``e``: the current weights are those for episode ``e + 1``."""
+        current = policy_weights(self.model.policy)
+        self._actor_weights, self._next_actor_weights = self._next_actor_weights, current
+        if self._actor is not None and self.episode + 1 < self.config.total_episodes:
+            self._actor.send(("weights", self.episode + 1, current))
+
+    def _submit_validation(self) -> None:
+        """Hand the current weights to the validator; the answer is recorded when it comes."""
+        state = {k: v.detach().clone() for k, v in self.model.policy.state_dict().items()}
+        entry = {"episode": self.episode, "timesteps": self.model.num_timesteps, "state": state}
+        self._pending.append(entry)
+        self._send_validation(entry)
+
+    def _send_validation(self, entry: dict[str, Any]) -> None:
+        assert self._validator is not None
+        weights = {
+            part: {
+                k[len(part) + 1 :]: v.numpy().copy()
+                for k, v in entry["state"].items()
+                if k.startswith(part + ".")
+            }
+            for part in ("fusion", "actor")
+        }
+        self._validator.send(("validate", int(entry["episode"]), weights))
+
+    def _collect_validations(self, wait: bool) -> None:
+        """Record the answered validations in request order (so best-policy selection is deterministic)."""
+        t0 = time.perf_counter()
+        while self._pending and self._validator is not None and (wait or self._validator.poll()):
+            _, episode, success, motion_number, scenes, seconds = self._validator.recv()
+            entry = self._pending.pop(0)
+            if episode != entry["episode"]:
+                raise RuntimeError(f"validation of episode {episode} answered, {entry['episode']} expected")
+            self.timings.validation_s += float(seconds)
+            if self._scratch_policy is None:
+                self._scratch_policy = copy.deepcopy(self.model.policy)
+            self._scratch_policy.load_state_dict(entry["state"])
+            self._record_validation(
+                episode,
+                int(entry["timesteps"]),
+                success,
+                motion_number,
+                scenes,
+                self._agent_of(self._scratch_policy),
+            )
+        if wait:
+            self.timings.validation_wait_s += time.perf_counter() - t0
 
     def _run_episode(self, episode: int) -> dict[str, Any]:
         cfg = self.config
@@ -352,8 +552,11 @@ class Trainer:
     # -- validation, checkpoints, end -----------------------------------------------------------------
     def agent(self, max_grasps: int | None = None) -> SACGraspAgent:
         """The current policy as a native-observation agent (greedy)."""
+        return self._agent_of(self.model.policy, max_grasps)
+
+    def _agent_of(self, policy: Any, max_grasps: int | None = None) -> SACGraspAgent:
         return SACGraspAgent(
-            self.model.policy,
+            policy,
             self.encoder,
             max_boxes=self.config.max_boxes,
             max_grasps=max_grasps or self.config.eval_grasps,
@@ -361,6 +564,7 @@ class Trainer:
         )
 
     def _validate(self, start: float) -> None:
+        """Single-process validation: the learner plays the validation scenes itself."""
         t0 = time.perf_counter()
         if self._validation_env is None:
             self._validation_env = make_native_env(self.config)
@@ -371,27 +575,40 @@ class Trainer:
         ]
         self.model.policy.set_training_mode(True)
         report = EvaluationReport(results)
-        success = report.success_rate
         motion_number = finite_or_none(report.motion_number)
+        self._record_validation(
+            self.episode, self.model.num_timesteps, report.success_rate, motion_number, len(results), agent
+        )
+        self.timings.validation_s += time.perf_counter() - t0
+
+    def _record_validation(
+        self,
+        episode: int,
+        timesteps: int,
+        success: float,
+        motion_number: float | None,
+        scenes: int,
+        agent: SACGraspAgent,
+    ) -> None:
+        """Log one validation and keep ``agent`` as ``best_policy.pt`` if it is the best so far."""
         row = {
-            "episode": self.episode,
-            "timesteps": self.model.num_timesteps,
+            "episode": episode,
+            "timesteps": timesteps,
             "success_rate": round(success, 4),
             "motion_number": "" if motion_number is None else round(motion_number, 4),
-            "scenes": len(results),
+            "scenes": scenes,
         }
         with (self.run_dir / "validation.csv").open("a", newline="", encoding="utf-8") as handle:
             csv.DictWriter(handle, fieldnames=list(VALIDATION_COLUMNS), lineterminator="\n").writerow(row)
         self.model.logger.record("validation/success_rate", success)
         if motion_number is not None:
             self.model.logger.record("validation/motion_number", motion_number)
-        self.model.logger.dump(step=self.model.num_timesteps)
+        self.model.logger.dump(step=timesteps)
         # best = highest success, then fewest motions; later episodes win ties (more training)
         key = (success, -(motion_number or 99.0))
         if self.best is None or key >= (self.best["success_rate"], -(self.best["motion_number"] or 99.0)):
-            self.best = {"episode": self.episode, "success_rate": success, "motion_number": motion_number}
-            agent.save(self.run_dir / "best_policy.pt", episode=self.episode, validation=self.best)
-        self.timings.validation_s += time.perf_counter() - t0
+            self.best = {"episode": episode, "success_rate": success, "motion_number": motion_number}
+            agent.save(self.run_dir / "best_policy.pt", episode=episode, validation=self.best)
 
     def _progress(self, start: float) -> dict[str, Any]:
         return {
@@ -401,6 +618,10 @@ class Trainer:
             "best": self.best,
             "timings": self.timings.as_dict(),
             "config": self.config.to_dict(),
+            # actor-process mode: what the actor needs to play the next episode as if never stopped (the
+            # one-episode-stale weights), and validations sent but not answered (run again on resume)
+            "actor_weights": self._actor_weights,
+            "pending_validations": list(self._pending),
         }
 
     def _checkpoint(self, start: float) -> None:
