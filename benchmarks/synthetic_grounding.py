@@ -155,6 +155,7 @@ def build(
                     "width": width,
                     "heads": 4,
                     "query_position_encoding": sac_options.get("query_position_encoding", False),
+                    "owner_attention": sac_options.get("owner_attention", False),
                 },
                 "net_arch": [width],
             },
@@ -282,6 +283,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         default=True,
         help="NeRF-encode grasp positions for the queries too (--no-query-pe: the paper's query MLP)",
     )
+    ap.add_argument(
+        "--owner-attention",
+        action="store_true",
+        help="each grasp attends only to the box the box-grasp map gives it (an option beyond the paper)",
+    )
     ap.add_argument("--eval-every", type=int, default=2_500)
     ap.add_argument("--eval-episodes", type=int, default=200)
     ap.add_argument("--timing-only", action="store_true", help="only the update timings")
@@ -339,6 +345,7 @@ def main(argv: list[str] | None = None) -> int:
         "train_freq": args.sac_train_freq,
         "target_entropy_ratio": args.target_entropy_ratio,
         "query_position_encoding": args.query_pe,
+        "owner_attention": args.owner_attention,
     }
     result["settings"]["sac"] = sac_options
     if not args.timing_only:

@@ -8,6 +8,12 @@ Modes (the paper's ablations):
 - ``"vlg"``: values = f_v * f_l, keys = f_v + MLP(PE(centre)).
 - ``"position_key"``: values as above, keys = the raw (normalised) 3D box centres.
 - ``"film"``: values = gamma(f_l) * f_v + beta(f_l) (FiLM), keys as in ``"vlg"``.
+
+``owner_attention`` (an option beyond the paper): each grasp attends only to the box the box-grasp map gives
+it (the box of the object it lies on), and to every box when it has none. The paper's fusion must learn that
+association from the grasp pose alone, which in the real env it had not done after 1,000 episodes (the
+attention of the chosen grasp was mostly not on its own box); with the mask, a grasp's feature is its own
+object's match to the instruction from the first update.
 """
 
 from __future__ import annotations
@@ -57,14 +63,21 @@ class CrossAttentionBlock(nn.Module):
         )
 
     def forward(
-        self, x: th.Tensor, keys: th.Tensor, values: th.Tensor, key_padding: th.Tensor, need_weights: bool
+        self,
+        x: th.Tensor,
+        keys: th.Tensor,
+        values: th.Tensor,
+        key_padding: th.Tensor,
+        need_weights: bool,
+        attn_mask: th.Tensor | None = None,
     ) -> tuple[th.Tensor, th.Tensor | None]:
         out, weights = self.attn(
             self.ln_q(x),
             self.ln_k(keys),
             self.ln_v(values),
-            key_padding_mask=key_padding,
+            key_padding_mask=None if attn_mask is not None else key_padding,
             need_weights=need_weights,
+            attn_mask=attn_mask,
             average_attn_weights=True,
         )
         x = x + out
@@ -97,6 +110,8 @@ class VLGFusion(nn.Module):
         beyond the paper: queries then see positions at the same frequencies as the keys).
     :param position_bounds: (3, 2) [min, max] per axis used to map box centres and grasp positions to
         [-1, 1] before encoding, so the encoding frequencies see the whole workspace; None keeps metres.
+    :param owner_attention: each grasp attends only to its own box (see the module docstring); then
+        ``forward`` needs the ``box_grasp_map``.
     """
 
     def __init__(
@@ -112,8 +127,10 @@ class VLGFusion(nn.Module):
         mode: FusionMode = "vlg",
         position_bounds: list[list[float]] | None = DEFAULT_WORKSPACE.bounds.tolist(),  # noqa: B008
         query_position_encoding: bool = False,
+        owner_attention: bool = False,
     ) -> None:
         super().__init__()
+        self.owner_attention = bool(owner_attention)
         if mode not in FUSION_MODES:
             raise ValueError(f"fusion mode {mode!r} is not one of {FUSION_MODES}")
         if width % heads != 0:
@@ -122,6 +139,7 @@ class VLGFusion(nn.Module):
             raise ValueError(f"layers must be >= 1, got {layers}")
         self.feature_dim = feature_dim
         self.width = width
+        self.heads = heads
         self.mode: FusionMode = mode
         self.grasp_dim = grasp_dim
         if position_bounds is None:
@@ -165,9 +183,11 @@ class VLGFusion(nn.Module):
         grasps: th.Tensor,
         grasp_mask: th.Tensor,
         need_weights: bool = False,
+        box_grasp_map: th.Tensor | None = None,
     ) -> FusionOutput:
         """Shapes: box_features (B,N,D), text_feature (B,D), box_positions (B,N,3), box_mask (B,N),
-        grasps (B,K,7), grasp_mask (B,K). Masks are 1/True for real entries."""
+        grasps (B,K,7), grasp_mask (B,K), box_grasp_map (B,N,K) (read only with ``owner_attention``).
+        Masks are 1/True for real entries."""
         if box_features.shape[-1] != self.feature_dim or text_feature.shape[-1] != self.feature_dim:
             raise ValueError(
                 f"feature dim mismatch: fusion built for D={self.feature_dim}, got box_features "
@@ -199,9 +219,10 @@ class VLGFusion(nn.Module):
             grasp_pos = self.query_pe(grasp_pos)
         grasp_vec = th.cat([grasp_pos, grasps[..., 3:]], dim=-1)
         x = self.query_mlp(grasp_vec)
+        attn_mask = self._owner_mask(box_grasp_map, key_padding) if self.owner_attention else None
         weights: th.Tensor | None = None
         for block in self.blocks:
-            x, weights = block(x, keys, values, key_padding, need_weights)
+            x, weights = block(x, keys, values, key_padding, need_weights, attn_mask)
         x = self.ln_final(x)
         keep = (grasp_valid & ~no_box).unsqueeze(-1)
         features = x * keep
@@ -209,3 +230,13 @@ class VLGFusion(nn.Module):
         if need_weights and weights is not None:
             attention = weights * keep * box_valid.unsqueeze(1)
         return FusionOutput(features, attention)
+
+    def _owner_mask(self, box_grasp_map: th.Tensor | None, key_padding: th.Tensor) -> th.Tensor:
+        """(B * heads, K, N) bool, True where a grasp may not attend: every box but its own, or, for a
+        grasp without a box, the padded boxes only."""
+        if box_grasp_map is None:
+            raise ValueError("owner_attention needs the box_grasp_map (B, N, K) in forward()")
+        owned = box_grasp_map.transpose(1, 2) > 0.5  # (B, K, N)
+        owned = owned & ~key_padding.unsqueeze(1)
+        blocked = th.where(owned.any(dim=-1, keepdim=True), ~owned, key_padding.unsqueeze(1).expand_as(owned))
+        return blocked.repeat_interleave(self.heads, dim=0)

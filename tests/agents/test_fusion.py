@@ -96,6 +96,27 @@ def test_query_position_encoding_option_keeps_masks() -> None:
     assert th.allclose(fusion.eval()(**noisy).features[valid], fusion(**inp).features[valid], atol=1e-5)
 
 
+def test_owner_attention_reads_only_the_grasps_own_box() -> None:
+    th.manual_seed(0)
+    fusion = VLGFusion(D, width=32, heads=4, grasp_hidden=32, position_hidden=32, owner_attention=True).eval()
+    inp = _inputs()
+    bgm = th.zeros(B, N, K)
+    bgm[0, 1, 0] = 1.0  # grasp 0 of state 0 lies on box 1; its other grasps on no box
+    bgm[2, 4, :] = 1.0  # every grasp of state 2 lies on box 4
+    out = fusion(**inp, box_grasp_map=bgm, need_weights=True)
+    assert out.attention is not None and th.isfinite(out.features).all()
+    assert th.allclose(out.attention[0, 0], th.nn.functional.one_hot(th.tensor(1), N).float())
+    # a grasp without a box attends to every valid box, never to padding
+    assert out.attention[0, 1, 3:].sum() == 0 and out.attention[0, 1, :3].sum() > 0.99
+    # other boxes' appearance cannot change a grasp that owns a box
+    changed = dict(inp, box_features=inp["box_features"].clone())
+    changed["box_features"][2, :4] += 5.0
+    again = fusion(**changed, box_grasp_map=bgm)
+    assert th.allclose(again.features[2], out.features[2], atol=1e-5)
+    with pytest.raises(ValueError, match="box_grasp_map"):
+        fusion(**inp)
+
+
 def test_state_without_boxes_is_finite_and_zero() -> None:
     inp = _inputs()
     inp["box_mask"][2] = False

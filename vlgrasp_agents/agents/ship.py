@@ -59,6 +59,25 @@ def _validation(run: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(handle))
 
 
+#: Where the owner-attention option's effect was measured (synthetic grounding task, same budget each).
+OWNER_ATTENTION_RESULTS = {
+    "with": "benchmarks/results/synthetic_grounding_owner.json",
+    "without": "benchmarks/results/synthetic_grounding_paper_query_short.json",
+}
+
+
+def owner_attention_effect() -> dict[str, Any] | None:
+    """First-pick success along the synthetic grounding curves with and without the owner mask."""
+    curves = {}
+    for key, name in OWNER_ATTENTION_RESULTS.items():
+        path = ROOT / name
+        if not path.is_file():
+            return None
+        sac = json.loads(path.read_text(encoding="utf-8"))["algorithms"]["sac"]
+        curves[key] = [(p["steps"], p["first_pick_success_rate"]) for p in sac["curve"]]
+    return {"files": OWNER_ATTENTION_RESULTS, "first_pick_success": curves}
+
+
 #: The paper's Table I, "Ours" (success, motions): for reference only; its objects, grasp network and CLIP
 #: encoder differ from this package's.
 PAPER_OURS = {"seen": ("74.3%", "4.11"), "unseen": ("78.7%", "3.98")}
@@ -86,6 +105,7 @@ def ship(run: Path, evaluation: Path | None) -> dict[str, Any]:
         "reproduce": reproducing_command(summary["config"], run.name),
         "config": summary["config"],
         "differences_from_paper": differences_from_paper(summary["config"]),
+        "owner_attention_effect": owner_attention_effect(),
         "training": {
             "episodes": summary["episodes"],
             "timesteps": summary["timesteps"],
@@ -176,6 +196,21 @@ def render_card(record: dict[str, Any]) -> str:
         "rate was not measured separately (one training run each would be needed).",
         "",
     ]
+    effect = record.get("owner_attention_effect")
+    if effect and record["config"].get("owner_attention"):
+        pairs = zip(
+            effect["first_pick_success"]["with"], effect["first_pick_success"]["without"], strict=False
+        )
+        steps = ", ".join(f"{_pct(a)} vs {_pct(b)} after {n:,} env steps" for (n, a), (_, b) in pairs)
+        lines += [
+            "`owner_attention` (beyond the paper: each grasp attends only to the box of the object it lies",
+            "on) was measured on the synthetic grounding task (`python -m benchmarks.synthetic_grounding",
+            "--algos sac --steps 2500 --eval-every 1250 --eval-episodes 100 --no-query-pe",
+            "[--owner-attention]`):",
+            f"first pick right {steps}, with the mask vs without (`{effect['files']['with']}`,",
+            f"`{effect['files']['without']}`).",
+            "",
+        ]
     ev = record.get("evaluation")
     if ev:
         lines += [

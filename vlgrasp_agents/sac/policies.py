@@ -213,6 +213,11 @@ class DiscreteSACPolicy(BasePolicy):
         """Per-grasp features from the online (or target) fusion."""
         assert isinstance(obs, dict), "DiscreteSACPolicy needs Dict observations"
         fusion = self.fusion_target if target else self.fusion
+        extra = (
+            {"box_grasp_map": obs["box_grasp_map"].float()}
+            if getattr(fusion, "owner_attention", False)
+            else {}
+        )
         return fusion(
             obs["box_features"].float(),
             obs["text_feature"].float(),
@@ -221,6 +226,7 @@ class DiscreteSACPolicy(BasePolicy):
             obs["grasps"].float(),
             self.grasp_mask(obs),
             need_weights=need_weights,
+            **extra,
         )
 
     def action_distribution(self, obs: PyTorchObs) -> tuple[th.Tensor, th.Tensor]:

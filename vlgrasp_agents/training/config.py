@@ -60,6 +60,13 @@ class TrainConfig:
     layers: int = field(default=1, metadata={"help": "cross-attention blocks"})
     grasp_hidden: int = field(default=256, metadata={"help": "first hidden size of the query MLP"})
     position_hidden: int = field(default=256, metadata={"help": "hidden size of the key position MLP"})
+    # beyond the paper: on the synthetic grounding task the first pick was right 99% of the time after
+    # 1,250 env steps with the mask and 18% without (benchmarks/results/synthetic_grounding_owner.json,
+    # synthetic_grounding_paper_query_short.json)
+    owner_attention: bool = field(
+        default=True,
+        metadata={"help": "each grasp attends only to the box of its object (off: the paper's fusion)"},
+    )
     net_arch: tuple[int, ...] = field(default=(256,), metadata={"help": "hidden sizes of actor/critic heads"})
     learning_rate: float = field(default=3e-4, metadata={"help": "Adam step size"})
     gamma: float = field(default=0.99, metadata={"help": "discount"})
@@ -150,6 +157,10 @@ class TrainConfig:
         return dataclasses.replace(self, **_coerce(changes))
 
 
+#: Fields added after runs were first written, with the value those runs had: a ``config.json`` without
+#: one resumes as it started, not with today's default.
+FIELDS_ADDED_LATER: dict[str, Any] = {"actor_process": False, "owner_attention": False}
+
 PRESETS: dict[str, dict[str, Any]] = {
     "default": {},
     "paper": {
@@ -163,6 +174,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "learning_starts": 1,
         "train_grasps": 100,
         "eval_grasps": 100,
+        "owner_attention": False,
         "checkpoint_every": 100,
         "validation_every": 250,
     },

@@ -62,7 +62,7 @@ from vlgrasp_agents.training.checkpoint import (
     restore_checkpoint,
     save_checkpoint,
 )
-from vlgrasp_agents.training.config import METHODS, TrainConfig, load_config
+from vlgrasp_agents.training.config import FIELDS_ADDED_LATER, METHODS, TrainConfig, load_config
 from vlgrasp_env.atomic import atomic_path, write_json_atomic
 from vlgrasp_env.wrappers import FixedSizeObservation
 
@@ -137,6 +137,7 @@ def build_model(config: TrainConfig, env: gym.Env[Any, Any], tensorboard: bool =
                 "grasp_hidden": config.grasp_hidden,
                 "position_hidden": config.position_hidden,
                 "mode": method["mode"],
+                "owner_attention": config.owner_attention,
             },
         },
         seed=config.seed,
@@ -667,7 +668,7 @@ def train(
         saved = Path(run_dir) / "config.json"
         if not saved.is_file():
             raise CheckpointError(f"{run_dir} has no config.json: it is not a training run folder")
-        stored = load_config(None, **json.loads(saved.read_text(encoding="utf-8")))
+        stored = load_config(None, **{**FIELDS_ADDED_LATER, **json.loads(saved.read_text(encoding="utf-8"))})
         if isinstance(config, TrainConfig) and config != stored:
             raise ValueError(
                 f"the config differs from the one {run_dir} was started with; resume uses its own"
