@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -66,28 +67,29 @@ def evaluate_policy(
     templates: str = "train",
     checkpoint: str | None = None,
     assets: str | None = None,
+    workers: int = 1,
 ) -> dict[str, Any]:
-    """Evaluate one policy on ``cases``, each split in its own env; per-split and overall summaries."""
-    import gymnasium as gym
+    """Evaluate one policy on ``cases``, each split in its own env; per-split and overall summaries.
 
-    import vlgrasp_env  # noqa: F401  (registers the envs)
-    from vlgrasp_agents.evaluation import EvaluationReport, evaluate
+    With ``workers`` > 1 every worker process builds its own env and policy (same results as one)."""
+    import functools
 
-    policy = make_policy(name, seed, checkpoint)
+    from vlgrasp_agents.evaluation import EvaluationReport, PolicySpec, evaluate, make_eval_env
+
+    policy = make_policy(name, seed, checkpoint)  # bad names and files fail here, before any worker starts
+    spec = PolicySpec(name, seed, (("checkpoint", checkpoint),) if checkpoint else ())
     report = EvaluationReport()
     splits: dict[str, Any] = {}
     for split in SPLITS:
         split_cases = [c for c in cases if _split_of(c) == split]
         if not split_cases:
             continue
-
-        def factory(split: str = split) -> Any:
-            return gym.make("VLGraspClutter-v0", split=split, robot=robot, templates=templates)
-
+        factory = functools.partial(make_eval_env, split=split, robot=robot, templates=templates)
         part = evaluate(
             factory,
-            policy,
+            spec if workers > 1 else policy,
             split_cases,
+            workers=workers,
             runs=runs,
             seed=seed,
             desc=f"{name} {split}",
@@ -112,8 +114,15 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from vlgrasp_env.atomic import write_json_atomic
 
     cases = resolve_cases(args.cases)
+    if args.workers < 1:
+        raise SystemExit(f"vlgrasp: --workers must be >= 1, got {args.workers}")
     options = dict(
-        runs=args.runs, seed=args.seed, robot=args.robot, templates=args.templates, assets=args.assets
+        runs=args.runs,
+        seed=args.seed,
+        robot=args.robot,
+        templates=args.templates,
+        assets=args.assets,
+        workers=args.workers,
     )
     result = evaluate_policy(args.policy, cases, checkpoint=args.checkpoint, **options)
     compared: dict[str, Any] = {}
@@ -225,6 +234,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--assets", default=None, help="folder of the public VLG object set, for the paper's own case files"
     )
     ev.add_argument("--compare", nargs="*", default=None, help="policies to evaluate in the same command")
+    ev.add_argument(
+        "--workers",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="worker processes (default: one per CPU core; the results do not depend on it)",
+    )
     ev.set_defaults(func=_cmd_evaluate)
 
     from vlgrasp_agents.training.config import PRESETS, add_config_arguments

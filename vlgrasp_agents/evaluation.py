@@ -6,8 +6,9 @@ budget (8 for test cases). The motion number is the mean number of grasps over t
 
 from __future__ import annotations
 
+import json
 import os
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -16,6 +17,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from vlgrasp_agents.baselines.base import NativePolicy
+from vlgrasp_env.atomic import write_json_atomic
 
 FrameSink = Callable[[np.ndarray], None]
 StepHook = Callable[[int, dict[str, Any]], None]
@@ -155,9 +157,62 @@ def novel_instruction(
     return fitting[run % len(fitting)].format(keyword)
 
 
+@dataclass(frozen=True)
+class PolicySpec:
+    """A policy by registry name (:mod:`vlgrasp_agents.registry`): what a worker process builds its own
+    copy from. ``options`` are the factory's keyword options as (name, value) pairs."""
+
+    name: str
+    seed: int = 0
+    options: tuple[tuple[str, Any], ...] = ()
+
+    def build(self) -> NativePolicy:
+        from vlgrasp_agents.registry import make_policy
+
+        return make_policy(self.name, self.seed, **dict(self.options))
+
+
+def make_eval_env(**kwargs: Any) -> Any:
+    """``gym.make("VLGraspClutter-v0", **kwargs)``, importable by name (a worker process's env factory)."""
+    import gymnasium as gym
+
+    import vlgrasp_env  # noqa: F401  (registers the envs)
+
+    return gym.make("VLGraspClutter-v0", **kwargs)
+
+
+#: One evaluation episode: (case, run, seed, templates, assets).
+Job = tuple[str, int, int, str, "str | None"]
+
+
+def _run_job(environment: Any, policy: NativePolicy, job: Job) -> EpisodeResult:
+    case, run, seed, templates, assets = job
+    options: dict[str, Any] = {"test_case": case}
+    if assets is not None:
+        options["assets"] = assets
+    if templates == "novel":
+        options["instruction"] = novel_instruction(case, environment.unwrapped.catalog, run, assets)
+    return run_episode(environment, policy, seed, options, case_name=Path(case).stem, run=run)
+
+
+_WORKER: dict[str, Any] = {}
+
+
+def _init_worker(env_factory: Callable[[], Any], spec: PolicySpec) -> None:
+    import torch as th
+
+    th.set_num_threads(1)
+    _WORKER["env"] = env_factory()
+    _WORKER["policy"] = spec.build()
+
+
+def _worker_job(job: Job) -> EpisodeResult:
+    return _run_job(_WORKER["env"], _WORKER["policy"], job)
+
+
 def evaluate(
     env: Any,
-    policy: NativePolicy,
+    policy: NativePolicy | PolicySpec,
     cases: Sequence[str | os.PathLike[str]],
     runs: int = 15,
     seed: int = 0,
@@ -165,35 +220,108 @@ def evaluate(
     desc: str = "evaluate",
     templates: str = "train",
     assets: str | os.PathLike[str] | None = None,
+    workers: int = 1,
+    cache: str | os.PathLike[str] | None = None,
 ) -> EvaluationReport:
     """Run every case ``runs`` times; run r of every case uses seed ``seed + r``.
 
-    ``env`` is an env or a zero-argument factory of one (built here and closed at the end), so the same
-    call can later run in a worker process that builds its own env. ``templates="novel"`` rephrases each
-    arrangement's instruction with a template training never used (same keyword; run r takes the r-th
-    fitting novel template), the paper's language-generalisation test. ``assets`` is the folder of the
-    public VLG object set, for arrangement files that name its URDFs (docs/testcases.md).
+    ``env`` is an env or a zero-argument factory of one (built here and closed at the end). With
+    ``workers`` > 1 the episodes run in that many processes, each building its own env from ``env`` (then a
+    picklable factory, e.g. ``functools.partial(make_eval_env, split="seen")``) and its own policy from a
+    :class:`PolicySpec`. The report is the same for any number of workers: every episode resets the env
+    (a fresh world) and the policy with its own seed, so its outcome depends on (policy, case, seed) only;
+    results are kept in job order. ``cache``: a folder (one per policy and env setting) where each finished
+    episode is written at once, so a killed evaluation resumes without redoing them. ``templates="novel"``
+    rephrases each arrangement's instruction with a template training never used (same keyword; run r takes
+    the r-th fitting novel template), the paper's language-generalisation test. ``assets`` is the folder of
+    the public VLG object set, for arrangement files that name its URDFs (docs/testcases.md).
     """
     if templates not in ("train", "novel"):
         raise ValueError(f"templates {templates!r} is not one of 'train', 'novel'")
-    owned = not hasattr(env, "step") and callable(env)
-    environment = env() if owned else env
-    report = EvaluationReport()
-    jobs: Iterable[tuple[str | os.PathLike[str], int]] = [(c, r) for c in cases for r in range(runs)]
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    if workers > 1 and not isinstance(policy, PolicySpec):
+        raise TypeError("evaluate(workers > 1) builds the policy in each worker: pass a PolicySpec")
+    if workers > 1 and (hasattr(env, "step") or not callable(env)):
+        raise TypeError("evaluate(workers > 1) needs an env factory each worker can call, not an env")
+    folder = None if assets is None else str(assets)
+    jobs: list[Job] = [(str(c), r, seed + r, templates, folder) for c in cases for r in range(runs)]
+    store = None if cache is None else Path(cache)
+    results: dict[int, EpisodeResult] = {}
+    bar = tqdm(total=len(jobs), desc=desc, disable=not progress, unit="run")
+
+    def finished(index: int, result: EpisodeResult) -> None:
+        results[index] = result
+        if store is not None:
+            write_json_atomic(store / _job_file(jobs[index]), asdict(result))
+        bar.update(1)
+
     try:
-        for case, run in tqdm(list(jobs), desc=desc, disable=not progress, unit="run"):
-            options: dict[str, Any] = {"test_case": case}
-            if assets is not None:
-                options["assets"] = str(assets)
-            if templates == "novel":
-                options["instruction"] = novel_instruction(case, environment.unwrapped.catalog, run, assets)
-            report.episodes.append(
-                run_episode(environment, policy, seed + run, options, case_name=Path(case).stem, run=run)
-            )
+        todo = []
+        for index, job in enumerate(jobs):
+            cached = None if store is None else _cached_result(store / _job_file(job))
+            if cached is None:
+                todo.append(index)
+            else:
+                results[index] = cached
+                bar.update(1)
+        if todo and workers == 1:
+            owned = not hasattr(env, "step") and callable(env)
+            environment = env() if owned else env
+            native = policy.build() if isinstance(policy, PolicySpec) else policy
+            try:
+                for index in todo:
+                    finished(index, _run_job(environment, native, jobs[index]))
+            finally:
+                if owned:
+                    environment.close()
+        elif todo:
+            assert isinstance(policy, PolicySpec)
+            _in_workers(env, policy, [(i, jobs[i]) for i in todo], workers, finished)
     finally:
-        if owned:
-            environment.close()
-    return report
+        bar.close()
+    return EvaluationReport([results[i] for i in range(len(jobs))])
+
+
+def _job_file(job: Job) -> str:
+    case, run, seed, templates, _ = job
+    return f"{Path(case).parent.name}-{Path(case).stem}-run{run}-seed{seed}-{templates}.json"
+
+
+def _cached_result(path: Path) -> EpisodeResult | None:
+    """A finished episode written by an earlier (killed) evaluation; None if absent or unreadable."""
+    if not path.is_file():
+        return None
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        data["targets"], data["grasped"] = tuple(data["targets"]), tuple(data["grasped"])
+        return EpisodeResult(**data)
+    except (ValueError, TypeError, KeyError):
+        return None  # half-written files cannot exist (atomic writes); anything else is redone
+
+
+def _in_workers(
+    env_factory: Callable[[], Any],
+    spec: PolicySpec,
+    jobs: list[tuple[int, Job]],
+    workers: int,
+    finished: Callable[[int, EpisodeResult], None],
+) -> None:
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from vlgrasp_agents.common.processes import single_threaded_children, spawn_context
+
+    with single_threaded_children():
+        pool = ProcessPoolExecutor(
+            min(workers, len(jobs)),
+            mp_context=spawn_context(),
+            initializer=_init_worker,
+            initargs=(env_factory, spec),
+        )
+    with pool:
+        futures = {pool.submit(_worker_job, job): index for index, job in jobs}
+        for future in as_completed(futures):
+            finished(futures[future], future.result())
 
 
 def brief_result(result: dict[str, Any]) -> dict[str, Any]:

@@ -87,3 +87,41 @@ def test_empty_report_is_nan_not_an_error() -> None:
 def test_valid_indices_refuses_an_empty_mask() -> None:
     with pytest.raises(ValueError, match="no valid grasp"):
         valid_indices(np.zeros(3, dtype=bool))
+
+
+def test_two_workers_give_the_same_report_as_one() -> None:
+    import functools
+
+    from vlgrasp_agents.evaluation import PolicySpec, make_eval_env
+    from vlgrasp_env.testcases import list_test_cases
+
+    cases = list_test_cases("seen")[:1]
+    factory = functools.partial(make_eval_env, split="seen")
+    spec = PolicySpec("random", seed=3)
+    one = evaluate(factory, spec, cases, runs=2, progress=False)
+    two = evaluate(factory, spec, cases, runs=2, progress=False, workers=2)
+    assert [e.case for e in one.episodes] == [c.stem for c in cases for _ in range(2)]
+    assert one.to_json() == two.to_json()
+
+
+def test_workers_need_a_policy_spec_and_an_env_factory() -> None:
+    with pytest.raises(TypeError, match="PolicySpec"):
+        evaluate(lambda: None, RandomPolicy(0), ["x.txt"], runs=1, progress=False, workers=2)
+    with pytest.raises(ValueError, match="workers"):
+        evaluate(lambda: None, RandomPolicy(0), ["x.txt"], runs=1, progress=False, workers=0)
+
+
+def test_a_cached_evaluation_resumes_without_redoing_finished_episodes(tmp_path: Any) -> None:
+    cases = ["seen/a.txt", "seen/b.txt"]
+    first = evaluate(ScriptedEnv(), RandomPolicy(1), cases, runs=3, progress=False, cache=tmp_path)
+    assert len(list(tmp_path.glob("*.json"))) == 6
+
+    class MustNotAct(RandomPolicy):
+        def act(self, observation: dict[str, Any], action_mask: np.ndarray) -> int:
+            raise AssertionError("a cached episode was run again")
+
+    (tmp_path / "seen-b-run2-seed2-train.json").unlink()  # as if killed before the last episode
+    again = evaluate(ScriptedEnv(), RandomPolicy(1), cases, runs=3, progress=False, cache=tmp_path)
+    assert again.to_json() == first.to_json()
+    cached = evaluate(ScriptedEnv(), MustNotAct(1), cases, runs=3, progress=False, cache=tmp_path)
+    assert cached.to_json() == first.to_json()

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import multiprocessing
 import multiprocessing.connection
-import os
 import queue
 import threading
 import time
@@ -35,6 +34,7 @@ import numpy as np
 import torch as th
 
 from vlgrasp_agents.common.masks import sample_valid_indices
+from vlgrasp_agents.common.processes import single_threaded_children, spawn_context
 from vlgrasp_agents.encoders.base import VisionLanguageEncoder
 from vlgrasp_agents.training.config import TrainConfig
 
@@ -44,9 +44,6 @@ WAIT_TIMEOUT_S = 900.0
 CHILD_TIMEOUT_S = 3600.0
 #: Mixed into the actor's per-episode generator seed, so it never equals another generator of the run.
 ACTOR_RNG_TAG = 0x5AC7
-
-#: Thread-count variables of the native thread pools, set to 1 for the children.
-SINGLE_THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 #: Policy weights as plain numpy arrays: the parts acting needs (the online fusion and the actor head).
 Weights = dict[str, dict[str, np.ndarray]]
@@ -79,25 +76,14 @@ class Worker:
     """Parent-side handle of one child process: start, send, bounded receive, close."""
 
     def __init__(self, name: str, target: Callable[..., None], *args: Any) -> None:
-        context = multiprocessing.get_context("spawn")
+        context = spawn_context()
         self.name = name
         self.conn, child = context.Pipe(duplex=True)
         self.process = context.Process(
             target=_child_entry, args=(target, child, *args), name=f"vlgrasp-{name}", daemon=True
         )
-        # one thread per child for every native pool too (OpenBLAS, OpenMP): read when the spawned child
-        # imports numpy and torch, so set while it starts; their idle threads spin-wait and steal the core
-        # the other process needs
-        saved = {key: os.environ.get(key) for key in SINGLE_THREAD_ENV}
-        os.environ.update(dict.fromkeys(SINGLE_THREAD_ENV, "1"))
-        try:
+        with single_threaded_children():
             self.process.start()
-        finally:
-            for key, value in saved.items():
-                if value is None:
-                    os.environ.pop(key, None)
-                else:
-                    os.environ[key] = value
         child.close()  # only the child holds its end now: its death reads as EOF here
 
     def send(self, message: tuple[Any, ...]) -> None:

@@ -1,0 +1,346 @@
+"""The paper's Table I, every row evaluated here the same way, in worker processes; missing rows say why.
+
+    python -m benchmarks.table1                       # every row that has a policy, all CPU cores
+    python -m benchmarks.table1 --rows ours,clip-grounding --workers 2
+    python -m benchmarks.table1 --checkpoints DIR     # trained rows from DIR/<file> (see ROWS)
+    python -m benchmarks.table1 --train               # train the rows that have a recipe and no file
+
+Counting is the paper's: 10 seen + 5 unseen arrangements x 15 runs (run r uses seed r), task success = a
+target grasped within 8 grasps, motion number = the mean grasps of the successful runs, with 95% Wilson
+intervals; the paper's own numbers stand beside ours. "Ours" is the shipped agent unless
+``--checkpoints`` holds ``ours.pt``; the novel-template comparison (the paper's Fig. 5) re-runs Ours on the
+seen arrangements with templates training never used.
+
+Every episode is a job (row, case, run); jobs run in a process pool (``--workers``, default all cores) and
+each finished one is cached under ``--cache`` at once, so a killed run resumes without redoing any, and
+the results do not depend on the number of workers (every episode resets the env and the policy with its
+own seed). A row whose policy file is missing is reported as missing, with the file it needs and how to
+make it, never silently dropped. Results: ``benchmarks/results/table1.json`` (strict JSON) and
+``docs/table1.md`` (generated).
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import json
+import os
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from benchmarks.common import write_result
+from vlgrasp_agents.evaluation import EvaluationReport, PolicySpec, evaluate, make_eval_env
+from vlgrasp_env.atomic import write_text_atomic
+from vlgrasp_env.testcases import list_test_cases
+
+ROOT = Path(__file__).resolve().parent.parent
+DOC = ROOT / "docs" / "table1.md"
+SPLITS = ("seen", "unseen")
+RATIO_BAR = 1.25
+WALL_BAR_MIN = 10.0
+
+
+@dataclass(frozen=True)
+class Row:
+    """One row: which registered policy, which trained file it needs (None: none), the paper's numbers."""
+
+    key: str
+    name: str
+    policy: str
+    file: str | None = None
+    #: split -> (success %, motion number); None where the paper has no such row
+    paper: dict[str, tuple[float, float | None]] | None = None
+    #: ``vlgrasp train`` flags that train this row with the schedule of Ours (None: no recipe yet)
+    recipe: tuple[str, ...] | None = None
+    env: dict[str, Any] = field(default_factory=dict)
+    note: str = ""
+
+
+ROWS: tuple[Row, ...] = (
+    Row(
+        "cliport-grasp",
+        "CLIPORT-Grasp",
+        "vlg",
+        "cliport_grasp.pt",
+        {"seen": (0.0, None), "unseen": (0.0, None)},
+        note="pixel-wise top-down affordance learned from scratch; no implementation here yet",
+    ),
+    Row(
+        "clip-grounding",
+        "CLIP Grounding",
+        "clip-grounding",
+        None,
+        {"seen": (59.3, 4.80), "unseen": (64.0, 4.15)},
+    ),
+    Row(
+        "raw-image",
+        "Raw Image",
+        "vlg",
+        "raw_image.pt",
+        {"seen": (48.1, 4.35), "unseen": (45.3, 5.37)},
+        env={"crop_source": "image"},
+        note="needs training with crop_source='image', which vlgrasp train does not offer yet",
+    ),
+    Row(
+        "raw-image-grids",
+        "Raw Image Grids",
+        "vlg",
+        "raw_image_grids.pt",
+        {"seen": (60.7, 4.35), "unseen": (70.7, 3.49)},
+        env={"crop_source": "grid"},
+        note="needs training with crop_source='grid', which vlgrasp train does not offer yet",
+    ),
+    Row("ours", "Ours", "vlg", "ours.pt", {"seen": (74.3, 4.11), "unseen": (78.7, 3.98)}, recipe=()),
+    Row(
+        "ours-prior",
+        "Ours w/ CLIP-guided loss",
+        "vlg",
+        "ours_prior.pt",
+        {"seen": (77.3, 3.74), "unseen": (74.7, 3.65)},
+        recipe=("--method", "vlg-prior"),
+    ),
+    Row(
+        "position-key", "Ours, position as key", "vlg", "position_key.pt", recipe=("--method", "position-key")
+    ),
+    Row("film", "Ours, FiLM", "vlg", "film.pt", recipe=("--method", "film")),
+    Row(
+        "no-pretrain",
+        "Ours w/o encoder pretraining",
+        "vlg",
+        "no_pretrain.pt",
+        note="needs an encoder trained with the policy from random weights; not offered yet",
+    ),
+    Row(
+        "single-modal",
+        "Ours w/ single-modal encoders",
+        "vlg",
+        "single_modal.pt",
+        note="needs an image tower never aligned to the text tower; not offered yet",
+    ),
+    Row(
+        "supervised",
+        "Supervised (behaviour cloning)",
+        "vlg",
+        "supervised.pt",
+        note="needs behaviour cloning on oracle sequences; not offered yet",
+    ),
+    Row("random", "Random valid grasp (beyond the paper)", "random"),
+)
+BY_KEY = {row.key: row for row in ROWS}
+
+
+def _load_average() -> float | None:
+    try:
+        return round(os.getloadavg()[0], 2)
+    except OSError:
+        return None
+
+
+def row_policy(row: Row, checkpoints: Path | None) -> tuple[PolicySpec | None, str | None, str]:
+    """(spec, file used, why missing) for a row: the shipped agent stands in for a missing ``ours.pt``."""
+    if row.file is None:
+        return PolicySpec(row.policy), None, ""
+    if checkpoints is not None and (checkpoints / row.file).is_file():
+        path = str(checkpoints / row.file)
+        return PolicySpec(row.policy, options=(("checkpoint", path),)), path, ""
+    if row.key == "ours":
+        return PolicySpec("vlg"), "shipped agent (vlgrasp_agents/agents/vlg_default.pt)", ""
+    where = f"{checkpoints}/{row.file}" if checkpoints is not None else f"--checkpoints DIR with {row.file}"
+    how = (
+        f"train it with `python -m benchmarks.table1 --train --rows {row.key}`"
+        if row.recipe is not None
+        else row.note
+    )
+    return None, None, f"no policy file ({where}); {how}"
+
+
+def evaluate_row(
+    row: Row, spec: PolicySpec, runs: int, workers: int, cache: Path, templates: str = "train"
+) -> dict[str, Any]:
+    """Both splits of one row (or the seen split only with novel templates), timed, with the load."""
+    start, load_start = time.perf_counter(), _load_average()
+    splits: dict[str, Any] = {}
+    per_case: dict[str, Any] = {}
+    for split in SPLITS if templates == "train" else ("seen",):
+        cases = list_test_cases(split)
+        factory = functools.partial(make_eval_env, split=split, templates=templates, **row.env)
+        report: EvaluationReport = evaluate(
+            factory,
+            spec,
+            cases,
+            runs=runs,
+            workers=workers,
+            desc=f"{row.key} {split}" + ("" if templates == "train" else " novel"),
+            templates=templates,
+            cache=cache / row.key / templates / split,
+        )
+        summary = report.summary()
+        per_case.update({f"{split}/{k}": v for k, v in summary.pop("per_case").items()})
+        splits[split] = summary
+    return {
+        "splits": splits,
+        "per_case": per_case,
+        "wall_s": round(time.perf_counter() - start, 1),
+        "episodes": sum(s["episodes"] for s in splits.values()),
+        "workers": workers,
+        "load_average_start": load_start,
+        "load_average_end": _load_average(),
+    }
+
+
+def train_row(row: Row, checkpoints: Path, runs_dir: Path) -> Path:
+    """Train one row with its recipe (resumable) and put its chosen policy at ``checkpoints/row.file``."""
+    import shutil
+
+    from vlgrasp_agents.training import train
+    from vlgrasp_agents.training.config import load_config
+
+    assert row.recipe is not None and row.file is not None
+    overrides = dict(zip(row.recipe[::2], row.recipe[1::2], strict=True))
+    config = load_config("default", **{k.lstrip("-").replace("-", "_"): v for k, v in overrides.items()})
+    run_dir = runs_dir / row.key
+    resume = (run_dir / "checkpoint.pt").is_file()
+    if not (run_dir / "summary.json").is_file():
+        train(None if resume else config, run_dir, resume=resume)
+    checkpoints.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(run_dir / "best_policy.pt", checkpoints / row.file)
+    return run_dir
+
+
+def ratio(ours: float | None, theirs: float | None) -> float | None:
+    return None if ours is None or not theirs else round(ours / theirs, 4)
+
+
+def render_markdown(result: dict[str, Any]) -> str:
+    """``docs/table1.md``: the table, the missing rows and the counting, from the results file."""
+
+    def pct(value: float | None) -> str:
+        return "-" if value is None else f"{100 * value:.1f}"
+
+    def num(value: float | None) -> str:
+        return "-" if value is None else f"{value:.2f}"
+
+    lines = [
+        "# Table I, reproduced",
+        "",
+        "Generated by `python -m benchmarks.table1` from `benchmarks/results/table1.json`; do not edit.",
+        f"{result['runs']} runs per arrangement (run r uses seed r), 10 seen and 5 unseen arrangements; task",
+        "success = a target grasped within 8 grasps (95% Wilson interval), motions = mean grasps of the",
+        "successful runs. The paper's numbers (its objects, grasp network and CLIP encoder) are in brackets.",
+        "",
+        "| method | success seen | success unseen | motions seen | motions unseen | wall (min) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for key, row in result["rows"].items():
+        paper = BY_KEY[key].paper or {}
+        if row.get("missing"):
+            continue
+        cells = []
+        for split in SPLITS:
+            s = row["splits"][split]
+            low, high = s["success_ci95"]
+            ref = paper.get(split)
+            cells.append(
+                f"{pct(s['success_rate'])} ({pct(low)}-{pct(high)})" + (f" [{ref[0]:.1f}]" if ref else "")
+            )
+        for split in SPLITS:
+            ref = paper.get(split)
+            ref_m = f" [{ref[1]:.2f}]" if ref and ref[1] is not None else ""
+            cells.append(num(row["splits"][split]["motion_number"]) + ref_m)
+        lines.append(f"| {row['name']} | " + " | ".join(cells) + f" | {row['wall_s'] / 60:.1f} |")
+    novel = result.get("novel_templates")
+    if novel:
+        seen = novel["splits"]["seen"]
+        lines += [
+            "",
+            f"Ours on the seen arrangements with templates training never used (the paper's Fig. 5): success "
+            f"{pct(seen['success_rate'])}%, motions {num(seen['motion_number'])}.",
+        ]
+    missing = [(r["name"], r["missing"]) for r in result["rows"].values() if r.get("missing")]
+    if missing:
+        lines += ["", "## Rows without a policy yet", ""]
+        lines += [f"- **{name}**: {why}" for name, why in missing]
+    lines += ["", "## Ratios and bars", ""]
+    for split, value in result.get("ours_over_clip_grounding", {}).items():
+        lines.append(f"- Ours / CLIP Grounding success, {split}: {value} (bar >= {RATIO_BAR})")
+    lines.append(
+        f"- evaluation wall time per row (both splits, {result['workers']} workers): "
+        f"bar <= {WALL_BAR_MIN} min"
+    )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--rows", default=",".join(BY_KEY), help=f"comma-separated subset of {', '.join(BY_KEY)}"
+    )
+    parser.add_argument("--runs", type=int, default=15, help="runs per arrangement (paper: 15)")
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="worker processes")
+    parser.add_argument("--checkpoints", type=Path, default=None, help="folder of trained policy files")
+    parser.add_argument(
+        "--cache", type=Path, default=ROOT / "runs" / "table1-cache", help="per-episode cache"
+    )
+    parser.add_argument("--train", action="store_true", help="train rows that have a recipe and no file")
+    parser.add_argument("--train-dir", type=Path, default=ROOT / "runs" / "table1-train")
+    parser.add_argument("--no-novel", action="store_true", help="skip the novel-template run of Ours")
+    parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    args = parser.parse_args(argv)
+    keys = [k.strip() for k in args.rows.split(",") if k.strip()]
+    unknown = [k for k in keys if k not in BY_KEY]
+    if unknown:
+        parser.error(f"--rows: unknown {unknown}; valid: {', '.join(BY_KEY)}")
+    if args.runs < 1 or args.workers < 1:
+        parser.error("--runs and --workers must be >= 1")
+    if args.train:
+        checkpoints = args.checkpoints or args.train_dir / "policies"
+        for key in keys:
+            row = BY_KEY[key]
+            if row.recipe is not None and row.key != "ours" and row.file is not None:
+                if not (checkpoints / row.file).is_file():
+                    train_row(row, checkpoints, args.train_dir)
+        args.checkpoints = checkpoints
+    result: dict[str, Any] = {
+        "benchmark": "table1",
+        "runs": args.runs,
+        "workers": args.workers,
+        "cpu_count": os.cpu_count(),
+        "rows": {},
+    }
+    for key in keys:
+        row = BY_KEY[key]
+        spec, used, missing = row_policy(row, args.checkpoints)
+        entry: dict[str, Any] = {"name": row.name, "policy_file": used}
+        if spec is None:
+            entry["missing"] = missing
+            print(f"{row.name}: missing ({missing})", file=sys.stderr)
+        else:
+            entry.update(evaluate_row(row, spec, args.runs, args.workers, args.cache))
+        result["rows"][key] = entry
+    ours, clip = result["rows"].get("ours", {}), result["rows"].get("clip-grounding", {})
+    if "splits" in ours and "splits" in clip:
+        result["ours_over_clip_grounding"] = {
+            s: ratio(ours["splits"][s]["success_rate"], clip["splits"][s]["success_rate"]) for s in SPLITS
+        }
+    if "splits" in ours and not args.no_novel:
+        spec, _, _ = row_policy(BY_KEY["ours"], args.checkpoints)
+        assert spec is not None
+        result["novel_templates"] = evaluate_row(
+            BY_KEY["ours"], spec, args.runs, args.workers, args.cache, "novel"
+        )
+    path = write_result("table1", result)
+    write_text_atomic(DOC, render_markdown(result))
+    if args.json:
+        print(json.dumps(result, sort_keys=True))
+    else:
+        print(render_markdown(result))
+        print(f"written to {path} and {DOC}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
