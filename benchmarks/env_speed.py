@@ -79,7 +79,7 @@ def render_costs(repeats: int = 7) -> dict[str, Any]:
         times = []
         for _ in range(repeats):
             t = time.perf_counter()
-            cam.render(camera, env.sim.client)
+            cam.render(camera, env.sim)
             times.append(time.perf_counter() - t)
         out[f"{camera.name}_{camera.width}x{camera.height}_ms"] = round(1000 * float(np.median(times)), 1)
     cloud = env._cloud

@@ -30,7 +30,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
 from tqdm import tqdm
 
 from benchmarks.common import publish
@@ -72,7 +71,7 @@ class Bench:
     def __init__(self, catalog: ObjectCatalog, seed: int, extra_samples: int | None = None) -> None:
         self.sim = Sim()
         self.scene = Scene(self.sim, catalog)
-        self.robot = FloatingGripper(self.sim.client)
+        self.robot = FloatingGripper(self.sim)
         self.robot.reset()
         self.cameras = [cam.top_down_camera(DEFAULT_WORKSPACE), *cam.oblique_cameras(DEFAULT_WORKSPACE)]
         options = {} if extra_samples is None else {"extra_samples": extra_samples}
@@ -82,7 +81,7 @@ class Bench:
         self.rng = np.random.default_rng(seed)
 
     def observe(self) -> tuple[PointCloud, cam.CameraImage]:
-        images = [cam.render(c, self.sim.client, rgb=False) for c in self.cameras]
+        images = [cam.render(c, self.sim, rgb=False) for c in self.cameras]
         cloud = cam.point_cloud_from_images(images, DEFAULT_WORKSPACE, only_bodies=self.scene.bodies)
         return cloud, images[0]
 
@@ -95,7 +94,7 @@ class Bench:
 
     def attempt(self, grasps: GraspSet, k: int, state: int) -> int | None:
         """Execute grasp k from the saved state; the body it lifted (or None)."""
-        pb.restoreState(stateId=state, physicsClientId=self.sim.client)
+        self.sim.restore(state)
         outcome = self.robot.execute_grasp(
             grasps.positions[k], grasps.quaternions[k], float(grasps.widths[k]), self.scene.bodies
         )
@@ -119,10 +118,10 @@ def run_singles(bench: Bench, names: Sequence[str], poses: int, tally: Tally, pr
             tally.no_candidates.append(name)
             tally.per_object.setdefault(name, []).append(False)
             continue
-        state = pb.saveState(physicsClientId=bench.sim.client)
+        state = bench.sim.save()
         hits = [bench.attempt(grasps, k, state) == obj.body for k in range(min(TOP_K, len(grasps)))]
-        pb.restoreState(stateId=state, physicsClientId=bench.sim.client)
-        pb.removeState(state, physicsClientId=bench.sim.client)
+        bench.sim.restore(state)
+        bench.sim.discard(state)
         tally.top1.append(hits[0])
         tally.top10.append(float(np.mean(hits + [False] * (TOP_K - len(hits)))))
         tally.per_object.setdefault(name, []).append(hits[0])
@@ -200,14 +199,14 @@ def run_clutter(
             if obj is not None:
                 tally.missed.append(obj.name)
         if len(grasps):
-            state = pb.saveState(physicsClientId=bench.sim.client)
+            state = bench.sim.save()
             for k in range(min(TOP_K, len(grasps))):
                 lifted = bench.attempt(grasps, k, state) is not None
                 if k == 0:
                     top1.append(lifted)
                 tally.clutter_by_score.append((float(grasps.scores[k]), lifted))
-            pb.restoreState(stateId=state, physicsClientId=bench.sim.client)
-            pb.removeState(state, physicsClientId=bench.sim.client)
+            bench.sim.restore(state)
+            bench.sim.discard(state)
         else:
             top1.append(False)
     return coverage, top1
@@ -252,7 +251,7 @@ def draw_candidates(bench: Bench, grasps: GraspSet, path: Path, size: int = 672)
     from scipy.spatial.transform import Rotation
 
     camera = cam.top_down_camera(DEFAULT_WORKSPACE, size=size)
-    image = np.ascontiguousarray(cam.render(camera, bench.sim.client).rgb.copy())
+    image = np.ascontiguousarray(cam.render(camera, bench.sim).rgb.copy())
     rot = Rotation.from_quat(grasps.quaternions).as_matrix() if len(grasps) else np.zeros((0, 3, 3))
     for k in range(len(grasps) - 1, -1, -1):  # best last, so it is on top
         x, y = rot[k][:, 0], rot[k][:, 1]
@@ -294,24 +293,25 @@ def draw_grasp_frame(path: Path, size: int = 520) -> None:
 
     from vlgrasp_env.robots.robotiq import Robotiq2F85
 
-    client = pb.connect(pb.DIRECT)
+    sim = Sim()
     try:
-        gripper = Robotiq2F85(client, (0.0, 0.0, 0.0))
+        bullet = sim.bullet
+        gripper = Robotiq2F85(sim, (0.0, 0.0, 0.0))
         width = 0.04
         angle = gripper.angle_for_gap(width)
         depth = gripper.pad_depth(angle)
         # grasp frame at the origin with a top-down approach (z down); the base sits depth above it
-        quat = pb.getQuaternionFromEuler((np.pi, 0.0, 0.0))
-        pb.resetBasePositionAndOrientation(gripper.body, (0.0, 0.0, depth), quat, physicsClientId=client)
+        quat = bullet.getQuaternionFromEuler((np.pi, 0.0, 0.0))
+        bullet.resetBasePositionAndOrientation(gripper.body, (0.0, 0.0, depth), quat)
         gripper.set_opening_angle(angle)
-        box = pb.createVisualShape(
-            pb.GEOM_BOX, halfExtents=(width / 2, 0.015, 0.03), rgbaColor=(0.9, 0.7, 0.2, 1)
+        box = bullet.createVisualShape(
+            bullet.GEOM_BOX, halfExtents=(width / 2, 0.015, 0.03), rgbaColor=(0.9, 0.7, 0.2, 1)
         )
-        pb.createMultiBody(0, -1, box, (0.0, 0.0, 0.0), physicsClientId=client)
+        bullet.createMultiBody(0, -1, box, (0.0, 0.0, 0.0))
         camera = cam.Camera(
             size, size, 40.0, eye=(0.1, -0.3, 0.16), target=(0.0, 0.0, 0.06), near=0.05, far=2.0
         )
-        image = np.ascontiguousarray(cam.render(camera, client).rgb.copy())
+        image = np.ascontiguousarray(cam.render(camera, sim).rgb.copy())
         origin = np.zeros(3)
         axes = {
             "x: closing": (np.array([1.0, 0.0, 0.0]), (230, 40, 40)),
@@ -339,7 +339,7 @@ def draw_grasp_frame(path: Path, size: int = 520) -> None:
         )
         iio.imwrite(path, image)
     finally:
-        pb.disconnect(client)
+        sim.close()
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -16,7 +16,6 @@ import time
 from collections.abc import Sequence
 
 import numpy as np
-import pybullet as pb
 from tqdm import tqdm
 
 from benchmarks.common import publish
@@ -48,7 +47,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     names = catalog.names("seen")
     sim = Sim()
     scene = Scene(sim, catalog)
-    floating, arm = FloatingGripper(sim.client), UR5eGripper(sim.client)
+    floating, arm = FloatingGripper(sim), UR5eGripper(sim)
     floating.reset()
     arm.reset()
     cameras = [cam.top_down_camera(DEFAULT_WORKSPACE), *cam.oblique_cameras(DEFAULT_WORKSPACE)]
@@ -65,20 +64,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         (scene.drop_cluttered if clutter else scene.drop_scattered)(chosen, rng)
         scene.remove_fallen()
         scene_index += 1
-        images = [cam.render(c, sim.client, rgb=False) for c in cameras]
+        images = [cam.render(c, sim, rgb=False) for c in cameras]
         cloud = cam.point_cloud_from_images(images, DEFAULT_WORKSPACE, only_bodies=scene.bodies)
         grasps = proposer.propose(cloud, DEFAULT_WORKSPACE, rng)
         if len(grasps) == 0:
             continue
         pool = min(20, len(grasps))
         picks = [0, *rng.choice(np.arange(1, pool), size=min(GRASPS_PER_SCENE - 1, pool - 1), replace=False)]
-        state = pb.saveState(physicsClientId=sim.client)
+        state = sim.save()
         for k in picks:
             if len(records) >= args.grasps:
                 break
             outcome = {}
             for name, robot in (("floating", floating), ("ur5e", arm)):
-                pb.restoreState(stateId=state, physicsClientId=sim.client)
+                sim.restore(state)
                 t0 = time.perf_counter()
                 result = robot.execute_grasp(
                     grasps.positions[k], grasps.quaternions[k], float(grasps.widths[k]), scene.bodies
@@ -100,8 +99,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 }
             )
             bar.update(1)
-        pb.restoreState(stateId=state, physicsClientId=sim.client)
-        pb.removeState(state, physicsClientId=sim.client)
+        sim.restore(state)
+        sim.discard(state)
     bar.close()
     agree = [r["floating"] == r["ur5e"] for r in records]
     disagreements: dict[str, int] = {}

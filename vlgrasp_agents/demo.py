@@ -152,7 +152,7 @@ class _Recorder:
 
     def frame(self, status: str) -> None:
         assert self.view is not None, "frames start at reset"
-        scene = cam.render(self.camera, self.base.sim.client).rgb.copy()
+        scene = cam.render(self.camera, self.base.sim).rgb.copy()
         self.frames.append(compose(scene, self.view, self.instruction, status))
 
     def reset(self, seed: int | None = None) -> None:

@@ -18,13 +18,17 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pybullet as pb
 from numpy.typing import NDArray
 
 from vlgrasp_env.grasping.base import PointCloud
+from vlgrasp_env.sim.bullet import bullet_math
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
+
+if TYPE_CHECKING:
+    from vlgrasp_env.sim import Sim
 
 
 @dataclass(frozen=True)
@@ -57,8 +61,10 @@ class Camera:
         forward = np.subtract(self.target, self.eye)
         if np.linalg.norm(forward) < 1e-9 or np.linalg.norm(np.cross(forward, self.up)) < 1e-9:
             raise ValueError(f"Camera {self.name!r}: eye, target and up must not be collinear")
-        view = pb.computeViewMatrix(self.eye, self.target, self.up)
-        proj = pb.computeProjectionMatrixFOV(self.fov_deg, self.width / self.height, self.near, self.far)
+        view = bullet_math.computeViewMatrix(self.eye, self.target, self.up)
+        proj = bullet_math.computeProjectionMatrixFOV(
+            self.fov_deg, self.width / self.height, self.near, self.far
+        )
         object.__setattr__(self, "_view", tuple(view))
         object.__setattr__(self, "_proj", tuple(proj))
 
@@ -116,16 +122,16 @@ def depth_buffer_to_metric(buffer: NDArray[np.floating], near: float, far: float
     return (far * near / (far - (far - near) * buf)).astype(np.float32)
 
 
-def render(camera: Camera, client: int, rgb: bool = True) -> CameraImage:
-    """Render ``camera`` in PyBullet ``client`` with TinyRenderer (no shadows, no GUI preview)."""
-    _, _, colour, depth_buffer, seg = pb.getCameraImage(
+def render(camera: Camera, sim: Sim, rgb: bool = True) -> CameraImage:
+    """Render ``camera`` in ``sim`` with TinyRenderer (no shadows, no GUI preview)."""
+    bullet = sim.bullet
+    _, _, colour, depth_buffer, seg = bullet.getCameraImage(
         camera.width,
         camera.height,
         viewMatrix=camera.view_matrix,
         projectionMatrix=camera.projection_matrix,
-        renderer=pb.ER_TINY_RENDERER,
+        renderer=bullet.ER_TINY_RENDERER,
         shadow=0,
-        physicsClientId=client,
     )
     shape = (camera.height, camera.width)
     colour_arr = np.asarray(colour, dtype=np.uint8).reshape(*shape, 4)[..., :3]
@@ -195,13 +201,13 @@ def point_cloud_from_images(
 
 def fused_point_cloud(
     cameras: Sequence[Camera],
-    client: int,
+    sim: Sim,
     workspace: Workspace = DEFAULT_WORKSPACE,
     exclude_bodies: Collection[int] = (),
     only_bodies: Collection[int] | None = None,
 ) -> PointCloud:
     """Render ``cameras`` and fuse them (see :func:`point_cloud_from_images`; table points removed)."""
-    images = [render(camera, client, rgb=False) for camera in cameras]
+    images = [render(camera, sim, rgb=False) for camera in cameras]
     return point_cloud_from_images(images, workspace, exclude_bodies, only_bodies=only_bodies)
 
 

@@ -199,7 +199,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         from vlgrasp_env.robots import make_robot
 
         with self.sim.no_rendering():
-            self.robot = make_robot(self.robot_kind, self.sim.client)
+            self.robot = make_robot(self.robot_kind, self.sim)
             self.robot.reset()
 
     # -- reset ----------------------------------------------------------------------------------------
@@ -394,8 +394,8 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     def _observe(self) -> None:
         assert self.scene is not None
         bodies = self.scene.bodies
-        top = cam.render(self.top_camera, self.sim.client)
-        others = [cam.render(c, self.sim.client, rgb=False) for c in self.cloud_cameras[1:]]
+        top = cam.render(self.top_camera, self.sim)
+        others = [cam.render(c, self.sim, rgb=False) for c in self.cloud_cameras[1:]]
         cloud = cam.point_cloud_from_images([top, *others], self.workspace, only_bodies=bodies)
         grasps = self.proposer.propose(cloud, self.workspace, self.np_random) if len(cloud) else GraspSet()
         if len(grasps) > self.max_grasp_candidates:
@@ -484,9 +484,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         scene = self.scene
         g = self._grasps
         t0 = time.perf_counter()
-        before = {
-            obj.body: np.array(Pose.from_body(obj.body, self.sim.client).position) for obj in scene.objects
-        }
+        before = {obj.body: np.array(Pose.from_body(obj.body, self.sim).position) for obj in scene.objects}
         self.robot.on_phase = self.phase_hook
         outcome = self.robot.execute_grasp(
             g.positions[index], g.quaternions[index], float(g.widths[index]), scene.bodies
@@ -561,7 +559,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
             return None
         if self.scene is None:
             return np.zeros((self.frame_camera.height, self.frame_camera.width, 3), dtype=np.uint8)
-        frame = cam.render(self.frame_camera, self.sim.client).rgb.copy()
+        frame = cam.render(self.frame_camera, self.sim).rgb.copy()
         text = self._episode.instruction if self._episode is not None else ""
         return write_caption(frame, text)
 
@@ -602,7 +600,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     def body_position(self, body: int) -> NDArray[np.float64]:
         """World position of a body (the oracle uses the targets' true positions)."""
         self._require_open("body_position()")
-        return np.array(Pose.from_body(body, self.sim.client).position)
+        return np.array(Pose.from_body(body, self.sim).position)
 
     @property
     def top_view(self) -> NDArray[np.uint8]:

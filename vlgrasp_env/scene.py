@@ -14,10 +14,10 @@ from pathlib import Path
 from typing import Protocol
 
 import numpy as np
-import pybullet as pb
 from numpy.typing import NDArray
 
 from vlgrasp_env.sim import Sim, SimClosedError
+from vlgrasp_env.sim.bullet import bullet_math
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
 #: Table top at z = 0 (the workspace's floor); the table reaches past the workspace on every side.
@@ -64,13 +64,13 @@ class Pose:
 
     @property
     def quaternion(self) -> tuple[float, float, float, float]:
-        q = pb.getQuaternionFromEuler((self.roll, self.pitch, self.yaw))
+        q = bullet_math.getQuaternionFromEuler((self.roll, self.pitch, self.yaw))
         return (q[0], q[1], q[2], q[3])
 
     @staticmethod
-    def from_body(body: int, client: int) -> Pose:
-        pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=client)
-        roll, pitch, yaw = pb.getEulerFromQuaternion(orn)
+    def from_body(body: int, sim: Sim) -> Pose:
+        pos, orn = sim.bullet.getBasePositionAndOrientation(body)
+        roll, pitch, yaw = bullet_math.getEulerFromQuaternion(orn)
         return Pose(pos[0], pos[1], pos[2], roll, pitch, yaw)
 
 
@@ -103,18 +103,14 @@ class Scene:
 
     # -- static world ---------------------------------------------------------------------------------
     def build_static(self) -> None:
-        c = self.sim.client
-        floor = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c)
-        self.plane = self.sim.add(
-            "plane", pb.createMultiBody(0, floor, -1, (0, 0, FLOOR_Z), physicsClientId=c)
-        )
-        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS, physicsClientId=c)
-        vis = pb.createVisualShape(
-            pb.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS, rgbaColor=TABLE_RGBA, physicsClientId=c
-        )
-        table = pb.createMultiBody(0, col, vis, TABLE_CENTRE, useMaximalCoordinates=True, physicsClientId=c)
+        bullet = self.sim.bullet
+        floor = bullet.createCollisionShape(bullet.GEOM_PLANE)
+        self.plane = self.sim.add("plane", bullet.createMultiBody(0, floor, -1, (0, 0, FLOOR_Z)))
+        col = bullet.createCollisionShape(bullet.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS)
+        vis = bullet.createVisualShape(bullet.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS, rgbaColor=TABLE_RGBA)
+        table = bullet.createMultiBody(0, col, vis, TABLE_CENTRE, useMaximalCoordinates=True)
         self.table = self.sim.add("table", table)
-        pb.changeDynamics(self.table, -1, lateralFriction=0.8, physicsClientId=c)
+        bullet.changeDynamics(self.table, -1, lateralFriction=0.8)
 
     @property
     def static_bodies(self) -> tuple[int, int]:
@@ -160,7 +156,7 @@ class Scene:
         self._counter = 0
 
     def poses(self) -> list[tuple[str, Pose]]:
-        return [(obj.name, Pose.from_body(obj.body, self.sim.client)) for obj in self.objects]
+        return [(obj.name, Pose.from_body(obj.body, self.sim)) for obj in self.objects]
 
     # -- settling -------------------------------------------------------------------------------------
     def settle(
@@ -194,12 +190,12 @@ class Scene:
         return SettleResult(steps, settled)
 
     def _still(self, body: int, linear_tol: float, angular_tol: float) -> bool:
-        lin, ang = pb.getBaseVelocity(body, physicsClientId=self.sim.client)
+        lin, ang = self.sim.bullet.getBaseVelocity(body)
         return math.hypot(*lin) < linear_tol and math.hypot(*ang) < angular_tol
 
     def off_table(self, obj: SceneObject, margin: float = 0.0) -> bool:
         """True when the object's base left the workspace's x/y box or fell below the table top."""
-        pos, _ = pb.getBasePositionAndOrientation(obj.body, physicsClientId=self.sim.client)
+        pos, _ = self.sim.bullet.getBasePositionAndOrientation(obj.body)
         inside = bool(
             self.workspace.contains(np.array([[pos[0], pos[1], self.workspace.z[1] / 2]]), margin)[0]
         )
@@ -299,7 +295,7 @@ class Scene:
         top = self.workspace.z[1] + 0.2
         starts = [(x + dx, y + dy, top) for dx, dy in offsets]
         ends = [(x + dx, y + dy, -0.01) for dx, dy in offsets]
-        hits = pb.rayTestBatch(starts, ends, physicsClientId=self.sim.client)
+        hits = self.sim.bullet.rayTestBatch(starts, ends)
         heights = [hit[3][2] for hit in hits if hit[0] >= 0 and hit[0] != self.table]
         return max(heights, default=0.0)
 
@@ -324,7 +320,5 @@ def rest_poses_lowest_first(scene: Scene) -> list[tuple[str, Pose]]:
 
 def positions(scene: Scene) -> NDArray[np.float64]:
     """(N, 3) base positions of the scene's objects, in ``scene.objects`` order."""
-    c = scene.sim.client
-    return np.array(
-        [pb.getBasePositionAndOrientation(b, physicsClientId=c)[0] for b in scene.bodies]
-    ).reshape(-1, 3)
+    bullet = scene.sim.bullet
+    return np.array([bullet.getBasePositionAndOrientation(b)[0] for b in scene.bodies]).reshape(-1, 3)

@@ -9,13 +9,15 @@ import pybullet as pb
 import pytest
 
 from vlgrasp_env import camera as cam
+from vlgrasp_env.sim import Sim
 
 HALF = (0.02, 0.03, 0.025)
 
 
 @pytest.fixture()
-def scene() -> Iterator[tuple[int, int, list[int], list[tuple[float, float, float]]]]:
-    client = pb.connect(pb.DIRECT)
+def scene() -> Iterator[tuple[Sim, int, list[int], list[tuple[float, float, float]]]]:
+    sim = Sim()
+    client = sim.client
     plane = pb.createMultiBody(
         0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=client), physicsClientId=client
     )
@@ -27,8 +29,8 @@ def scene() -> Iterator[tuple[int, int, list[int], list[tuple[float, float, floa
             pb.GEOM_BOX, halfExtents=HALF, rgbaColor=[0.8, 0.2, 0.2, 1], physicsClientId=client
         )
         bodies.append(pb.createMultiBody(0.1, col, vis, centre, physicsClientId=client))
-    yield client, plane, bodies, centres
-    pb.disconnect(client)
+    yield sim, plane, bodies, centres
+    sim.close()
 
 
 def test_depth_buffer_conversion_hits_near_and_far() -> None:
@@ -50,10 +52,10 @@ def test_intrinsics_and_extrinsics_are_consistent() -> None:
 
 @pytest.mark.parametrize("which", ["top", "oblique"])
 def test_deprojected_points_lie_on_the_rendered_box(scene, which: str) -> None:
-    client, _, bodies, centres = scene
+    sim, _, bodies, centres = scene
     cameras = [cam.top_down_camera()] if which == "top" else cam.oblique_cameras()
     for camera in cameras:
-        image = cam.render(camera, client)
+        image = cam.render(camera, sim)
         assert image.rgb.shape == (camera.height, camera.width, 3) and image.rgb.dtype == np.uint8
         for body, centre in zip(bodies, centres, strict=True):
             points, _ = cam.deproject(image.depth, camera, image.segmentation == body)
@@ -64,18 +66,18 @@ def test_deprojected_points_lie_on_the_rendered_box(scene, which: str) -> None:
 
 
 def test_project_inverts_deproject(scene) -> None:
-    client, _, bodies, _ = scene
+    sim, _, bodies, _ = scene
     camera = cam.oblique_cameras()[0]
-    image = cam.render(camera, client)
+    image = cam.render(camera, sim)
     points, flat = cam.deproject(image.depth, camera, image.segmentation == bodies[0])
     rows, cols = np.divmod(flat, camera.width)
     np.testing.assert_allclose(camera.project(points), np.stack([cols, rows], axis=1), atol=1e-6)
 
 
 def test_fused_cloud_removes_table_and_labels_points(scene) -> None:
-    client, plane, bodies, _ = scene
+    sim, plane, bodies, _ = scene
     cameras = [cam.top_down_camera(), *cam.oblique_cameras()]
-    cloud = cam.fused_point_cloud(cameras, client, exclude_bodies=[plane])
+    cloud = cam.fused_point_cloud(cameras, sim, exclude_bodies=[plane])
     assert cloud.object_ids is not None and cloud.viewpoints is not None
     assert set(np.unique(cloud.object_ids)) == set(bodies)
     assert cloud.points[:, 2].min() > 0.0

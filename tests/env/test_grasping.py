@@ -20,12 +20,14 @@ from vlgrasp_env.grasping import (
     assign_grasps_to_boxes,
     grasp_owners,
 )
-from vlgrasp_env.robots import FloatingGripper, configure_physics
+from vlgrasp_env.robots import FloatingGripper
+from vlgrasp_env.sim import Sim
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
 
 
 @dataclass
 class World:
+    sim: Sim
     client: int
     bodies: list[int]
     cloud: PointCloud
@@ -34,8 +36,8 @@ class World:
 @pytest.fixture(scope="module")
 def world() -> Iterator[World]:
     """A table with a box, a cylinder and a sphere, seen by the env's cameras."""
-    c = p.connect(p.DIRECT)
-    configure_physics(c)
+    sim = Sim()
+    c = sim.client
     table = p.createCollisionShape(p.GEOM_BOX, halfExtents=(0.35, 0.36, 0.025), physicsClientId=c)
     p.createMultiBody(0, table, -1, (0.5, 0.0, -0.025), physicsClientId=c)
     shapes = [
@@ -55,9 +57,9 @@ def world() -> Iterator[World]:
     for _ in range(40):
         p.stepSimulation(physicsClientId=c)
     cameras = [cam.top_down_camera(DEFAULT_WORKSPACE), *cam.oblique_cameras(DEFAULT_WORKSPACE)]
-    images = [cam.render(camera, c, rgb=False) for camera in cameras]
+    images = [cam.render(camera, sim, rgb=False) for camera in cameras]
     cloud = cam.point_cloud_from_images(images, DEFAULT_WORKSPACE, only_bodies=bodies)
-    yield World(c, bodies, cloud)
+    yield World(sim, c, bodies, cloud)
     p.disconnect(c)
 
 
@@ -142,7 +144,7 @@ def test_nan_points_are_removed_not_propagated(world: World, proposer: Antipodal
 
 
 def test_the_best_candidate_lifts_an_object(world: World, grasps: GraspSet) -> None:
-    robot = FloatingGripper(world.client)
+    robot = FloatingGripper(world.sim)
     state = p.saveState(physicsClientId=world.client)
     try:
         lifted = 0

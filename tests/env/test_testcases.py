@@ -119,7 +119,7 @@ def test_shipped_cases_load_and_settle_in_place(split: str) -> None:
             objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
             assert not scene.remove_fallen(), f"{path}: an object left the table"
             moved = max(
-                np.linalg.norm(np.subtract(Pose.from_body(obj.body, sim.client).position, o.pose.position))
+                np.linalg.norm(np.subtract(Pose.from_body(obj.body, sim).position, o.pose.position))
                 for obj, o in zip(objs, case.objects, strict=True)
             )
             assert moved < 0.02, f"{path}: an object settled {moved:.3f} m away from its saved pose"

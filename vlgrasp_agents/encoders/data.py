@@ -139,7 +139,7 @@ class SceneRenderer:
             else:
                 self.scene.drop_cluttered(list(names), rng)
             self.scene.remove_fallen()
-        image = render(self.camera, self.sim.client)
+        image = render(self.camera, self.sim)
         detections = detect(image, self.scene.bodies, crop_size=self.crop_size)
         by_body = {obj.body: obj.name for obj in self.scene.objects}
         box_names = tuple(by_body[int(b)] for b in detections.body_ids)

@@ -1,9 +1,9 @@
 """The Robotiq 2F-85's collision volume as convex hulls, for checking candidates against a point cloud.
 
 The hulls come from the same URDF and collision meshes the simulator uses (PyBullet collides with the
-convex hull of each mesh), posed by forward kinematics at a range of opening angles in a private DIRECT
-client, once per process. A proposer then needs no physics: a cloud point collides when it lies inside
-a hull, and a grasp only fails for reasons the geometry check could not see.
+convex hull of each mesh), posed by forward kinematics at a range of opening angles in a private
+:class:`~vlgrasp_env.sim.Sim`, once per process. A proposer then needs no physics: a cloud point collides
+when it lies inside a hull, and a grasp only fails for reasons the geometry check could not see.
 
 Frames: hulls are stored in the gripper *base* frame (z = approach, x = closing, as in
 :mod:`vlgrasp_env.grasping.base`); the grasp origin sits ``pad_depth`` along z from the base.
@@ -17,12 +17,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 import trimesh
 from numpy.typing import NDArray
 
 from vlgrasp_env.robots.quiet import quiet_stdout
 from vlgrasp_env.robots.robotiq import Robotiq2F85
+from vlgrasp_env.sim import Sim
+from vlgrasp_env.sim.bullet import bullet_math
 
 
 @dataclass(frozen=True)
@@ -77,10 +78,10 @@ def _hull(vertices: NDArray[np.float64], inflate: float, direction_step: float =
 def _shape_vertices(shape: tuple, cache: dict[str, NDArray[np.float64]]) -> NDArray[np.float64]:
     """Vertices of one collision shape in its own frame (meshes scaled, boxes as 8 corners)."""
     geom, dims, filename = shape[2], shape[3], shape[4]
-    if geom == p.GEOM_BOX:
+    if geom == bullet_math.GEOM_BOX:
         half = np.asarray(dims) / 2.0
         return np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
-    if geom == p.GEOM_MESH:
+    if geom == bullet_math.GEOM_MESH:
         path = filename.decode() if isinstance(filename, bytes) else str(filename)
         if path not in cache:
             mesh = trimesh.load(Path(path), force="mesh", process=False)
@@ -207,7 +208,7 @@ class GripperGeometry:
 
 def _pose_matrix(pos: tuple, orn: tuple) -> NDArray[np.float64]:
     m = np.eye(4)
-    m[:3, :3] = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+    m[:3, :3] = np.array(bullet_math.getMatrixFromQuaternion(orn)).reshape(3, 3)
     m[:3, 3] = pos
     return m
 
@@ -218,16 +219,16 @@ def robotiq_geometry(num_angles: int = 17, inflate: float = 0.002, sweep: float 
 
     ``sweep`` is the pre-grasp distance the swept-volume grids cover.
     """
-    client = p.connect(p.DIRECT)
+    sim = Sim()
     try:
+        bullet = sim.bullet
         with quiet_stdout():
-            gripper = Robotiq2F85(client, (0.0, 0.0, 0.0))
-        p.resetBasePositionAndOrientation(gripper.body, (0, 0, 0), (0, 0, 0, 1), physicsClientId=client)
+            gripper = Robotiq2F85(sim, (0.0, 0.0, 0.0))
+        bullet.resetBasePositionAndOrientation(gripper.body, (0, 0, 0), (0, 0, 0, 1))
         body = gripper.body
         cache: dict[str, NDArray[np.float64]] = {}
         shapes = {
-            link: p.getCollisionShapeData(body, link, physicsClientId=client)
-            for link in range(-1, p.getNumJoints(body, physicsClientId=client))
+            link: bullet.getCollisionShapeData(body, link) for link in range(-1, bullet.getNumJoints(body))
         }
         local_hulls = {
             link: [
@@ -243,15 +244,16 @@ def robotiq_geometry(num_angles: int = 17, inflate: float = 0.002, sweep: float 
             hulls: list[Hull] = []
             for link, entries in local_hulls.items():
                 if link == -1:
-                    pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=client)
+                    pos, orn = bullet.getBasePositionAndOrientation(body)
                 else:
-                    state = p.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=client)
+                    state = bullet.getLinkState(body, link, computeForwardKinematics=True)
                     pos, orn = state[0], state[1]
                 com = _pose_matrix(pos, orn)
                 hulls.extend(hull.moved(com @ local) for local, hull in entries)
             per_angle.append(tuple(hulls))
-        gaps = np.interp(full, gripper._angles, gripper._gaps)
-        depths = np.interp(full, gripper._angles, gripper._depths)
+        stroke_angles, stroke_gaps, stroke_depths = gripper.stroke
+        gaps = np.interp(full, stroke_angles, stroke_gaps)
+        depths = np.interp(full, stroke_angles, stroke_depths)
         centres, _ = _grid_centres()
         n_base = len(local_hulls[-1])
         base_occupancy = _occupancy(per_angle[0][:n_base], centres)  # the palm does not move
@@ -264,7 +266,7 @@ def robotiq_geometry(num_angles: int = 17, inflate: float = 0.002, sweep: float 
         )
         return GripperGeometry(full, gaps, depths, tuple(per_angle), swept, corners, sweep)
     finally:
-        p.disconnect(client)
+        sim.close()
 
 
 def points_in_hulls(points: NDArray[np.float64], hulls: tuple[Hull, ...]) -> NDArray[np.bool_]:

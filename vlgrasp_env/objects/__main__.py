@@ -74,9 +74,8 @@ def _tree_hash(folder: Path) -> str:
 
 def build_report(names: Sequence[str] | None = None, progress: bool = True) -> dict[str, Any]:
     """Build the procedural catalog twice into fresh folders (timed), compare bytes, time loading each."""
-    import pybullet as pb
-
     from vlgrasp_env.objects import library
+    from vlgrasp_env.sim import Sim
 
     names = list(names or sorted(library._DEFS_BY_NAME))
     out: dict[str, Any] = {"objects": len(names)}
@@ -97,16 +96,17 @@ def build_report(names: Sequence[str] | None = None, progress: bool = True) -> d
         out["byte_identical"] = hashes[0] == hashes[1]
         size = sum(p.stat().st_size for p in (Path(tmp) / "build0").rglob("*") if p.is_file())
         out["size_mb"] = round(size / 1e6, 2)
-        client = pb.connect(pb.DIRECT)
+        sim = Sim()
         try:
+            bullet = sim.bullet
             times = []
             for path in paths:
                 t0 = time.perf_counter()
-                body = pb.loadURDF(str(path), physicsClientId=client)
+                body = bullet.loadURDF(str(path))
                 times.append(time.perf_counter() - t0)
-                pb.removeBody(body, physicsClientId=client)
+                bullet.removeBody(body)
         finally:
-            pb.disconnect(client)
+            sim.close()
     out["load_seconds"] = {"median": round(statistics.median(times), 4), "max": round(max(times), 4)}
     return out
 

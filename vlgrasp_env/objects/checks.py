@@ -11,12 +11,13 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as pb
 
 from vlgrasp_env.objects.catalog import ObjectCatalog
+from vlgrasp_env.robots.physics import TIME_STEP
+from vlgrasp_env.sim import Sim
+from vlgrasp_env.sim.bullet import bullet_math
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
-TIME_STEP = 1.0 / 240.0
 #: "At rest from time t": from t to the end of the drop the object moves less than ``REST_DISTANCE`` (m) and
 #: turns less than ``REST_ANGLE`` (rad). Judged on the pose, not on velocities, which jitter for light bodies.
 REST_DISTANCE = 0.002
@@ -38,48 +39,43 @@ class DropResult:
 
 
 @contextmanager
-def table_world(table_friction: float = 0.8) -> Iterator[int]:
-    """A DIRECT client with gravity, the env's solver settings and a table whose top is z = 0."""
-    client = pb.connect(pb.DIRECT)
+def table_world(table_friction: float = 0.8) -> Iterator[Sim]:
+    """A private :class:`Sim` (the env's physics settings) with a table whose top is z = 0."""
+    sim = Sim()
     try:
-        pb.setGravity(0, 0, -9.81, physicsClientId=client)
-        pb.setPhysicsEngineParameter(
-            fixedTimeStep=TIME_STEP,
-            numSolverIterations=50,
-            deterministicOverlappingPairs=1,
-            physicsClientId=client,
-        )
-        shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[1.0, 1.0, 0.05], physicsClientId=client)
-        table = pb.createMultiBody(0, shape, basePosition=[0.5, 0.0, -0.05], physicsClientId=client)
-        pb.changeDynamics(table, -1, lateralFriction=table_friction, physicsClientId=client)
-        yield client
+        bullet = sim.bullet
+        shape = bullet.createCollisionShape(bullet.GEOM_BOX, halfExtents=[1.0, 1.0, 0.05])
+        table = bullet.createMultiBody(0, shape, basePosition=[0.5, 0.0, -0.05])
+        bullet.changeDynamics(table, -1, lateralFriction=table_friction)
+        yield sim
     finally:
-        pb.disconnect(client)
+        sim.close()
 
 
 def drop(
     catalog: ObjectCatalog,
     name: str,
-    client: int,
+    sim: Sim,
     rng: np.random.Generator,
     seconds: float = 2.0,
     workspace: Workspace = DEFAULT_WORKSPACE,
 ) -> DropResult:
     """Drop ``name`` at the workspace's drop height in a random orientation and watch it settle."""
+    bullet = sim.bullet
     centre = workspace.center
-    orn = pb.getQuaternionFromEuler(rng.uniform(0.0, 2 * np.pi, 3).tolist())
+    orn = bullet_math.getQuaternionFromEuler(rng.uniform(0.0, 2 * np.pi, 3).tolist())
     start = [float(centre[0]), float(centre[1]), workspace.drop_height]
-    body = pb.loadURDF(str(catalog.urdf_path(name)), start, orn, physicsClientId=client)
+    body = bullet.loadURDF(str(catalog.urdf_path(name)), start, orn)
     steps = round(seconds / TIME_STEP)
     positions = np.empty((steps, 3))
     quats = np.empty((steps, 4))
     try:
         for i in range(steps):
-            pb.stepSimulation(physicsClientId=client)
-            pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=client)
+            bullet.stepSimulation()
+            pos, orn = bullet.getBasePositionAndOrientation(body)
             positions[i], quats[i] = pos, orn
     finally:
-        pb.removeBody(body, physicsClientId=client)
+        bullet.removeBody(body)
     inside = bool(workspace.contains(positions[-1:])[0])
     moved = np.linalg.norm(positions - positions[-1], axis=1)
     turned = 2 * np.arccos(np.clip(np.abs(quats @ quats[-1]), 0.0, 1.0))
@@ -96,18 +92,19 @@ def drop_all(
 ) -> list[DropResult]:
     """Drop each object in turn (alone on the table) in one physics client."""
     rng = np.random.default_rng(seed)
-    with table_world() as client:
-        return [drop(catalog, name, client, rng, seconds) for name in names]
+    with table_world() as sim:
+        return [drop(catalog, name, sim, rng, seconds) for name in names]
 
 
-def _inner_bottom(body: int, client: int) -> tuple[float, float, float]:
+def _inner_bottom(body: int, sim: Sim) -> tuple[float, float, float]:
     """Where vertical rays hit the body lowest: the inside bottom of an upright vessel."""
-    lo, hi = pb.getAABB(body, physicsClientId=client)
+    bullet = sim.bullet
+    lo, hi = bullet.getAABB(body)
     xs = np.linspace(lo[0], hi[0], 15)
     ys = np.linspace(lo[1], hi[1], 15)
     starts = [[x, y, hi[2] + 0.05] for x in xs for y in ys]
     ends = [[x, y, lo[2] - 0.05] for x in xs for y in ys]
-    hits = pb.rayTestBatch(starts, ends, physicsClientId=client)
+    hits = bullet.rayTestBatch(starts, ends)
     points = np.array([h[3] for h in hits if h[0] == body])
     if not len(points):
         raise RuntimeError("no ray hit the vessel")
@@ -120,22 +117,19 @@ def _inner_bottom(body: int, client: int) -> tuple[float, float, float]:
 def holds_ball(catalog: ObjectCatalog, name: str, radius: float = 0.015, seconds: float = 2.0) -> bool:
     """Stand the vessel upright, drop a small ball into its opening: is the ball still inside it after?"""
     spec = catalog[name]
-    with table_world() as client:
-        body = pb.loadURDF(
-            str(catalog.urdf_path(name)), [0.5, 0.0, spec.extents[2] / 2 + 0.001], physicsClientId=client
-        )
+    with table_world() as sim:
+        bullet = sim.bullet
+        body = bullet.loadURDF(str(catalog.urdf_path(name)), [0.5, 0.0, spec.extents[2] / 2 + 0.001])
         for _ in range(60):
-            pb.stepSimulation(physicsClientId=client)
-        x, y, _ = _inner_bottom(body, client)
-        _, hi = pb.getAABB(body, physicsClientId=client)
-        shape = pb.createCollisionShape(pb.GEOM_SPHERE, radius=radius, physicsClientId=client)
-        ball = pb.createMultiBody(
-            0.01, shape, basePosition=[x, y, hi[2] + radius + 0.01], physicsClientId=client
-        )
+            bullet.stepSimulation()
+        x, y, _ = _inner_bottom(body, sim)
+        _, hi = bullet.getAABB(body)
+        shape = bullet.createCollisionShape(bullet.GEOM_SPHERE, radius=radius)
+        ball = bullet.createMultiBody(0.01, shape, basePosition=[x, y, hi[2] + radius + 0.01])
         for _ in range(round(seconds / TIME_STEP)):
-            pb.stepSimulation(physicsClientId=client)
-        pos, _ = pb.getBasePositionAndOrientation(ball, physicsClientId=client)
-        lo, hi = pb.getAABB(body, physicsClientId=client)
+            bullet.stepSimulation()
+        pos, _ = bullet.getBasePositionAndOrientation(ball)
+        lo, hi = bullet.getAABB(body)
         return all(lo[k] < pos[k] < hi[k] for k in range(3)) and pos[2] > radius + 0.002
 
 
@@ -150,14 +144,15 @@ def clutter_step_ms(
     import time
 
     rng = np.random.default_rng(seed)
-    with table_world() as client:
+    with table_world() as sim:
+        bullet = sim.bullet
         for name in names:
             x, y = rng.uniform(-0.06, 0.06, 2)
-            orn = pb.getQuaternionFromEuler(rng.uniform(0.0, 2 * np.pi, 3).tolist())
-            pb.loadURDF(str(catalog.urdf_path(name)), [0.5 + x, y, 0.2], orn, physicsClientId=client)
+            orn = bullet_math.getQuaternionFromEuler(rng.uniform(0.0, 2 * np.pi, 3).tolist())
+            bullet.loadURDF(str(catalog.urdf_path(name)), [0.5 + x, y, 0.2], orn)
             for _ in range(settle_steps):
-                pb.stepSimulation(physicsClientId=client)
+                bullet.stepSimulation()
         t0 = time.perf_counter()
         for _ in range(timed_steps):
-            pb.stepSimulation(physicsClientId=client)
+            bullet.stepSimulation()
         return 1000.0 * (time.perf_counter() - t0) / timed_steps

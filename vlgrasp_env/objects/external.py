@@ -16,10 +16,9 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import pybullet_data
-
 from vlgrasp_env.objects.catalog import ObjectCatalog
 from vlgrasp_env.objects.spec import SPLITS, ObjectSpec
+from vlgrasp_env.sim import data_path
 
 REQUIRED = ("name", "urdf", "split", "labels")
 WORD_LISTS = ("labels", "general_labels", "colors", "shapes", "functions")
@@ -82,7 +81,7 @@ def _check_urdf(urdf: Path, where: str) -> None:
             raise MetadataError(f"{where}: {urdf} has a <mesh> without a filename")
         relative = filename.removeprefix("package://").removeprefix("file://")
         mesh_path = Path(relative) if Path(relative).is_absolute() else urdf.parent / relative
-        if not mesh_path.is_file() and not (Path(pybullet_data.getDataPath()) / relative).is_file():
+        if not mesh_path.is_file() and not (data_path() / relative).is_file():
             raise MetadataError(
                 f"{where}: {urdf} names the mesh {filename!r}, but {mesh_path} does not exist; add the "
                 "file or fix the path (relative to the URDF's folder)"
@@ -91,17 +90,18 @@ def _check_urdf(urdf: Path, where: str) -> None:
 
 def _urdf_physics(urdf: Path) -> tuple[float, float, tuple[float, float, float]]:
     """Mass, lateral friction and AABB extents (PyBullet's, collision margin included) of a URDF."""
-    import pybullet as pb
+    from vlgrasp_env.sim import Sim
 
-    client = pb.connect(pb.DIRECT)
+    sim = Sim()
     try:
-        body = pb.loadURDF(str(urdf), physicsClientId=client)
-        info = pb.getDynamicsInfo(body, -1, physicsClientId=client)
-        lo, hi = pb.getAABB(body, -1, physicsClientId=client)
+        bullet = sim.bullet
+        body = bullet.loadURDF(str(urdf))
+        info = bullet.getDynamicsInfo(body, -1)
+        lo, hi = bullet.getAABB(body, -1)
         extents = (hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2])
         return float(info[0]), float(info[1]), (float(extents[0]), float(extents[1]), float(extents[2]))
     finally:
-        pb.disconnect(client)
+        sim.close()
 
 
 def _parse_object(entry: Any, index: int, folder: Path, path: Path) -> tuple[ObjectSpec, Path]:

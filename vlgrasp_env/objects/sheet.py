@@ -11,55 +11,52 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
 from numpy.typing import NDArray
 
 from vlgrasp_env.objects.catalog import ObjectCatalog
+from vlgrasp_env.sim import Sim
 
 TABLE_RGBA = (0.62, 0.6, 0.57, 1.0)
 
 
-def _table(client: int) -> int:
-    shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[0.5, 0.5, 0.01], physicsClientId=client)
-    visual = pb.createVisualShape(
-        pb.GEOM_BOX, halfExtents=[0.5, 0.5, 0.01], rgbaColor=TABLE_RGBA, physicsClientId=client
-    )
-    return pb.createMultiBody(0, shape, visual, basePosition=[0, 0, -0.01], physicsClientId=client)
+def _table(sim: Sim) -> int:
+    bullet = sim.bullet
+    shape = bullet.createCollisionShape(bullet.GEOM_BOX, halfExtents=[0.5, 0.5, 0.01])
+    visual = bullet.createVisualShape(bullet.GEOM_BOX, halfExtents=[0.5, 0.5, 0.01], rgbaColor=TABLE_RGBA)
+    return bullet.createMultiBody(0, shape, visual, basePosition=[0, 0, -0.01])
 
 
 def render_object(
     catalog: ObjectCatalog,
     name: str,
-    client: int,
+    sim: Sim,
     size: int = 160,
     pitch_deg: float = -55.0,
     yaw_deg: float = 30.0,
 ) -> NDArray[np.uint8]:
     """RGB image (size, size, 3) of one object resting at the origin."""
     spec = catalog[name]
-    body = pb.loadURDF(
-        str(catalog.urdf_path(name)), [0, 0, spec.extents[2] / 2 + 0.0005], physicsClientId=client
-    )
+    bullet = sim.bullet
+    body = bullet.loadURDF(str(catalog.urdf_path(name)), [0, 0, spec.extents[2] / 2 + 0.0005])
     try:
         radius = 0.5 * float(np.linalg.norm(spec.extents))
         fov = 40.0
         distance = 1.15 * radius / math.tan(math.radians(fov / 2))
-        view = pb.computeViewMatrixFromYawPitchRoll(
-            [0, 0, spec.extents[2] / 2], distance, yaw_deg, pitch_deg, 0, 2, physicsClientId=client
+        view = bullet.computeViewMatrixFromYawPitchRoll(
+            [0, 0, spec.extents[2] / 2], distance, yaw_deg, pitch_deg, 0, 2
         )
-        proj = pb.computeProjectionMatrixFOV(fov, 1.0, 0.01, 5.0, physicsClientId=client)
-        _, _, rgba, _, _ = pb.getCameraImage(
+        proj = bullet.computeProjectionMatrixFOV(fov, 1.0, 0.01, 5.0)
+        _, _, rgba, _, _ = bullet.getCameraImage(
             size,
             size,
             view,
             proj,
-            renderer=pb.ER_TINY_RENDERER,
+            renderer=bullet.ER_TINY_RENDERER,
             lightDirection=[0.4, -0.6, 1.0],
             shadow=0,
-            physicsClientId=client,
         )
     finally:
-        pb.removeBody(body, physicsClientId=client)
+        bullet.removeBody(body)
     return np.asarray(rgba, dtype=np.uint8).reshape(size, size, 4)[:, :, :3]
 
 
@@ -77,9 +74,9 @@ def contact_sheet(
     caption = 22
     rows = math.ceil(len(names) / columns)
     sheet = np.full((rows * (tile + caption), columns * tile, 3), 255, dtype=np.uint8)
-    client = pb.connect(pb.DIRECT)
+    sim = Sim()
     try:
-        _table(client)
+        _table(sim)
         iterator = names
         if progress:
             from tqdm import tqdm
@@ -88,7 +85,7 @@ def contact_sheet(
         for k, name in enumerate(iterator):
             r, c = divmod(k, columns)
             y, x = r * (tile + caption), c * tile
-            sheet[y : y + tile, x : x + tile] = render_object(catalog, name, client, tile)
+            sheet[y : y + tile, x : x + tile] = render_object(catalog, name, sim, tile)
             label = name if catalog[name].split == "seen" else f"{name} (U)"
             scale = 0.42 if len(label) < 20 else 0.34
             (w, _), _ = cv2.getTextSize(label, cv2.FONT_HERSHEY_SIMPLEX, scale, 1)
@@ -103,7 +100,7 @@ def contact_sheet(
                 cv2.LINE_AA,
             )
     finally:
-        pb.disconnect(client)
+        sim.close()
     return sheet
 
 

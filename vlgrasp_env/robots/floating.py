@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pybullet as p
 from numpy.typing import NDArray
 
 from vlgrasp_env.robots.primitive import GripperPrimitive
 from vlgrasp_env.robots.robotiq import DRIVER_OPEN, Robotiq2F85
+
+if TYPE_CHECKING:
+    from vlgrasp_env.sim import Sim
 
 #: Where the gripper waits between grasps: far above and beside the table, outside every camera's view.
 PARK_POSITION = (-1.5, 0.0, 2.5)
@@ -18,42 +22,39 @@ CONSTRAINT_FORCE = 400.0
 class FloatingGripper(GripperPrimitive):
     """The gripper alone, moved by changing a fixed constraint's target each step."""
 
-    def __init__(self, client: int, park_position: tuple[float, float, float] = PARK_POSITION) -> None:
-        super().__init__(client, Robotiq2F85(client, park_position))
+    def __init__(self, sim: Sim, park_position: tuple[float, float, float] = PARK_POSITION) -> None:
+        super().__init__(sim, Robotiq2F85(sim, park_position))
         self.park_position = np.asarray(park_position, dtype=np.float64)
         self._park_orientation = np.array([0.0, 0.0, 0.0, 1.0])
-        self.constraint = p.createConstraint(
+        self.constraint = self.sim.bullet.createConstraint(
             self.gripper.body,
             -1,
             -1,
             -1,
-            p.JOINT_FIXED,
+            self.sim.bullet.JOINT_FIXED,
             (0.0, 0.0, 0.0),
             (0.0, 0.0, 0.0),
             tuple(self.park_position),
-            physicsClientId=client,
         )
-        p.changeConstraint(self.constraint, maxForce=CONSTRAINT_FORCE, physicsClientId=client)
+        self.sim.bullet.changeConstraint(self.constraint, maxForce=CONSTRAINT_FORCE)
 
     def _robot_bodies(self) -> tuple[int, ...]:
         return (self.gripper.body,)
 
     def _teleport(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> bool:
-        c = self.client
-        p.resetBasePositionAndOrientation(
-            self.gripper.body, position.tolist(), orientation.tolist(), physicsClientId=c
+        self.sim.bullet.resetBasePositionAndOrientation(
+            self.gripper.body, position.tolist(), orientation.tolist()
         )
-        p.resetBaseVelocity(self.gripper.body, (0, 0, 0), (0, 0, 0), physicsClientId=c)
+        self.sim.bullet.resetBaseVelocity(self.gripper.body, (0, 0, 0), (0, 0, 0))
         self._command(position, orientation)
         return True
 
     def _command(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> None:
-        p.changeConstraint(
+        self.sim.bullet.changeConstraint(
             self.constraint,
             jointChildPivot=position.tolist(),
             jointChildFrameOrientation=orientation.tolist(),
             maxForce=CONSTRAINT_FORCE,
-            physicsClientId=self.client,
         )
 
     def reset(self) -> None:
@@ -62,5 +63,5 @@ class FloatingGripper(GripperPrimitive):
         self.gripper.set_opening_angle(DRIVER_OPEN)
 
     def remove(self) -> None:
-        p.removeConstraint(self.constraint, physicsClientId=self.client)
+        self.sim.bullet.removeConstraint(self.constraint)
         self.gripper.remove()

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pybullet as p
 from numpy.typing import ArrayLike, NDArray
 
 from vlgrasp_env.robots.base import GraspOutcome, as_vector
@@ -23,6 +23,10 @@ from vlgrasp_env.robots.robotiq import (
     HOLD_VELOCITY,
     Robotiq2F85,
 )
+from vlgrasp_env.sim.bullet import bullet_math
+
+if TYPE_CHECKING:
+    from vlgrasp_env.sim import Sim
 
 #: Clearance added to the requested width on each side before the approach; less margin snags.
 OPEN_MARGIN = 0.012
@@ -74,7 +78,7 @@ def validate_grasp(position: ArrayLike, quaternion: ArrayLike, width: float) -> 
 
 def approach_axis(quaternion: NDArray[np.float64]) -> NDArray[np.float64]:
     """The grasp frame's z axis in the world (see :mod:`vlgrasp_env.grasping.base`)."""
-    m = np.array(p.getMatrixFromQuaternion(quaternion.tolist())).reshape(3, 3)
+    m = np.array(bullet_math.getMatrixFromQuaternion(quaternion.tolist())).reshape(3, 3)
     return np.asarray(m[:, 2], dtype=np.float64)
 
 
@@ -85,8 +89,8 @@ class GripperPrimitive(ABC):
     #: figures and videos only (it must not touch the simulation).
     on_phase: Callable[[str], None] | None = None
 
-    def __init__(self, client: int, gripper: Robotiq2F85) -> None:
-        self.client = client
+    def __init__(self, sim: Sim, gripper: Robotiq2F85) -> None:
+        self.sim = sim
         self.gripper = gripper
 
     # -- robot-specific motion ------------------------------------------------------------------------
@@ -103,13 +107,13 @@ class GripperPrimitive(ABC):
         """Every body id that belongs to the robot (excluded from collision checks)."""
 
     def _base_position(self) -> NDArray[np.float64]:
-        pos, _ = p.getBasePositionAndOrientation(self.gripper.body, physicsClientId=self.client)
+        pos, _ = self.sim.bullet.getBasePositionAndOrientation(self.gripper.body)
         return np.asarray(pos, dtype=np.float64)
 
     # -- shared sequence ------------------------------------------------------------------------------
     def _step(self) -> None:
         self.gripper.couple()
-        p.stepSimulation(physicsClientId=self.client)
+        self.sim.bullet.stepSimulation()
 
     def _checked_parts(self) -> list[tuple[int, int | None]]:
         """(body, link) pairs that must not overlap the scene at the pre-grasp; None means every link."""
@@ -118,14 +122,13 @@ class GripperPrimitive(ABC):
     def _in_collision(self) -> bool:
         """Whether the robot overlaps anything else right now (checked before any physics step)."""
         own = set(self._robot_bodies())
-        c = self.client
-        for i in range(p.getNumBodies(physicsClientId=c)):
-            other = p.getBodyUniqueId(i, physicsClientId=c)
+        for i in range(self.sim.bullet.getNumBodies()):
+            other = self.sim.bullet.getBodyUniqueId(i)
             if other in own:
                 continue
             for body, link in self._checked_parts():
                 kwargs = {} if link is None else {"linkIndexA": link}
-                if p.getClosestPoints(body, other, 0.0, physicsClientId=c, **kwargs):
+                if self.sim.bullet.getClosestPoints(body, other, 0.0, **kwargs):
                     return True
         return False
 
@@ -138,14 +141,13 @@ class GripperPrimitive(ABC):
         calls :meth:`reset`. Every phase is bounded in physics steps.
         """
         (pos, quat), width = validate_grasp(position, quaternion, width)
-        c = self.client
         g = self.gripper
         approach = approach_axis(quat)
         open_angle = g.angle_for_gap(min(width + 2.0 * OPEN_MARGIN, g.max_opening))
         depth = g.pad_depth(g.angle_for_gap(width))
         grasp_base = pos - approach * depth
         pre_base = grasp_base - approach * PREGRASP_DISTANCE
-        start_z = {b: p.getBasePositionAndOrientation(b, physicsClientId=c)[0][2] for b in object_bodies}
+        start_z = {b: self.sim.bullet.getBasePositionAndOrientation(b)[0][2] for b in object_bodies}
 
         g.set_opening_angle(open_angle)
         if not self._teleport(pre_base, quat):
@@ -215,7 +217,7 @@ class GripperPrimitive(ABC):
             pads = touching.get(body, 0)
             if pads == 0:
                 continue
-            z = p.getBasePositionAndOrientation(body, physicsClientId=self.client)[0][2]
+            z = self.sim.bullet.getBasePositionAndOrientation(body)[0][2]
             rise = z - start_z[body]
             if rise < LIFTED_FRACTION * LIFT_HEIGHT:
                 continue

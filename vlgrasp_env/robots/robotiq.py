@@ -8,13 +8,17 @@ pads tilt). The link masses the URDF leaves out (base, pads) would load as 1 kg 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import airo_models
 import numpy as np
-import pybullet as p
 from numpy.typing import NDArray
 
 from vlgrasp_env.robots.quiet import quiet_stdout
+from vlgrasp_env.sim.bullet import bullet_math
+
+if TYPE_CHECKING:
+    from vlgrasp_env.sim import Sim
 
 #: Driver (``finger_joint``) range in radians: 0 is fully open, 0.8 closed.
 DRIVER_OPEN = 0.0
@@ -64,19 +68,18 @@ class _Joints:
 class Robotiq2F85:
     """One gripper body: load, open to a width, close with coupled fingers, tell which pads touch what."""
 
-    def __init__(self, client: int, position: tuple[float, float, float] = (0.0, 0.0, 2.0)) -> None:
-        self.client = client
+    def __init__(self, sim: Sim, position: tuple[float, float, float] = (0.0, 0.0, 2.0)) -> None:
+        self.sim = sim
         with quiet_stdout():
-            self.body = p.loadURDF(
+            self.body = self.sim.bullet.loadURDF(
                 airo_models.get_urdf_path("robotiq_2f_85"),
                 position,
                 (0.0, 0.0, 0.0, 1.0),
-                flags=p.URDF_MERGE_FIXED_LINKS,
-                physicsClientId=client,
+                flags=self.sim.bullet.URDF_MERGE_FIXED_LINKS,
             )
         names = {
-            p.getJointInfo(self.body, j, physicsClientId=client)[1].decode(): j
-            for j in range(p.getNumJoints(self.body, physicsClientId=client))
+            self.sim.bullet.getJointInfo(self.body, j)[1].decode(): j
+            for j in range(self.sim.bullet.getNumJoints(self.body))
         }
         self.joints = _Joints(
             driver=names["finger_joint"],
@@ -94,19 +97,17 @@ class Robotiq2F85:
 
     # -- model set-up -------------------------------------------------------------------------------------
     def _set_dynamics(self) -> None:
-        c = self.client
-        p.changeDynamics(self.body, -1, mass=BASE_MASS, physicsClientId=c)
+        self.sim.bullet.changeDynamics(self.body, -1, mass=BASE_MASS)
         for link in self.pad_links:
-            p.changeDynamics(
+            self.sim.bullet.changeDynamics(
                 self.body,
                 link,
                 mass=FINGER_MASS,
                 lateralFriction=PAD_FRICTION,
                 spinningFriction=PAD_SPINNING_FRICTION,
-                physicsClientId=c,
             )
         for j in self.joints.all:
-            p.changeDynamics(self.body, j, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+            self.sim.bullet.changeDynamics(self.body, j, linearDamping=0.0, angularDamping=0.0)
 
     def _joint_targets(self, driver: float, right: float) -> list[float]:
         """Follower angles for a driver angle per side (signs from the URDF mimic multipliers)."""
@@ -114,24 +115,28 @@ class Robotiq2F85:
 
     def _measure_geometry(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """Pad gap and pad-centre depth (along the approach axis) against the driver angle, by FK."""
-        c = self.client
-        saved_pos, saved_orn = p.getBasePositionAndOrientation(self.body, physicsClientId=c)
-        p.resetBasePositionAndOrientation(self.body, (0, 0, 0), (0, 0, 0, 1), physicsClientId=c)
+        saved_pos, saved_orn = self.sim.bullet.getBasePositionAndOrientation(self.body)
+        self.sim.bullet.resetBasePositionAndOrientation(self.body, (0, 0, 0), (0, 0, 0, 1))
         angles = np.linspace(DRIVER_OPEN, DRIVER_CLOSED, 41)
         gaps, depths = [], []
         for a in angles:
             self._reset_joints(float(a))
             centres = []
             for link in self.pad_links:
-                state = p.getLinkState(self.body, link, computeForwardKinematics=True, physicsClientId=c)
-                centre, _ = p.multiplyTransforms(state[4], state[5], _PAD_OFFSET, (0, 0, 0, 1))
+                state = self.sim.bullet.getLinkState(self.body, link, computeForwardKinematics=True)
+                centre, _ = bullet_math.multiplyTransforms(state[4], state[5], _PAD_OFFSET, (0, 0, 0, 1))
                 centres.append(np.array(centre))
             gaps.append(abs(centres[0][0] - centres[1][0]) - PAD_THICKNESS)
             depths.append(0.5 * (centres[0][2] + centres[1][2]))
-        p.resetBasePositionAndOrientation(self.body, saved_pos, saved_orn, physicsClientId=c)
+        self.sim.bullet.resetBasePositionAndOrientation(self.body, saved_pos, saved_orn)
         return angles, np.array(gaps), np.array(depths)
 
     # -- geometry -------------------------------------------------------------------------------------------
+    @property
+    def stroke(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """The measured stroke: driver angles (rad), pad gaps (m) and pad-centre depths (m), one per angle."""
+        return self._angles, self._gaps, self._depths
+
     @property
     def max_opening(self) -> float:
         return float(self._gaps[0])
@@ -148,7 +153,7 @@ class Robotiq2F85:
     # -- joints -----------------------------------------------------------------------------------------
     def _reset_joints(self, angle: float) -> None:
         for j, target in zip(self.joints.all, self._joint_targets(angle, angle), strict=True):
-            p.resetJointState(self.body, j, target, 0.0, physicsClientId=self.client)
+            self.sim.bullet.resetJointState(self.body, j, target, 0.0)
 
     def set_opening_angle(self, angle: float) -> None:
         """Teleport the fingers to ``angle`` and hold them there (only while nothing is between them)."""
@@ -157,21 +162,20 @@ class Robotiq2F85:
         self.couple()
 
     def driver_angle(self) -> float:
-        return float(p.getJointState(self.body, self.joints.driver, physicsClientId=self.client)[0])
+        return float(self.sim.bullet.getJointState(self.body, self.joints.driver)[0])
 
     def driver_velocity(self) -> float:
-        return float(p.getJointState(self.body, self.joints.driver, physicsClientId=self.client)[1])
+        return float(self.sim.bullet.getJointState(self.body, self.joints.driver)[1])
 
     def drive(self, target: float, velocity: float, force: float = 50.0) -> None:
         """Position-control the driver; ``velocity`` (not ``force``) sets how hard it squeezes."""
-        p.setJointMotorControl2(
+        self.sim.bullet.setJointMotorControl2(
             self.body,
             self.joints.driver,
-            p.POSITION_CONTROL,
+            self.sim.bullet.POSITION_CONTROL,
             targetPosition=target,
             maxVelocity=velocity,
             force=force,
-            physicsClientId=self.client,
         )
 
     def couple(self) -> None:
@@ -180,52 +184,49 @@ class Robotiq2F85:
         The right outer knuckle follows the driver, and the right inner joints follow the right outer
         knuckle (not the driver): each pad then stays parallel to its own side even while it lags.
         """
-        c = self.client
-        left, left_vel = p.getJointState(self.body, self.joints.driver, physicsClientId=c)[:2]
-        p.setJointMotorControl2(
+        left, left_vel = self.sim.bullet.getJointState(self.body, self.joints.driver)[:2]
+        self.sim.bullet.setJointMotorControl2(
             self.body,
             self.joints.right_outer,
-            p.POSITION_CONTROL,
+            self.sim.bullet.POSITION_CONTROL,
             targetPosition=left,
             targetVelocity=left_vel,
             force=FOLLOWER_FORCE,
             positionGain=FOLLOWER_POSITION_GAIN,
             velocityGain=1.0,
-            physicsClientId=c,
         )
-        right, right_vel = p.getJointState(self.body, self.joints.right_outer, physicsClientId=c)[:2]
+        right, right_vel = self.sim.bullet.getJointState(self.body, self.joints.right_outer)[:2]
         followers = [
             self.joints.left_inner_knuckle,
             self.joints.left_inner_finger,
             self.joints.right_inner_knuckle,
             self.joints.right_inner_finger,
         ]
-        p.setJointMotorControlArray(
+        self.sim.bullet.setJointMotorControlArray(
             self.body,
             followers,
-            p.POSITION_CONTROL,
+            self.sim.bullet.POSITION_CONTROL,
             targetPositions=[left, -left, right, -right],
             targetVelocities=[left_vel, -left_vel, right_vel, -right_vel],
             forces=[FOLLOWER_FORCE] * len(followers),
             positionGains=[FOLLOWER_POSITION_GAIN] * len(followers),
             velocityGains=[1.0] * len(followers),
-            physicsClientId=c,
         )
 
     # -- contacts ---------------------------------------------------------------------------------------
     def pad_contact_force(self, link: int) -> float:
         """Total normal force (N) on one pad link from bodies other than the gripper."""
-        points = p.getContactPoints(bodyA=self.body, linkIndexA=link, physicsClientId=self.client)
+        points = self.sim.bullet.getContactPoints(bodyA=self.body, linkIndexA=link)
         return float(sum(pt[9] for pt in points if pt[2] != self.body))
 
     def bodies_touching_pads(self) -> dict[int, int]:
         """Body id -> number of pads (0-2) it touches."""
         touching: dict[int, int] = {}
         for link in self.pad_links:
-            points = p.getContactPoints(bodyA=self.body, linkIndexA=link, physicsClientId=self.client)
+            points = self.sim.bullet.getContactPoints(bodyA=self.body, linkIndexA=link)
             for other in {pt[2] for pt in points if pt[2] != self.body}:
                 touching[other] = touching.get(other, 0) + 1
         return touching
 
     def remove(self) -> None:
-        p.removeBody(self.body, physicsClientId=self.client)
+        self.sim.bullet.removeBody(self.body)

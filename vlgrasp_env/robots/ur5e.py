@@ -8,14 +8,18 @@ next waypoint of the same straight-line schedule; the reach and orientation of e
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import airo_models
 import numpy as np
-import pybullet as p
 from numpy.typing import NDArray
 
 from vlgrasp_env.robots.primitive import GripperPrimitive
 from vlgrasp_env.robots.quiet import quiet_stdout
 from vlgrasp_env.robots.robotiq import DRIVER_OPEN, Robotiq2F85
+
+if TYPE_CHECKING:
+    from vlgrasp_env.sim import Sim
 
 #: The arm stands beside the table, on its near (-x) side, at table height.
 BASE_POSITION = (-0.05, 0.0, 0.0)
@@ -43,62 +47,59 @@ WELD_FORCE = 2000.0
 class UR5eGripper(GripperPrimitive):
     """UR5e + Robotiq 2F-85; same interface and sequence as :class:`FloatingGripper`."""
 
-    def __init__(self, client: int, base_position: tuple[float, float, float] = BASE_POSITION) -> None:
-        self.client = client
+    def __init__(self, sim: Sim, base_position: tuple[float, float, float] = BASE_POSITION) -> None:
+        self.sim = sim
         with quiet_stdout():
-            self.arm = p.loadURDF(
+            self.arm = self.sim.bullet.loadURDF(
                 airo_models.get_urdf_path("ur5e"),
                 base_position,
                 (0.0, 0.0, 0.0, 1.0),
                 useFixedBase=True,
-                physicsClientId=client,
             )
         names = {
-            p.getJointInfo(self.arm, j, physicsClientId=client)[1].decode(): j
-            for j in range(p.getNumJoints(self.arm, physicsClientId=client))
+            self.sim.bullet.getJointInfo(self.arm, j)[1].decode(): j
+            for j in range(self.sim.bullet.getNumJoints(self.arm))
         }
         links = {
-            p.getJointInfo(self.arm, j, physicsClientId=client)[12].decode(): j
-            for j in range(p.getNumJoints(self.arm, physicsClientId=client))
+            self.sim.bullet.getJointInfo(self.arm, j)[12].decode(): j
+            for j in range(self.sim.bullet.getNumJoints(self.arm))
         }
         self.joints = [names[n] for n in ARM_JOINTS]
         self.tool = links["tool0"]
         lower, upper = [], []
         for j in self.joints:
-            info = p.getJointInfo(self.arm, j, physicsClientId=client)
+            info = self.sim.bullet.getJointInfo(self.arm, j)
             lower.append(info[8])
             upper.append(info[9])
         self._lower, self._upper = lower, upper
         self._ranges = [hi - lo for lo, hi in zip(lower, upper, strict=True)]
         self._reset_arm(HOME)
         pos, orn = self._tool_pose()
-        super().__init__(client, Robotiq2F85(client, tuple(pos)))
+        super().__init__(sim, Robotiq2F85(sim, tuple(pos)))
         g = self.gripper.body
-        p.resetBasePositionAndOrientation(g, pos.tolist(), orn.tolist(), physicsClientId=client)
-        self.weld = p.createConstraint(
-            self.arm, self.tool, g, -1, p.JOINT_FIXED, (0, 0, 0), (0, 0, 0), (0, 0, 0), physicsClientId=client
+        self.sim.bullet.resetBasePositionAndOrientation(g, pos.tolist(), orn.tolist())
+        self.weld = self.sim.bullet.createConstraint(
+            self.arm, self.tool, g, -1, self.sim.bullet.JOINT_FIXED, (0, 0, 0), (0, 0, 0), (0, 0, 0)
         )
-        p.changeConstraint(self.weld, maxForce=WELD_FORCE, physicsClientId=client)
-        for link in range(-1, p.getNumJoints(self.arm, physicsClientId=client)):
-            for glink in range(-1, p.getNumJoints(g, physicsClientId=client)):
-                p.setCollisionFilterPair(self.arm, g, link, glink, 0, physicsClientId=client)
+        self.sim.bullet.changeConstraint(self.weld, maxForce=WELD_FORCE)
+        for link in range(-1, self.sim.bullet.getNumJoints(self.arm)):
+            for glink in range(-1, self.sim.bullet.getNumJoints(g)):
+                self.sim.bullet.setCollisionFilterPair(self.arm, g, link, glink, 0)
 
     # -- kinematics -------------------------------------------------------------------------------------
     def _reset_arm(self, q: tuple[float, ...] | list[float]) -> None:
         for j, angle in zip(self.joints, q, strict=True):
-            p.resetJointState(self.arm, j, angle, 0.0, physicsClientId=self.client)
+            self.sim.bullet.resetJointState(self.arm, j, angle, 0.0)
 
     def _arm_angles(self) -> list[float]:
-        return [s[0] for s in p.getJointStates(self.arm, self.joints, physicsClientId=self.client)]
+        return [s[0] for s in self.sim.bullet.getJointStates(self.arm, self.joints)]
 
     def _tool_pose(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        state = p.getLinkState(
-            self.arm, self.tool, computeForwardKinematics=True, physicsClientId=self.client
-        )
+        state = self.sim.bullet.getLinkState(self.arm, self.tool, computeForwardKinematics=True)
         return np.asarray(state[4], dtype=np.float64), np.asarray(state[5], dtype=np.float64)
 
     def _ik(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> list[float]:
-        q = p.calculateInverseKinematics(
+        q = self.sim.bullet.calculateInverseKinematics(
             self.arm,
             self.tool,
             position.tolist(),
@@ -109,7 +110,6 @@ class UR5eGripper(GripperPrimitive):
             restPoses=list(REST),
             maxNumIterations=50,
             residualThreshold=1e-4,
-            physicsClientId=self.client,
         )
         return list(q[: len(self.joints)])
 
@@ -130,21 +130,19 @@ class UR5eGripper(GripperPrimitive):
         error = float(np.linalg.norm(pos - position))
         dot = abs(float(np.dot(orn, orientation)))
         angle = 2.0 * float(np.arccos(min(1.0, dot)))
-        c = self.client
-        p.resetBasePositionAndOrientation(self.gripper.body, pos.tolist(), orn.tolist(), physicsClientId=c)
-        p.resetBaseVelocity(self.gripper.body, (0, 0, 0), (0, 0, 0), physicsClientId=c)
+        self.sim.bullet.resetBasePositionAndOrientation(self.gripper.body, pos.tolist(), orn.tolist())
+        self.sim.bullet.resetBaseVelocity(self.gripper.body, (0, 0, 0), (0, 0, 0))
         self._hold(self._arm_angles())
         return error < REACH_TOLERANCE and angle < ANGLE_TOLERANCE
 
     def _hold(self, q: list[float]) -> None:
-        p.setJointMotorControlArray(
+        self.sim.bullet.setJointMotorControlArray(
             self.arm,
             self.joints,
-            p.POSITION_CONTROL,
+            self.sim.bullet.POSITION_CONTROL,
             targetPositions=q,
             forces=list(JOINT_FORCES),
             positionGains=[0.3] * len(self.joints),
-            physicsClientId=self.client,
         )
 
     def _command(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> None:
@@ -158,12 +156,11 @@ class UR5eGripper(GripperPrimitive):
         self._reset_arm(HOME)
         self._hold(list(HOME))
         pos, orn = self._tool_pose()
-        c = self.client
-        p.resetBasePositionAndOrientation(self.gripper.body, pos.tolist(), orn.tolist(), physicsClientId=c)
-        p.resetBaseVelocity(self.gripper.body, (0, 0, 0), (0, 0, 0), physicsClientId=c)
+        self.sim.bullet.resetBasePositionAndOrientation(self.gripper.body, pos.tolist(), orn.tolist())
+        self.sim.bullet.resetBaseVelocity(self.gripper.body, (0, 0, 0), (0, 0, 0))
         self.gripper.set_opening_angle(DRIVER_OPEN)
 
     def remove(self) -> None:
-        p.removeConstraint(self.weld, physicsClientId=self.client)
+        self.sim.bullet.removeConstraint(self.weld)
         self.gripper.remove()
-        p.removeBody(self.arm, physicsClientId=self.client)
+        self.sim.bullet.removeBody(self.arm)

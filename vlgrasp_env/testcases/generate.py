@@ -22,7 +22,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pybullet as pb
 from tqdm import tqdm
 
 from vlgrasp_env import camera as cam
@@ -78,16 +77,15 @@ def _text(spec: CaseSpec) -> str:
 
 
 def _visible_pixels(scene: Scene, camera: cam.Camera, body: int) -> int:
-    return int((cam.render(camera, scene.sim.client, rgb=False).segmentation == body).sum())
+    return int((cam.render(camera, scene.sim, rgb=False).segmentation == body).sum())
 
 
 def _alone_pixels(scene: Scene, camera: cam.Camera, body: int) -> int:
     """Pixels the body would cover with every other object hidden (moved far below the floor)."""
-    c = scene.sim.client
     state = scene.sim.save()
     for other in scene.bodies:
         if other != body:
-            pb.resetBasePositionAndOrientation(other, (0, 0, -5 - other), (0, 0, 0, 1), physicsClientId=c)
+            scene.sim.bullet.resetBasePositionAndOrientation(other, (0, 0, -5 - other), (0, 0, 0, 1))
     pixels = _visible_pixels(scene, camera, body)
     scene.sim.restore(state)
     scene.sim.discard(state)
@@ -96,17 +94,13 @@ def _alone_pixels(scene: Scene, camera: cam.Camera, body: int) -> int:
 
 def adversarial(scene: Scene, targets: Sequence[int], camera: cam.Camera) -> tuple[bool, str]:
     """Whether every target is visible and packed or occluded (see the module docstring)."""
-    seg = cam.render(camera, scene.sim.client, rgb=False).segmentation
+    seg = cam.render(camera, scene.sim, rgb=False).segmentation
     _, visible = boxes_from_segmentation(seg, targets, MIN_BOX)
     if len(visible) != len(targets):
         return False, "a target is hidden or too small"
     notes = []
     for body in targets:
-        contacts = {
-            c[2]
-            for c in pb.getContactPoints(bodyA=body, physicsClientId=scene.sim.client)
-            if c[2] in scene.bodies
-        }
+        contacts = {c[2] for c in scene.sim.bullet.getContactPoints(bodyA=body) if c[2] in scene.bodies}
         fraction = int((seg == body).sum()) / max(1, _alone_pixels(scene, camera, body))
         packed, occluded = len(contacts) >= PACKED_CONTACTS, fraction <= OCCLUDED_FRACTION
         if not (packed or occluded):
@@ -117,8 +111,8 @@ def adversarial(scene: Scene, targets: Sequence[int], camera: cam.Camera) -> tup
 
 def _settled_items(scene: Scene, target_keys: set[str]) -> tuple[list[tuple[str, Pose]], list[bool]]:
     """The scene's poses lowest first, and which of them are targets."""
-    ordered = sorted(scene.objects, key=lambda o: Pose.from_body(o.body, scene.sim.client).z)
-    items = [(o.name, Pose.from_body(o.body, scene.sim.client)) for o in ordered]
+    ordered = sorted(scene.objects, key=lambda o: Pose.from_body(o.body, scene.sim).z)
+    items = [(o.name, Pose.from_body(o.body, scene.sim)) for o in ordered]
     return items, [o.key in target_keys for o in ordered]
 
 
@@ -155,11 +149,7 @@ def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generato
                 scene = Scene(sim, catalog)
                 loaded = scene.place_sequentially(items)
                 moved = max(
-                    float(
-                        np.linalg.norm(
-                            np.subtract(Pose.from_body(o.body, sim.client).position, pose.position)
-                        )
-                    )
+                    float(np.linalg.norm(np.subtract(Pose.from_body(o.body, sim).position, pose.position)))
                     for o, (_, pose) in zip(loaded, items, strict=True)
                 )
                 keys = {o.key for o, flag in zip(loaded, flags, strict=True) if flag}
@@ -198,7 +188,7 @@ def check_reload(case: TestCase, catalog: Any) -> float:
         scene = Scene(sim, catalog)
         objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
         moved = [
-            np.linalg.norm(np.subtract(Pose.from_body(obj.body, sim.client).position, o.pose.position))
+            np.linalg.norm(np.subtract(Pose.from_body(obj.body, sim).position, o.pose.position))
             for obj, o in zip(objs, case.objects, strict=True)
         ]
         return float(max(moved))

@@ -1,7 +1,11 @@
 """A thin PyBullet wrapper: one client, bodies by name, save/restore, deterministic settings.
 
-Every environment owns one :class:`Sim`; nothing else connects to PyBullet. DIRECT (headless) by default,
-GUI for ``render_mode="human"``. The physics settings are fixed here so every run of a seed is identical.
+Every environment owns one :class:`Sim`; nothing else connects to PyBullet or imports it. DIRECT (headless)
+by default, GUI for ``render_mode="human"``. The physics settings are fixed here so every run of a seed is
+identical. Code that needs a PyBullet call the wrapper has no method for uses :attr:`Sim.bullet`, PyBullet
+bound to the sim's client (``sim.bullet.getAABB(body)``); client-free maths (quaternions, view matrices)
+goes through :data:`~vlgrasp_env.sim.bullet.bullet_math`. A private world (a measurement, a check) is
+just another ``Sim()``.
 """
 
 from __future__ import annotations
@@ -17,10 +21,26 @@ import numpy as np
 import pybullet as pb
 import pybullet_data
 
-#: Physics settings every scene uses (50 solver iterations make the gripper reliable; see robots.physics).
-TIME_STEP = 1.0 / 240.0
-SOLVER_ITERATIONS = 50
-GRAVITY = -9.81
+from vlgrasp_env.robots.physics import GRAVITY, SOLVER_ITERATIONS, TIME_STEP
+from vlgrasp_env.sim.bullet import Bullet, BulletError, bullet_math
+
+__all__ = [
+    "GRAVITY",
+    "SOLVER_ITERATIONS",
+    "TIME_STEP",
+    "Bullet",
+    "BulletError",
+    "Sim",
+    "SimClosedError",
+    "bullet_math",
+    "data_path",
+    "display_available",
+]
+
+
+def data_path() -> Path:
+    """The folder of PyBullet's bundled models (``pybullet_data``), on every sim's search path."""
+    return Path(pybullet_data.getDataPath())
 
 
 def display_available() -> bool:
@@ -53,6 +73,7 @@ class Sim:
         self._bodies: dict[str, int] = {}
         self._closed = False
         self._client: int = -1
+        self._bullet = Bullet(None)
         self._connect()
 
     def _connect(self) -> None:
@@ -60,6 +81,7 @@ class Sim:
         if client < 0:
             raise RuntimeError("could not connect to PyBullet (GUI needs a display)")
         self._client = client
+        self._bullet = Bullet(client)
         pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
         self.configure()
         if self.gui:
@@ -84,11 +106,21 @@ class Sim:
     def client(self) -> int:
         """The PyBullet client id; raises :class:`SimClosedError` once closed (the id may be reused)."""
         if self._closed:
-            raise SimClosedError(
-                f"this Sim (PyBullet client {self._client}) was closed; PyBullet may have given the id to "
-                "another connection, so it is not used again; create a new Sim"
-            )
+            raise self._closed_error()
         return self._client
+
+    def _closed_error(self) -> SimClosedError:
+        return SimClosedError(
+            f"this Sim (PyBullet client {self._client}) was closed; PyBullet may have given the id to "
+            "another connection, so it is not used again; create a new Sim"
+        )
+
+    @property
+    def bullet(self) -> Bullet:
+        """PyBullet bound to this sim's client (every call gets ``physicsClientId``); raises once closed."""
+        if self._closed:
+            raise self._closed_error()
+        return self._bullet
 
     def configure(self) -> None:
         """Apply the fixed, deterministic physics settings (also after a reset of the world)."""
