@@ -36,14 +36,13 @@ from benchmarks.common import publish
 from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping import AntipodalGraspProposer, GraspSet, PointCloud
 from vlgrasp_env.objects import ObjectCatalog
-from vlgrasp_env.robots import FloatingGripper
-from vlgrasp_env.scene import Scene
 from vlgrasp_env.sim import Sim
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
+from vlgrasp_env.world import STAGES, World
 
 TOP_K = 10
 MIN_VISIBLE_PIXELS = 15 * 15
-CLUTTER_OBJECTS = 15
+CLUTTER_OBJECTS = STAGES[2].objects
 TARGETS = {
     "top1_success": 0.85,
     "top10_mean_success": 0.70,
@@ -69,11 +68,11 @@ class Bench:
     """One simulator with a scene, the env's cameras, the proposer and the floating gripper."""
 
     def __init__(self, catalog: ObjectCatalog, seed: int, extra_samples: int | None = None) -> None:
-        self.sim = Sim()
-        self.scene = Scene(self.sim, catalog)
-        self.robot = FloatingGripper(self.sim)
-        self.robot.reset()
-        self.cameras = [cam.top_down_camera(DEFAULT_WORKSPACE), *cam.oblique_cameras(DEFAULT_WORKSPACE)]
+        self.world = World(catalog, DEFAULT_WORKSPACE, robot="floating")
+        self.sim = self.world.sim
+        self.scene = self.world.build_scene(fresh=False)
+        self.robot = self.world.add_robot()
+        self.cameras = self.world.cloud_cameras
         options = {} if extra_samples is None else {"extra_samples": extra_samples}
         self.proposer = AntipodalGraspProposer(seed=seed, **options)
         #: the numpy reference of the compiled loops, run (untimed) on every pile to check equality

@@ -22,11 +22,8 @@ from benchmarks.common import publish
 from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping import AntipodalGraspProposer
 from vlgrasp_env.objects import ObjectCatalog
-from vlgrasp_env.robots import FloatingGripper
-from vlgrasp_env.robots.ur5e import UR5eGripper
-from vlgrasp_env.scene import Scene
-from vlgrasp_env.sim import Sim
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
+from vlgrasp_env.world import STAGES, World
 
 GRASPS_PER_SCENE = 5
 TARGET_AGREEMENT = 0.90
@@ -45,12 +42,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     catalog = ObjectCatalog.default()
     names = catalog.names("seen")
-    sim = Sim()
-    scene = Scene(sim, catalog)
-    floating, arm = FloatingGripper(sim), UR5eGripper(sim)
+    world = World(catalog, DEFAULT_WORKSPACE)
+    sim = world.sim
+    scene = world.build_scene(fresh=False)
+    floating = world.add_robot("floating", park=False)
+    arm = world.add_robot("ur5e", park=False)
     floating.reset()
     arm.reset()
-    cameras = [cam.top_down_camera(DEFAULT_WORKSPACE), *cam.oblique_cameras(DEFAULT_WORKSPACE)]
+    cameras = world.cloud_cameras
     proposer = AntipodalGraspProposer(seed=args.seed)
     rng = np.random.default_rng(args.seed)
     records: list[dict] = []
@@ -60,7 +59,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     while len(records) < args.grasps:
         scene.clear()
         clutter = scene_index % 2 == 1
-        chosen = list(rng.choice(names, size=15 if clutter else 8, replace=False))
+        chosen = list(rng.choice(names, size=STAGES[2 if clutter else 1].objects, replace=False))
         (scene.drop_cluttered if clutter else scene.drop_scattered)(chosen, rng)
         scene.remove_fallen()
         scene_index += 1

@@ -41,6 +41,7 @@ from benchmarks.common import publish
 from vlgrasp_agents.training.config import PRESETS, TrainConfig, load_config
 from vlgrasp_agents.training.curves import read_episodes
 from vlgrasp_agents.training.trainer import build_model, make_training_env
+from vlgrasp_env.world import STAGES
 
 BARS_MIN = {"paper": 90.0, "default": 45.0}
 PAPER_GRASPS_PER_EPISODE = 7000 / 2000
@@ -104,7 +105,7 @@ def measure_update(config: TrainConfig, repeats: int) -> float:
     env = SyntheticGroundingEnv(
         max_boxes=config.max_boxes,
         max_grasps=config.train_grasps,
-        n_objects=(8, min(15, config.max_boxes)),
+        n_objects=(STAGES[1].objects, min(STAGES[2].objects, config.max_boxes)),
         grasps_per_object=(1, max(1, config.train_grasps // 16)),
         stray_grasps=(0, 0),
         feature_dim=512,

@@ -46,15 +46,16 @@ from vlgrasp_env.grasping.base import GraspProposer, GraspSet
 from vlgrasp_env.perception import CROP_SOURCES, Detections, box_grasp_map, detect
 from vlgrasp_env.robots.base import GraspOutcome
 from vlgrasp_env.scene import ObjectLoadError, Pose, Scene, SceneObject
-from vlgrasp_env.sim import Sim
 from vlgrasp_env.testcases import MAX_OBJECTS
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
+from vlgrasp_env.world import STAGES, TEST_CASE_STAGE, World
 
 #: Characters an instruction may hold (the Text space's charset).
 INSTRUCTION_CHARSET = string.ascii_letters + string.digits + " " + string.punctuation
 INSTRUCTION_MAX_LENGTH = 128
-STAGE_OBJECTS = {1: 8, 2: 15}
-STAGE_MAX_GRASPS = {1: 5, 2: 8}
+#: Per stage, from :data:`vlgrasp_env.world.STAGES`: objects dropped, and the grasp budget of an episode.
+STAGE_OBJECTS = {k: stage.objects for k, stage in STAGES.items()}
+STAGE_MAX_GRASPS = {k: stage.max_grasps for k, stage in STAGES.items()}
 #: Reward of a grasp that lifts nothing.
 FAILURE_REWARD = -1.0
 RESET_OPTIONS = ("stage", "num_objects", "test_case", "instruction", "assets")
@@ -152,9 +153,18 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         self.proposer: GraspProposer = proposer
         self.max_grasp_candidates = int(proposer.max_grasps)
 
-        self.top_camera = cam.top_down_camera(workspace, size=top_view_size)
-        self.cloud_cameras = [self.top_camera, *cam.oblique_cameras(workspace)[:cloud_views]]
-        self.frame_camera = cam.third_person_camera()
+        self.world = World(
+            catalog,
+            workspace,
+            robot,
+            render_mode == "human",
+            top_view_size=top_view_size,
+            cloud_views=cloud_views,
+        )
+        self.sim = self.world.sim
+        self.top_camera = self.world.top_camera
+        self.cloud_cameras = self.world.cloud_cameras
+        self.frame_camera = self.world.frame_camera
 
         s = self.crop_size
         self.observation_space = spaces.Dict(
@@ -170,7 +180,6 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         )
         self.action_space: GraspIndexSpace = GraspIndexSpace(self.max_grasp_candidates)
 
-        self.sim = Sim(gui=render_mode == "human")
         self.scene: Scene | None = None
         self.robot: Any = None
         self._episode: _Episode | None = None
@@ -186,21 +195,13 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     def _build_world(self) -> Scene:
         """A fresh PyBullet world each reset: same body ids and contact order for the same seed.
 
-        The robot is added only after the objects (:meth:`_add_robot`), so object body ids, and with
-        them the order of contacts and the piles they settle into, do not depend on the robot kind.
+        The robot is added only after the objects (:meth:`_add_robot`; see :mod:`vlgrasp_env.world`).
         """
-        self.sim.reset_world()
-        with self.sim.no_rendering():
-            scene = Scene(self.sim, self.catalog, self.workspace)
-        self.scene = scene
-        return scene
+        self.scene = self.world.build_scene()
+        return self.scene
 
     def _add_robot(self) -> None:
-        from vlgrasp_env.robots import make_robot
-
-        with self.sim.no_rendering():
-            self.robot = make_robot(self.robot_kind, self.sim)
-            self.robot.reset()
+        self.robot = self.world.add_robot()
 
     # -- reset ----------------------------------------------------------------------------------------
     def reset(
@@ -321,12 +322,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         order = rng.permutation(len(names))
         names = [names[int(i)] for i in order]
         scene = self._build_world()
-        with self.sim.no_rendering():
-            if stage == 1:
-                scene.drop_scattered(names, rng)
-            else:
-                scene.drop_cluttered(names, rng)
-            scene.remove_fallen()
+        self.world.drop(names, rng, STAGES[stage].layout)
         self._add_robot()
         target_bodies = {obj.body for obj in scene.objects if self._is_target_name(obj.name, inst)}
         self._episode = _Episode(
@@ -384,7 +380,9 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         self._add_robot()
         text = case.instruction if instruction is None else instruction
         keyword, keyword_type = case.keyword(self.catalog)
-        self._episode = _Episode(2, STAGE_MAX_GRASPS[2], text, keyword, keyword_type, target_bodies)
+        self._episode = _Episode(
+            TEST_CASE_STAGE, STAGE_MAX_GRASPS[TEST_CASE_STAGE], text, keyword, keyword_type, target_bodies
+        )
 
     # -- observing ------------------------------------------------------------------------------------
     def _targets_present(self) -> bool:
@@ -394,9 +392,9 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     def _observe(self) -> None:
         assert self.scene is not None
         bodies = self.scene.bodies
-        top = cam.render(self.top_camera, self.sim)
-        others = [cam.render(c, self.sim, rgb=False) for c in self.cloud_cameras[1:]]
-        cloud = cam.point_cloud_from_images([top, *others], self.workspace, only_bodies=bodies)
+        views = self.world.render_views()
+        top = views[0]
+        cloud = cam.point_cloud_from_images(views, self.workspace, only_bodies=bodies)
         grasps = self.proposer.propose(cloud, self.workspace, self.np_random) if len(cloud) else GraspSet()
         if len(grasps) > self.max_grasp_candidates:
             grasps = grasps.subset(slice(0, self.max_grasp_candidates))

@@ -24,8 +24,6 @@ from numpy.typing import NDArray
 from vlgrasp_env.atomic import atomic_path
 
 LAYOUTS = ("scattered", "cluttered")
-#: Objects per scene in the env's two stages (see vlgrasp_env.env).
-OBJECTS_PER_LAYOUT = {"scattered": 8, "cluttered": 15}
 
 
 @dataclass(frozen=True)
@@ -104,19 +102,18 @@ class SceneRenderer:
     """Drops objects, renders the top-down view and cuts the boxes, reusing one PyBullet client."""
 
     def __init__(self, catalog: Any = None, crop_size: int = 64, image_size: int = 224) -> None:
-        from vlgrasp_env.camera import top_down_camera
         from vlgrasp_env.objects import ObjectCatalog
-        from vlgrasp_env.scene import Scene
-        from vlgrasp_env.sim import Sim
+        from vlgrasp_env.world import World
 
         self.catalog: Any = catalog if catalog is not None else ObjectCatalog.default()
         self.crop_size = crop_size
-        self.sim = Sim()
-        self.scene = Scene(self.sim, cast(Any, self.catalog))
-        self.camera = top_down_camera(self.scene.workspace, size=image_size)
+        self.world = World(self.catalog, top_view_size=image_size)
+        self.sim = self.world.sim
+        self.scene = self.world.build_scene(fresh=False)
+        self.camera = self.world.top_camera
 
     def close(self) -> None:
-        self.sim.close()
+        self.world.close()
 
     def __enter__(self) -> SceneRenderer:
         return self
@@ -133,12 +130,7 @@ class SceneRenderer:
             raise ValueError(f"layout {layout!r} is not one of {LAYOUTS}")
         rng = np.random.default_rng(seed)
         self.scene.clear()
-        with self.sim.no_rendering():  # as the env drops them
-            if layout == "scattered":
-                self.scene.drop_scattered(list(names), rng)
-            else:
-                self.scene.drop_cluttered(list(names), rng)
-            self.scene.remove_fallen()
+        self.world.drop(names, rng, cast(Any, layout))  # as the env drops them
         image = render(self.camera, self.sim)
         detections = detect(image, self.scene.bodies, crop_size=self.crop_size)
         by_body = {obj.body: obj.name for obj in self.scene.objects}
@@ -164,11 +156,17 @@ def choose_objects(
 def scene_plan(
     seeds: Sequence[int], pool: Sequence[str], layouts: Sequence[str] = LAYOUTS
 ) -> Iterator[tuple[int, list[str], str]]:
-    """(seed, object names, layout) per scene; the layout alternates, the objects come from the seed."""
+    """(seed, object names, layout) per scene; the layout alternates, the objects come from the seed.
+
+    A scene holds as many objects as the env's stage with that layout (:data:`vlgrasp_env.world.STAGES`).
+    """
+    from vlgrasp_env.world import objects_per_layout
+
+    per_layout = objects_per_layout()
     for i, seed in enumerate(seeds):
         layout = layouts[i % len(layouts)]
         rng = np.random.default_rng([seed, 7])
-        yield seed, choose_objects(rng, pool, OBJECTS_PER_LAYOUT[layout]), layout
+        yield seed, choose_objects(rng, pool, per_layout[layout]), layout
 
 
 def generate(

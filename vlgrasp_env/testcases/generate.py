@@ -27,11 +27,12 @@ from tqdm import tqdm
 from vlgrasp_env import camera as cam
 from vlgrasp_env.perception import MIN_BOX, boxes_from_segmentation
 from vlgrasp_env.scene import Pose, Scene
-from vlgrasp_env.sim import Sim
 from vlgrasp_env.testcases import HERE, TestCase, make_test_case, parse_keyword, save_test_case
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
+from vlgrasp_env.world import STAGES, TEST_CASE_STAGE, World
 
-NUM_OBJECTS = 15
+#: Objects per arrangement: the stage-II count (fewer when the split has fewer objects).
+NUM_OBJECTS = STAGES[TEST_CASE_STAGE].objects
 MAX_TRIES = 80
 OCCLUDED_FRACTION = 0.85
 PACKED_CONTACTS = 2
@@ -125,13 +126,12 @@ def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generato
     pool = [n for n in names if n not in matching]
     if not matching:
         raise ValueError(f"no {split} object satisfies {spec.keyword_type} {spec.keyword!r}")
-    camera = cam.top_down_camera(DEFAULT_WORKSPACE)
-    sim = Sim()
+    world = World(catalog, DEFAULT_WORKSPACE)
+    sim, camera = world.sim, world.top_camera
     reasons: Counter[str] = Counter()
     try:
         for attempt in range(MAX_TRIES):
-            sim.reset_world()
-            scene = Scene(sim, catalog)
+            scene = world.build_scene()
             k = min(spec.targets, len(matching))
             targets = [matching[int(i)] for i in rng.choice(len(matching), size=k, replace=False)]
             n_other = min(NUM_OBJECTS, len(names)) - k
@@ -145,8 +145,7 @@ def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generato
             items, flags = _settled_items(scene, keys)
             # Drop the saved poses again until they reproduce themselves (the env loads them that way).
             for _ in range(3):
-                sim.reset_world()
-                scene = Scene(sim, catalog)
+                scene = world.build_scene()
                 loaded = scene.place_sequentially(items)
                 moved = max(
                     float(np.linalg.norm(np.subtract(Pose.from_body(o.body, sim).position, pose.position)))
@@ -178,14 +177,15 @@ def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generato
             f"no adversarial arrangement for {spec.slug} in {MAX_TRIES} tries: {dict(reasons)}"
         )
     finally:
-        sim.close()
+        world.close()
 
 
 def check_reload(case: TestCase, catalog: Any) -> float:
     """Drop the saved case again; returns the largest object displacement from the saved poses (m)."""
-    sim = Sim()
+    world = World(catalog)
+    sim = world.sim
     try:
-        scene = Scene(sim, catalog)
+        scene = world.build_scene(fresh=False)
         objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
         moved = [
             np.linalg.norm(np.subtract(Pose.from_body(obj.body, sim).position, o.pose.position))
@@ -193,7 +193,7 @@ def check_reload(case: TestCase, catalog: Any) -> float:
         ]
         return float(max(moved))
     finally:
-        sim.close()
+        world.close()
 
 
 def main(argv: Sequence[str] | None = None) -> int:
