@@ -11,6 +11,8 @@ whose cloud points are nearest its centre; the top 10 of each scene are executed
 reported per score bucket. Every proposal is timed (wall clock and process CPU time, with the load).
 Each pile's candidates are compared with those of the numpy reference path (``compiled=False``, untimed),
 and a fresh process's cost of readying the compiled kernels is measured with an empty and a filled cache.
+
+Size: one benchmark script together with the two figures drawn from its runs.
 """
 
 from __future__ import annotations

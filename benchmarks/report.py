@@ -4,6 +4,8 @@
     python -m benchmarks.report --update     # rewrite the block between the markers in README.md
 
 The README never holds a number that is not in a results file written by one of the benchmark scripts.
+
+Size: one renderer with a block per README table.
 """
 
 from __future__ import annotations

@@ -22,6 +22,9 @@ Algorithms that cannot mask (DQN) use :class:`vlgrasp_env.wrappers.PaddedActionA
 A reset that raises (bad options, an object that cannot be loaded) ends the current episode: stepping
 then raises ``ResetNeeded`` and the next reset starts cleanly. A closed env raises
 ``ClosedEnvironmentError`` on every use: PyBullet gives a closed client's id to the next connection.
+
+Size: one Gymnasium class and its public contract (reset options, spaces, step, reward, accessors); the
+world set-up lives in :mod:`vlgrasp_env.world`, perception and grasping in their own modules.
 """
 
 from __future__ import annotations

@@ -12,6 +12,8 @@ distribution exactly instead of sampling (Christodoulou 2019); on top of that:
   actor loss) and the fusion through both; each part then steps its own Adam optimizer;
 - ``save`` and ``save_replay_buffer`` write atomically (a crash mid-save keeps the previous file), and
   ``load`` reports a damaged file by name instead of SB3's "wasn't a zip-file" / "No data found".
+
+Size: one algorithm class (losses, update, predict, checked save/load) on SB3's base class.
 """
 
 from __future__ import annotations

@@ -20,6 +20,9 @@ A run folder holds ``config.json``, ``episodes.csv`` (one row per episode), ``va
 (tensorboard), ``checkpoint.pt`` (every ``checkpoint_every`` episodes, at the stage change and at the end),
 ``best_policy.pt`` (the policy that scored best on the validation scenes: random stage-II scenes whose seeds
 no training episode uses, never the test arrangements), ``final_policy.pt`` and ``summary.json``.
+
+Size: the episode loop, checkpointing and resumption share one :class:`Trainer`'s state; keeping them
+together is what lets a resumed run replay exactly what a fresh run would.
 """
 
 from __future__ import annotations

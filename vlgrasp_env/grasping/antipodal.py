@@ -7,6 +7,9 @@ closing axis allows (then tilted alternatives, scored lower: the paper's angle-t
 reject frames where the gripper's hulls hit the cloud (at the grasp and along the approach) or the table
 -> score -> non-maximum suppression and a round-robin over connected clusters so every visible object is
 represented before any gets a second helping.
+
+Size: the pipeline's stages sit next to the numpy reference versions of the loops that
+:mod:`vlgrasp_env.grasping.kernels` compiles, so each stage and its reference are read together.
 """
 
 from __future__ import annotations

@@ -2,6 +2,9 @@
 
 Each function returns the parts of one object in its rest pose (standing or lying on z = 0). Sizes follow
 the real objects closely enough to look right and to fit the 85 mm gripper stroke across some width.
+
+Size: one short function per kind of object, a catalogue rather than logic; splitting it by category
+would only scatter the helpers the kinds share.
 """
 
 from __future__ import annotations

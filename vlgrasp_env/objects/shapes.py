@@ -5,6 +5,8 @@ make up its collision shape. Concave parts (shells, curved tubes, rings) are cut
 construction parameters (profile segment x angular sector, path segment), which is exact, deterministic and
 far cheaper than a general convex decomposition. Decorative parts (stems, seams, labels) carry no collision.
 All lengths are metres; the z axis points up and objects are built standing on z = 0 in their rest pose.
+
+Size: one builder per primitive, all sharing :class:`Part` and the cutting helpers.
 """
 
 from __future__ import annotations

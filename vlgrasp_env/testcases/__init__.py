@@ -19,6 +19,8 @@ Blank lines and lines starting with ``#`` after the second are ignored. Poses mu
 indices must be distinct, and a file holds at most ``MAX_OBJECTS`` objects, the environment's limit.
 Objects are dropped in file order, each settled before the next; the shipped cases store settled poses,
 lowest first, so that dropping them rebuilds the pile they were generated from.
+
+Size: the parser of one file format, its error messages and its writer stay together.
 """
 
 from __future__ import annotations
