@@ -11,6 +11,8 @@ whose cloud points are nearest its centre; the top 10 of each scene are executed
 reported per score bucket. Every proposal is timed (wall clock and process CPU time, with the load).
 Each pile's candidates are compared with those of the numpy reference path (``compiled=False``, untimed),
 and a fresh process's cost of readying the compiled kernels is measured with an empty and a filled cache.
+
+Size: one benchmark script together with the two figures drawn from its runs.
 """
 
 from __future__ import annotations
@@ -30,21 +32,19 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
 from tqdm import tqdm
 
 from benchmarks.common import publish
 from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping import AntipodalGraspProposer, GraspSet, PointCloud
 from vlgrasp_env.objects import ObjectCatalog
-from vlgrasp_env.robots import FloatingGripper
-from vlgrasp_env.scene import Scene
 from vlgrasp_env.sim import Sim
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
+from vlgrasp_env.world import STAGES, World
 
 TOP_K = 10
 MIN_VISIBLE_PIXELS = 15 * 15
-CLUTTER_OBJECTS = 15
+CLUTTER_OBJECTS = STAGES[2].objects
 TARGETS = {
     "top1_success": 0.85,
     "top10_mean_success": 0.70,
@@ -70,11 +70,11 @@ class Bench:
     """One simulator with a scene, the env's cameras, the proposer and the floating gripper."""
 
     def __init__(self, catalog: ObjectCatalog, seed: int, extra_samples: int | None = None) -> None:
-        self.sim = Sim()
-        self.scene = Scene(self.sim, catalog)
-        self.robot = FloatingGripper(self.sim.client)
-        self.robot.reset()
-        self.cameras = [cam.top_down_camera(DEFAULT_WORKSPACE), *cam.oblique_cameras(DEFAULT_WORKSPACE)]
+        self.world = World(catalog, DEFAULT_WORKSPACE, robot="floating")
+        self.sim = self.world.sim
+        self.scene = self.world.build_scene(fresh=False)
+        self.robot = self.world.add_robot()
+        self.cameras = self.world.cloud_cameras
         options = {} if extra_samples is None else {"extra_samples": extra_samples}
         self.proposer = AntipodalGraspProposer(seed=seed, **options)
         #: the numpy reference of the compiled loops, run (untimed) on every pile to check equality
@@ -82,7 +82,7 @@ class Bench:
         self.rng = np.random.default_rng(seed)
 
     def observe(self) -> tuple[PointCloud, cam.CameraImage]:
-        images = [cam.render(c, self.sim.client, rgb=False) for c in self.cameras]
+        images = [cam.render(c, self.sim, rgb=False) for c in self.cameras]
         cloud = cam.point_cloud_from_images(images, DEFAULT_WORKSPACE, only_bodies=self.scene.bodies)
         return cloud, images[0]
 
@@ -95,7 +95,7 @@ class Bench:
 
     def attempt(self, grasps: GraspSet, k: int, state: int) -> int | None:
         """Execute grasp k from the saved state; the body it lifted (or None)."""
-        pb.restoreState(stateId=state, physicsClientId=self.sim.client)
+        self.sim.restore(state)
         outcome = self.robot.execute_grasp(
             grasps.positions[k], grasps.quaternions[k], float(grasps.widths[k]), self.scene.bodies
         )
@@ -119,10 +119,10 @@ def run_singles(bench: Bench, names: Sequence[str], poses: int, tally: Tally, pr
             tally.no_candidates.append(name)
             tally.per_object.setdefault(name, []).append(False)
             continue
-        state = pb.saveState(physicsClientId=bench.sim.client)
+        state = bench.sim.save()
         hits = [bench.attempt(grasps, k, state) == obj.body for k in range(min(TOP_K, len(grasps)))]
-        pb.restoreState(stateId=state, physicsClientId=bench.sim.client)
-        pb.removeState(state, physicsClientId=bench.sim.client)
+        bench.sim.restore(state)
+        bench.sim.discard(state)
         tally.top1.append(hits[0])
         tally.top10.append(float(np.mean(hits + [False] * (TOP_K - len(hits)))))
         tally.per_object.setdefault(name, []).append(hits[0])
@@ -200,14 +200,14 @@ def run_clutter(
             if obj is not None:
                 tally.missed.append(obj.name)
         if len(grasps):
-            state = pb.saveState(physicsClientId=bench.sim.client)
+            state = bench.sim.save()
             for k in range(min(TOP_K, len(grasps))):
                 lifted = bench.attempt(grasps, k, state) is not None
                 if k == 0:
                     top1.append(lifted)
                 tally.clutter_by_score.append((float(grasps.scores[k]), lifted))
-            pb.restoreState(stateId=state, physicsClientId=bench.sim.client)
-            pb.removeState(state, physicsClientId=bench.sim.client)
+            bench.sim.restore(state)
+            bench.sim.discard(state)
         else:
             top1.append(False)
     return coverage, top1
@@ -252,7 +252,7 @@ def draw_candidates(bench: Bench, grasps: GraspSet, path: Path, size: int = 672)
     from scipy.spatial.transform import Rotation
 
     camera = cam.top_down_camera(DEFAULT_WORKSPACE, size=size)
-    image = np.ascontiguousarray(cam.render(camera, bench.sim.client).rgb.copy())
+    image = np.ascontiguousarray(cam.render(camera, bench.sim).rgb.copy())
     rot = Rotation.from_quat(grasps.quaternions).as_matrix() if len(grasps) else np.zeros((0, 3, 3))
     for k in range(len(grasps) - 1, -1, -1):  # best last, so it is on top
         x, y = rot[k][:, 0], rot[k][:, 1]
@@ -294,24 +294,25 @@ def draw_grasp_frame(path: Path, size: int = 520) -> None:
 
     from vlgrasp_env.robots.robotiq import Robotiq2F85
 
-    client = pb.connect(pb.DIRECT)
+    sim = Sim()
     try:
-        gripper = Robotiq2F85(client, (0.0, 0.0, 0.0))
+        bullet = sim.bullet
+        gripper = Robotiq2F85(sim, (0.0, 0.0, 0.0))
         width = 0.04
         angle = gripper.angle_for_gap(width)
         depth = gripper.pad_depth(angle)
         # grasp frame at the origin with a top-down approach (z down); the base sits depth above it
-        quat = pb.getQuaternionFromEuler((np.pi, 0.0, 0.0))
-        pb.resetBasePositionAndOrientation(gripper.body, (0.0, 0.0, depth), quat, physicsClientId=client)
+        quat = bullet.getQuaternionFromEuler((np.pi, 0.0, 0.0))
+        bullet.resetBasePositionAndOrientation(gripper.body, (0.0, 0.0, depth), quat)
         gripper.set_opening_angle(angle)
-        box = pb.createVisualShape(
-            pb.GEOM_BOX, halfExtents=(width / 2, 0.015, 0.03), rgbaColor=(0.9, 0.7, 0.2, 1)
+        box = bullet.createVisualShape(
+            bullet.GEOM_BOX, halfExtents=(width / 2, 0.015, 0.03), rgbaColor=(0.9, 0.7, 0.2, 1)
         )
-        pb.createMultiBody(0, -1, box, (0.0, 0.0, 0.0), physicsClientId=client)
+        bullet.createMultiBody(0, -1, box, (0.0, 0.0, 0.0))
         camera = cam.Camera(
             size, size, 40.0, eye=(0.1, -0.3, 0.16), target=(0.0, 0.0, 0.06), near=0.05, far=2.0
         )
-        image = np.ascontiguousarray(cam.render(camera, client).rgb.copy())
+        image = np.ascontiguousarray(cam.render(camera, sim).rgb.copy())
         origin = np.zeros(3)
         axes = {
             "x: closing": (np.array([1.0, 0.0, 0.0]), (230, 40, 40)),
@@ -339,7 +340,7 @@ def draw_grasp_frame(path: Path, size: int = 520) -> None:
         )
         iio.imwrite(path, image)
     finally:
-        pb.disconnect(client)
+        sim.close()
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -16,18 +16,14 @@ import time
 from collections.abc import Sequence
 
 import numpy as np
-import pybullet as pb
 from tqdm import tqdm
 
 from benchmarks.common import publish
 from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping import AntipodalGraspProposer
 from vlgrasp_env.objects import ObjectCatalog
-from vlgrasp_env.robots import FloatingGripper
-from vlgrasp_env.robots.ur5e import UR5eGripper
-from vlgrasp_env.scene import Scene
-from vlgrasp_env.sim import Sim
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
+from vlgrasp_env.world import STAGES, World
 
 GRASPS_PER_SCENE = 5
 TARGET_AGREEMENT = 0.90
@@ -46,12 +42,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     catalog = ObjectCatalog.default()
     names = catalog.names("seen")
-    sim = Sim()
-    scene = Scene(sim, catalog)
-    floating, arm = FloatingGripper(sim.client), UR5eGripper(sim.client)
+    world = World(catalog, DEFAULT_WORKSPACE)
+    sim = world.sim
+    scene = world.build_scene(fresh=False)
+    floating = world.add_robot("floating", park=False)
+    arm = world.add_robot("ur5e", park=False)
     floating.reset()
     arm.reset()
-    cameras = [cam.top_down_camera(DEFAULT_WORKSPACE), *cam.oblique_cameras(DEFAULT_WORKSPACE)]
+    cameras = world.cloud_cameras
     proposer = AntipodalGraspProposer(seed=args.seed)
     rng = np.random.default_rng(args.seed)
     records: list[dict] = []
@@ -61,24 +59,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     while len(records) < args.grasps:
         scene.clear()
         clutter = scene_index % 2 == 1
-        chosen = list(rng.choice(names, size=15 if clutter else 8, replace=False))
+        chosen = list(rng.choice(names, size=STAGES[2 if clutter else 1].objects, replace=False))
         (scene.drop_cluttered if clutter else scene.drop_scattered)(chosen, rng)
         scene.remove_fallen()
         scene_index += 1
-        images = [cam.render(c, sim.client, rgb=False) for c in cameras]
+        images = [cam.render(c, sim, rgb=False) for c in cameras]
         cloud = cam.point_cloud_from_images(images, DEFAULT_WORKSPACE, only_bodies=scene.bodies)
         grasps = proposer.propose(cloud, DEFAULT_WORKSPACE, rng)
         if len(grasps) == 0:
             continue
         pool = min(20, len(grasps))
         picks = [0, *rng.choice(np.arange(1, pool), size=min(GRASPS_PER_SCENE - 1, pool - 1), replace=False)]
-        state = pb.saveState(physicsClientId=sim.client)
+        state = sim.save()
         for k in picks:
             if len(records) >= args.grasps:
                 break
             outcome = {}
             for name, robot in (("floating", floating), ("ur5e", arm)):
-                pb.restoreState(stateId=state, physicsClientId=sim.client)
+                sim.restore(state)
                 t0 = time.perf_counter()
                 result = robot.execute_grasp(
                     grasps.positions[k], grasps.quaternions[k], float(grasps.widths[k]), scene.bodies
@@ -100,8 +98,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 }
             )
             bar.update(1)
-        pb.restoreState(stateId=state, physicsClientId=sim.client)
-        pb.removeState(state, physicsClientId=sim.client)
+        sim.restore(state)
+        sim.discard(state)
     bar.close()
     agree = [r["floating"] == r["ur5e"] for r in records]
     disagreements: dict[str, int] = {}

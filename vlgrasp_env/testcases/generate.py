@@ -22,17 +22,17 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pybullet as pb
 from tqdm import tqdm
 
 from vlgrasp_env import camera as cam
 from vlgrasp_env.perception import MIN_BOX, boxes_from_segmentation
 from vlgrasp_env.scene import Pose, Scene
-from vlgrasp_env.sim import Sim
 from vlgrasp_env.testcases import HERE, TestCase, make_test_case, parse_keyword, save_test_case
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
+from vlgrasp_env.world import STAGES, TEST_CASE_STAGE, World
 
-NUM_OBJECTS = 15
+#: Objects per arrangement: the stage-II count (fewer when the split has fewer objects).
+NUM_OBJECTS = STAGES[TEST_CASE_STAGE].objects
 MAX_TRIES = 80
 OCCLUDED_FRACTION = 0.85
 PACKED_CONTACTS = 2
@@ -78,16 +78,15 @@ def _text(spec: CaseSpec) -> str:
 
 
 def _visible_pixels(scene: Scene, camera: cam.Camera, body: int) -> int:
-    return int((cam.render(camera, scene.sim.client, rgb=False).segmentation == body).sum())
+    return int((cam.render(camera, scene.sim, rgb=False).segmentation == body).sum())
 
 
 def _alone_pixels(scene: Scene, camera: cam.Camera, body: int) -> int:
     """Pixels the body would cover with every other object hidden (moved far below the floor)."""
-    c = scene.sim.client
     state = scene.sim.save()
     for other in scene.bodies:
         if other != body:
-            pb.resetBasePositionAndOrientation(other, (0, 0, -5 - other), (0, 0, 0, 1), physicsClientId=c)
+            scene.sim.bullet.resetBasePositionAndOrientation(other, (0, 0, -5 - other), (0, 0, 0, 1))
     pixels = _visible_pixels(scene, camera, body)
     scene.sim.restore(state)
     scene.sim.discard(state)
@@ -96,17 +95,13 @@ def _alone_pixels(scene: Scene, camera: cam.Camera, body: int) -> int:
 
 def adversarial(scene: Scene, targets: Sequence[int], camera: cam.Camera) -> tuple[bool, str]:
     """Whether every target is visible and packed or occluded (see the module docstring)."""
-    seg = cam.render(camera, scene.sim.client, rgb=False).segmentation
+    seg = cam.render(camera, scene.sim, rgb=False).segmentation
     _, visible = boxes_from_segmentation(seg, targets, MIN_BOX)
     if len(visible) != len(targets):
         return False, "a target is hidden or too small"
     notes = []
     for body in targets:
-        contacts = {
-            c[2]
-            for c in pb.getContactPoints(bodyA=body, physicsClientId=scene.sim.client)
-            if c[2] in scene.bodies
-        }
+        contacts = {c[2] for c in scene.sim.bullet.getContactPoints(bodyA=body) if c[2] in scene.bodies}
         fraction = int((seg == body).sum()) / max(1, _alone_pixels(scene, camera, body))
         packed, occluded = len(contacts) >= PACKED_CONTACTS, fraction <= OCCLUDED_FRACTION
         if not (packed or occluded):
@@ -117,8 +112,8 @@ def adversarial(scene: Scene, targets: Sequence[int], camera: cam.Camera) -> tup
 
 def _settled_items(scene: Scene, target_keys: set[str]) -> tuple[list[tuple[str, Pose]], list[bool]]:
     """The scene's poses lowest first, and which of them are targets."""
-    ordered = sorted(scene.objects, key=lambda o: Pose.from_body(o.body, scene.sim.client).z)
-    items = [(o.name, Pose.from_body(o.body, scene.sim.client)) for o in ordered]
+    ordered = sorted(scene.objects, key=lambda o: Pose.from_body(o.body, scene.sim).z)
+    items = [(o.name, Pose.from_body(o.body, scene.sim)) for o in ordered]
     return items, [o.key in target_keys for o in ordered]
 
 
@@ -131,13 +126,12 @@ def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generato
     pool = [n for n in names if n not in matching]
     if not matching:
         raise ValueError(f"no {split} object satisfies {spec.keyword_type} {spec.keyword!r}")
-    camera = cam.top_down_camera(DEFAULT_WORKSPACE)
-    sim = Sim()
+    world = World(catalog, DEFAULT_WORKSPACE)
+    sim, camera = world.sim, world.top_camera
     reasons: Counter[str] = Counter()
     try:
         for attempt in range(MAX_TRIES):
-            sim.reset_world()
-            scene = Scene(sim, catalog)
+            scene = world.build_scene()
             k = min(spec.targets, len(matching))
             targets = [matching[int(i)] for i in rng.choice(len(matching), size=k, replace=False)]
             n_other = min(NUM_OBJECTS, len(names)) - k
@@ -151,15 +145,10 @@ def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generato
             items, flags = _settled_items(scene, keys)
             # Drop the saved poses again until they reproduce themselves (the env loads them that way).
             for _ in range(3):
-                sim.reset_world()
-                scene = Scene(sim, catalog)
+                scene = world.build_scene()
                 loaded = scene.place_sequentially(items)
                 moved = max(
-                    float(
-                        np.linalg.norm(
-                            np.subtract(Pose.from_body(o.body, sim.client).position, pose.position)
-                        )
-                    )
+                    float(np.linalg.norm(np.subtract(Pose.from_body(o.body, sim).position, pose.position)))
                     for o, (_, pose) in zip(loaded, items, strict=True)
                 )
                 keys = {o.key for o, flag in zip(loaded, flags, strict=True) if flag}
@@ -188,22 +177,23 @@ def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generato
             f"no adversarial arrangement for {spec.slug} in {MAX_TRIES} tries: {dict(reasons)}"
         )
     finally:
-        sim.close()
+        world.close()
 
 
 def check_reload(case: TestCase, catalog: Any) -> float:
     """Drop the saved case again; returns the largest object displacement from the saved poses (m)."""
-    sim = Sim()
+    world = World(catalog)
+    sim = world.sim
     try:
-        scene = Scene(sim, catalog)
+        scene = world.build_scene(fresh=False)
         objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
         moved = [
-            np.linalg.norm(np.subtract(Pose.from_body(obj.body, sim.client).position, o.pose.position))
+            np.linalg.norm(np.subtract(Pose.from_body(obj.body, sim).position, o.pose.position))
             for obj, o in zip(objs, case.objects, strict=True)
         ]
         return float(max(moved))
     finally:
-        sim.close()
+        world.close()
 
 
 def main(argv: Sequence[str] | None = None) -> int:
