@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from benchmarks.common import write_result
+from benchmarks.common import RESULTS, write_result
 from vlgrasp_agents.evaluation import EvaluationReport, PolicySpec, evaluate, make_eval_env
 from vlgrasp_env.atomic import write_text_atomic
 from vlgrasp_env.testcases import list_test_cases
@@ -165,6 +165,8 @@ def evaluate_row(
     start, load_start = time.perf_counter(), _load_average()
     splits: dict[str, Any] = {}
     per_case: dict[str, Any] = {}
+    folder = cache / row.key / templates
+    from_cache = len(list(folder.glob("*/*.json"))) if folder.is_dir() else 0
     for split in SPLITS if templates == "train" else ("seen",):
         cases = list_test_cases(split)
         factory = functools.partial(make_eval_env, split=split, templates=templates, **row.env)
@@ -176,7 +178,7 @@ def evaluate_row(
             workers=workers,
             desc=f"{row.key} {split}" + ("" if templates == "train" else " novel"),
             templates=templates,
-            cache=cache / row.key / templates / split,
+            cache=folder / split,
         )
         summary = report.summary()
         per_case.update({f"{split}/{k}": v for k, v in summary.pop("per_case").items()})
@@ -186,6 +188,7 @@ def evaluate_row(
         "per_case": per_case,
         "wall_s": round(time.perf_counter() - start, 1),
         "episodes": sum(s["episodes"] for s in splits.values()),
+        "episodes_from_cache": from_cache,
         "workers": workers,
         "load_average_start": load_start,
         "load_average_end": _load_average(),
@@ -211,6 +214,16 @@ def train_row(row: Row, checkpoints: Path, runs_dir: Path) -> Path:
     return run_dir
 
 
+def keep_measured_wall(entry: dict[str, Any], earlier: dict[str, Any] | None) -> dict[str, Any]:
+    """A row read wholly from the cache keeps the wall time of the run that computed it (same results)."""
+    if entry["episodes_from_cache"] < entry["episodes"] or not earlier:
+        return entry
+    if earlier.get("episodes_from_cache", 1) != 0 or earlier.get("splits") != entry["splits"]:
+        return entry
+    keys = ("wall_s", "workers", "load_average_start", "load_average_end", "episodes_from_cache")
+    return {**entry, **{k: earlier[k] for k in keys if k in earlier}, "wall_from": "the run that computed it"}
+
+
 def ratio(ours: float | None, theirs: float | None) -> float | None:
     return None if ours is None or not theirs else round(ours / theirs, 4)
 
@@ -231,6 +244,8 @@ def render_markdown(result: dict[str, Any]) -> str:
         f"{result['runs']} runs per arrangement (run r uses seed r), 10 seen and 5 unseen arrangements; task",
         "success = a target grasped within 8 grasps (95% Wilson interval), motions = mean grasps of the",
         "successful runs. The paper's numbers (its objects, grasp network and CLIP encoder) are in brackets.",
+        "Wall: minutes of the run that evaluated the row; `cached`: read from the per-episode cache of an",
+        "earlier run (`--cache`), whose wall time was not kept.",
         "",
         "| method | success seen | success unseen | motions seen | motions unseen | wall (min) |",
         "|---|---|---|---|---|---|",
@@ -251,7 +266,9 @@ def render_markdown(result: dict[str, Any]) -> str:
             ref = paper.get(split)
             ref_m = f" [{ref[1]:.2f}]" if ref and ref[1] is not None else ""
             cells.append(num(row["splits"][split]["motion_number"]) + ref_m)
-        lines.append(f"| {row['name']} | " + " | ".join(cells) + f" | {row['wall_s'] / 60:.1f} |")
+        fresh = row.get("episodes_from_cache", 0) < row["episodes"] or "wall_from" in row
+        wall = f"{row['wall_s'] / 60:.1f}" if fresh else "cached"
+        lines.append(f"| {row['name']} | " + " | ".join(cells) + f" | {wall} |")
     novel = result.get("novel_templates")
     if novel:
         seen = novel["splits"]["seen"]
@@ -289,7 +306,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--train-dir", type=Path, default=ROOT / "runs" / "table1-train")
     parser.add_argument("--no-novel", action="store_true", help="skip the novel-template run of Ours")
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    parser.add_argument("--render-only", action="store_true", help="rewrite docs/table1.md from the results")
     args = parser.parse_args(argv)
+    if args.render_only:
+        write_text_atomic(
+            DOC, render_markdown(json.loads((RESULTS / "table1.json").read_text(encoding="utf-8")))
+        )
+        return 0
     keys = [k.strip() for k in args.rows.split(",") if k.strip()]
     unknown = [k for k in keys if k not in BY_KEY]
     if unknown:
@@ -304,6 +327,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 if not (checkpoints / row.file).is_file():
                     train_row(row, checkpoints, args.train_dir)
         args.checkpoints = checkpoints
+    previous_file = RESULTS / "table1.json"
+    previous = json.loads(previous_file.read_text(encoding="utf-8")) if previous_file.is_file() else {}
     result: dict[str, Any] = {
         "benchmark": "table1",
         "runs": args.runs,
@@ -320,6 +345,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"{row.name}: missing ({missing})", file=sys.stderr)
         else:
             entry.update(evaluate_row(row, spec, args.runs, args.workers, args.cache))
+            entry = keep_measured_wall(entry, previous.get("rows", {}).get(key))
         result["rows"][key] = entry
     ours, clip = result["rows"].get("ours", {}), result["rows"].get("clip-grounding", {})
     if "splits" in ours and "splits" in clip:
@@ -329,9 +355,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if "splits" in ours and not args.no_novel:
         spec, _, _ = row_policy(BY_KEY["ours"], args.checkpoints)
         assert spec is not None
-        result["novel_templates"] = evaluate_row(
-            BY_KEY["ours"], spec, args.runs, args.workers, args.cache, "novel"
-        )
+        novel = evaluate_row(BY_KEY["ours"], spec, args.runs, args.workers, args.cache, "novel")
+        result["novel_templates"] = keep_measured_wall(novel, previous.get("novel_templates"))
     path = write_result("table1", result)
     write_text_atomic(DOC, render_markdown(result))
     if args.json:

@@ -1,7 +1,7 @@
 """Ship a trained run as the package's default agent, and (re)generate its model card.
 
-    python -m vlgrasp_agents.agents.ship runs/NAME [--evaluation benchmarks/results/vlg_evaluation.json]
-    python -m vlgrasp_agents.agents.ship --card-only [--evaluation ...]
+    python -m vlgrasp_agents.agents.ship runs/NAME [--acting MODE] [--evaluation FILE]
+    python -m vlgrasp_agents.agents.ship --card-only [--table1 benchmarks/results/table1.json]
 
 Copies the run's ``best_policy.pt`` (chosen on the validation scenes, never on the test arrangements) to
 ``vlgrasp_agents/agents/vlg_default.pt``, records its SHA-256, config, training wall time, machine and load,
@@ -133,6 +133,39 @@ def _evaluation(path: Path) -> dict[str, Any]:
     return {"file": path.name, **brief_result(json.loads(path.read_text(encoding="utf-8")))}
 
 
+def _from_table1(path: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """The card's evaluation and novel-template rows from ``benchmarks.table1``'s results file."""
+    data = json.loads(path.read_text(encoding="utf-8"))
+    ours = data["rows"].get("ours", {})
+    if "splits" not in ours:
+        raise SystemExit(f"{path} has no evaluated Ours row: run python -m benchmarks.table1 first")
+    keys = ("success_rate", "success_ci95", "motion_number", "episodes")
+    evaluation: dict[str, Any] = {
+        "file": path.name,
+        "policy": "vlg",
+        "templates": "train",
+        "runs_per_case": data["runs"],
+        "splits": {split: {k: row[k] for k in keys} for split, row in ours["splits"].items()},
+    }
+    clip = data["rows"].get("clip-grounding", {})
+    if "splits" in clip:
+        evaluation["compare"] = {
+            "clip-grounding": {
+                "splits": {
+                    split: {k: row[k] for k in ("success_rate", "motion_number")}
+                    for split, row in clip["splits"].items()
+                },
+                "success_ratio": data.get("ours_over_clip_grounding", {}),
+            }
+        }
+    novel = data.get("novel_templates", {}).get("splits", {})
+    extra = [
+        {"label": f"{split}, novel templates", **{k: row[k] for k in ("success_rate", "motion_number")}}
+        for split, row in novel.items()
+    ]
+    return evaluation, extra
+
+
 def _pct(value: float | None) -> str:
     return "-" if value is None else f"{100 * value:.1f}%"
 
@@ -156,7 +189,9 @@ def render_card(record: dict[str, Any]) -> str:
         f"{cfg['layers']} layer(s); embedded encoder (frozen); floating Robotiq 2F-85; seen split, "
         "training templates",
         f"- reproduce: `{record['reproduce']}`, then `python -m vlgrasp_agents.agents.ship "
-        f"runs/{record['source_run']} --evaluation <file written by vlgrasp evaluate --out>`",
+        f"runs/{record['source_run']} --acting MODE` (MODE chosen with `benchmarks.random_scenes`), "
+        "`python -m benchmarks.table1` and `python -m vlgrasp_agents.agents.ship --card-only --table1 "
+        "benchmarks/results/table1.json`",
         f"- trained: {tr['episodes']} episodes ({cfg['stage1_episodes']} stage I + "
         f"{cfg['stage2_episodes']} stage II), {tr['timesteps']} grasps, {tr['wall_s'] / 60:.1f} min wall "
         "time "
@@ -250,6 +285,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument(
         "--novel", type=Path, default=None, help="JSON of the same evaluation with --templates novel"
     )
+    parser.add_argument(
+        "--table1", type=Path, default=None, help="benchmarks/results/table1.json: evaluation and novel rows"
+    )
     parser.add_argument("--card-only", action="store_true", help="regenerate the card from the record")
     parser.add_argument(
         "--acting",
@@ -281,6 +319,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             {"label": f"{split}, novel templates", **{k: row[k] for k in ("success_rate", "motion_number")}}
             for split, row in novel["splits"].items()
         ]
+    if args.table1 is not None:
+        record["evaluation"], record["evaluation_extra"] = _from_table1(args.table1)
     write_json_atomic(DEFAULT_AGENT_INFO, record)
     write_text_atomic(CARD, render_card(record))
     written = (

@@ -1,0 +1,58 @@
+"""Table I runner: rows without a policy are reported as missing, the table renders, cached walls carry."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from benchmarks.table1 import BY_KEY, keep_measured_wall, render_markdown, row_policy
+
+
+def split(rate: float, motions: float | None) -> dict[str, Any]:
+    return {
+        "success_rate": rate,
+        "success_ci95": [rate - 0.1, rate + 0.1],
+        "motion_number": motions,
+        "episodes": 5,
+    }
+
+
+def test_a_row_without_its_file_is_missing_and_says_how_to_make_it(tmp_path: Path) -> None:
+    spec, used, why = row_policy(BY_KEY["ours-prior"], tmp_path)
+    assert spec is None and used is None and "ours_prior.pt" in why and "--train" in why
+    spec, _, why = row_policy(BY_KEY["raw-image"], None)
+    assert spec is None and "crop_source" in why
+    (tmp_path / "ours_prior.pt").write_bytes(b"x")
+    spec, used, why = row_policy(BY_KEY["ours-prior"], tmp_path)
+    assert spec is not None and dict(spec.options)["checkpoint"] == used and not why
+    spec, used, _ = row_policy(BY_KEY["ours"], tmp_path)  # no ours.pt: the shipped agent
+    assert spec is not None and spec.name == "vlg" and "shipped" in str(used)
+
+
+def test_the_table_lists_evaluated_rows_with_the_papers_numbers_and_the_missing_ones() -> None:
+    row = {"name": "Ours", "splits": {"seen": split(0.8, 2.5), "unseen": split(0.6, None)}, "wall_s": 120.0}
+    result = {
+        "runs": 15,
+        "workers": 2,
+        "rows": {
+            "ours": {**row, "episodes": 10},
+            "raw-image": {"name": "Raw Image", "missing": "no policy file"},
+        },
+        "ours_over_clip_grounding": {"seen": 1.3, "unseen": 1.1},
+    }
+    text = render_markdown(result)
+    assert (
+        "| Ours | 80.0 (70.0-90.0) [74.3] | 60.0 (50.0-70.0) [78.7] | 2.50 [4.11] | - [3.98] | 2.0 |" in text
+    )
+    assert "**Raw Image**: no policy file" in text and "seen: 1.3" in text
+
+
+def test_a_fully_cached_row_keeps_the_wall_time_of_the_run_that_computed_it() -> None:
+    splits = {"seen": split(0.8, 2.5)}
+    earlier = {"splits": splits, "wall_s": 300.0, "workers": 2, "episodes": 5, "episodes_from_cache": 0}
+    cached = {"splits": splits, "wall_s": 1.0, "workers": 2, "episodes": 5, "episodes_from_cache": 5}
+    assert keep_measured_wall(cached, earlier)["wall_s"] == 300.0
+    partly = {**cached, "episodes_from_cache": 3}
+    assert keep_measured_wall(partly, earlier)["wall_s"] == 1.0
+    other = {**cached, "splits": {"seen": split(0.4, 2.5)}}
+    assert keep_measured_wall(other, earlier)["wall_s"] == 1.0
