@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 from tqdm import tqdm
 
-from benchmarks.common import publish, write_result
+from benchmarks.common import parse_splits, publish, write_result
 from benchmarks.oracle import ScriptedPolicy
 from vlgrasp_agents.evaluation import run_episode
 from vlgrasp_env.env import VLGraspClutterEnv
@@ -210,10 +210,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--name", default="clutter_grasps", help="results file name (benchmarks/results/)")
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
     args = parser.parse_args(argv)
-    splits = [s.strip() for s in args.cases.split(",") if s.strip()]
-    for s in splits:
-        if s not in ("seen", "unseen"):
-            parser.error(f"--cases: {s!r} is not one of seen, unseen")
+    splits = parse_splits(parser, args.cases)
     if args.runs < 0 or args.scenes < 0:
         parser.error("--runs and --scenes must be >= 0")
     pictures = args.figure is not None

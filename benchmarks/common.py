@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 from typing import Any
@@ -28,3 +29,12 @@ def publish(name: str, result: dict[str, Any], as_json: bool) -> Path:
             print(f"{key:{width}s} {value}")
         print(f"written to {path}")
     return path
+
+
+def parse_splits(parser: argparse.ArgumentParser, text: str) -> list[str]:
+    """``--cases seen,unseen`` as a list; anything else is a parser error naming it."""
+    splits = [s.strip() for s in text.split(",") if s.strip()]
+    for split in splits:
+        if split not in ("seen", "unseen"):
+            parser.error(f"--cases: {split!r} is not one of seen, unseen")
+    return splits

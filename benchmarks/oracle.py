@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from benchmarks.common import write_result
+from benchmarks.common import parse_splits, write_result
 from vlgrasp_agents.evaluation import run_episode as episode_loop
 from vlgrasp_env.env import VLGraspClutterEnv
 from vlgrasp_env.grasping.base import unlike_failed
@@ -194,10 +194,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--policies", default="oracle,random")
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
     args = parser.parse_args(argv)
-    splits = [s.strip() for s in args.cases.split(",") if s.strip()]
-    for s in splits:
-        if s not in ("seen", "unseen"):
-            parser.error(f"--cases: {s!r} is not one of seen, unseen")
+    splits = parse_splits(parser, args.cases)
     policies = [p.strip() for p in args.policies.split(",") if p.strip()]
     for p in policies:
         if p not in ("oracle", "random"):

@@ -419,11 +419,7 @@ class Trainer:
                 [{}],
             )
             model.num_timesteps += 1
-            if model.num_timesteps >= cfg.learning_starts and model.num_timesteps % cfg.train_freq == 0:
-                t1 = time.perf_counter()
-                model.train(cfg.gradient_steps, cfg.batch_size)
-                self.timings.update_s += time.perf_counter() - t1
-                self.timings.updates += cfg.gradient_steps
+            self._update_on_schedule()
         return {
             "episode": episode,
             "stage": cfg.stage_of(episode),
@@ -436,6 +432,15 @@ class Trainer:
             "success": int(info["success"]),
             "timesteps": model.num_timesteps,
         }
+
+    def _update_on_schedule(self) -> None:
+        """The SAC update after a new transition: after ``learning_starts``, every ``train_freq`` steps."""
+        cfg, model = self.config, self.model
+        if model.num_timesteps >= cfg.learning_starts and model.num_timesteps % cfg.train_freq == 0:
+            t0 = time.perf_counter()
+            model.train(cfg.gradient_steps, cfg.batch_size)
+            self.timings.update_s += time.perf_counter() - t0
+            self.timings.updates += cfg.gradient_steps
 
     def _send_snapshot(self) -> None:
         """At the boundary before episode ``e``: the current weights are those for episode ``e + 1``."""
@@ -527,11 +532,7 @@ class Trainer:
             grasps += 1
             success = success or bool(info.get("is_success", False))
             obs = next_obs
-            if model.num_timesteps >= cfg.learning_starts and model.num_timesteps % cfg.train_freq == 0:
-                t3 = time.perf_counter()
-                model.train(cfg.gradient_steps, cfg.batch_size)
-                self.timings.update_s += time.perf_counter() - t3
-                self.timings.updates += cfg.gradient_steps
+            self._update_on_schedule()
         return {
             "episode": episode,
             "stage": stage,
