@@ -40,7 +40,7 @@ BLOCKED_LAG = 0.025
 ARRIVED_LAG = 0.002
 LIFT_HEIGHT = 0.16
 #: The lift's top speed (m/s) and acceleration (m/s^2), about what a UR5e's tool does. The pads must hold
-#: m (g + a): at 50 m/s^2 (the first profile) a 120 g object squeezed with 5 N slipped out, and 54% of the
+#: m (g + a): at 50 m/s^2 (the first profile) held objects slipped out, and 54% of the
 #: oracle's attempts in random stage-II piles lifted nothing; at 2 m/s^2, 13% (benchmarks.clutter_grasps).
 LIFT_SPEED = 0.3
 LIFT_ACCEL = 2.0
