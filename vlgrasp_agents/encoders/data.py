@@ -62,6 +62,20 @@ class CropDataset:
             info=dict(info),
         )
 
+    @staticmethod
+    def concat(parts: Sequence[CropDataset]) -> CropDataset:
+        """One dataset of several (scene ids stay as they were: the seed ranges never overlap)."""
+        info = dict(parts[0].info)
+        info["parts"] = [p.info for p in parts]
+        info["num_scenes"] = sum(int(p.info.get("num_scenes", 0)) for p in parts)
+        return CropDataset(
+            crops=np.concatenate([p.crops for p in parts]),
+            names=np.concatenate([p.names for p in parts]),
+            scene_ids=np.concatenate([p.scene_ids for p in parts]),
+            layouts=np.concatenate([p.layouts for p in parts]),
+            info=info,
+        )
+
     def save(self, path: str | Path) -> Path:
         """Write atomically (temp file, then ``os.replace``)."""
         target = Path(path)
@@ -169,6 +183,11 @@ def scene_plan(
         yield seed, choose_objects(rng, pool, per_layout[layout]), layout
 
 
+def _scene_kind(catalog: Any, split: str) -> str:
+    source = getattr(catalog, "source", "procedural")
+    return split if source == "procedural" else str(source)
+
+
 def generate(
     seeds: Sequence[int],
     split: str = "seen",
@@ -190,7 +209,7 @@ def generate(
     with SceneRenderer(catalog, crop_size=crop_size) as renderer:
         plan = list(scene_plan(seeds, pool))
         for seed, names, layout in tqdm(
-            plan, desc=f"rendering {split} scenes", unit="scene", disable=not progress
+            plan, desc=f"rendering {_scene_kind(catalog, split)} scenes", unit="scene", disable=not progress
         ):
             scenes.append(renderer.render(seed, names, layout))
     info = {

@@ -55,6 +55,53 @@ def zero_shot_table(result: dict[str, Any]) -> list[str]:
     return rows
 
 
+def corpus_lines(corpus: dict[str, Any]) -> list[str]:
+    """The corpus part of the Data section (nothing when the recipe used no corpus)."""
+    if not corpus.get("num_scenes", 0):
+        return []
+    return [
+        f"- Corpus (`docs/encoder_corpus.md`): {corpus.get('num_scenes')} further scenes (seeds "
+        f"{corpus.get('seeds')}) of {corpus.get('objects')} corpus instances, "
+        f"{corpus.get('from_catalog_categories')} of them the catalog's categories rebuilt with other "
+        f"proportions, colours, parts and shades, and {corpus.get('further')} of further everyday "
+        f"categories the catalog does not hold: {corpus.get('num_crops')} crops, rendered and cut the same "
+        "way. No instance copies an unseen object (same builder, same colours and every extent within "
+        "20%: checked by a test).",
+    ]
+
+
+def unseen_keyword_lines(result: dict[str, Any]) -> list[str]:
+    """Per unseen keyword top-1 and the most frequent wrong picks."""
+    unseen = result["trained"].get("unseen_objects_unseen_keywords") or {}
+    keywords = unseen.get("by_keyword")
+    if not keywords:
+        return []
+    lines = [
+        "### Unseen objects, per keyword",
+        "",
+        "| keyword | type | top-1 % | trials |",
+        "|---|---|---|---|",
+    ]
+    for keyword, block in keywords.items():
+        lines.append(f"| {keyword} | {block['keyword_type']} | {_pct(block['top1'])} | {block['trials']} |")
+    picks = unseen.get("wrong_picks", [])
+    if picks:
+        lines += [
+            "",
+            "Objects most often ranked first when they were not a target (share of all misses): "
+            + ", ".join(f"{p['object']} {100 * p['share_of_misses']:.0f}%" for p in picks)
+            + ".",
+        ]
+    pairs = unseen.get("confusions", [])
+    if pairs:
+        lines += [
+            "Most frequent confusions (keyword -> object picked instead, count): "
+            + ", ".join(f"{c['keyword']} -> {c['picked']} ({c['count']})" for c in pairs)
+            + ".",
+        ]
+    return [*lines, ""]
+
+
 def render(weights: Path, results: Path | None) -> str:
     payload = read_checkpoint(weights)
     meta = payload.get("metadata", {}).get("pretraining", {})
@@ -64,6 +111,7 @@ def render(weights: Path, results: Path | None) -> str:
     minutes = meta.get("minutes", {})
     history = meta.get("history", [])
     validation = meta.get("validation_seen_train_templates", {})
+    corpus = meta.get("corpus", {})
     n_params = sum(int(t.numel()) for t in payload["state_dict"].values())
     lines = [
         "# Embedded vision-language encoder (default weights)",
@@ -91,8 +139,11 @@ def render(weights: Path, results: Path | None) -> str:
         "scattered (8 objects) and cluttered (15 objects) drops with random poses, cut into boxes by the "
         f"env's own perception (visible boxes, square-padded, {data.get('crop_size')} px): "
         f"{data.get('num_crops')} crops.",
-        f"- Texts: {meta.get('texts')} distinct instructions, the five training templates over every seen "
-        "keyword of all four types; each crop's positives are all the texts its object satisfies.",
+        *corpus_lines(corpus),
+        f"- Texts: {meta.get('texts')} distinct instructions and captions: the five training templates over "
+        "every keyword of all four types of the seen objects"
+        + (" and the corpus instances, and each instance's captions" if corpus.get("num_scenes", 0) else "")
+        + "; each crop's positives are all the texts its object satisfies.",
         "",
         "## Recipe",
         "",
@@ -102,7 +153,7 @@ def render(weights: Path, results: Path | None) -> str:
         "  batch).",
         "- Augmentation: 90-degree rotations, mirror, a 4 px shift, brightness x0.85-1.15 (hue untouched).",
         "- Time on this machine (2 shared CPU cores): rendering "
-        f"{data.get('render_minutes', float('nan')):.1f} min, training "
+        f"{data.get('render_minutes', float('nan')) + corpus.get('render_minutes', 0.0):.1f} min, training "
         f"{minutes.get('train', float('nan')):.1f} min, {len(history)} epochs, final loss "
         f"{history[-1]['loss'] if history else float('nan'):.3f}.",
         f"- Validation ({recipe.get('val_scenes')} scenes, seeds from 100000, seen objects, training "
@@ -128,12 +179,15 @@ def render(weights: Path, results: Path | None) -> str:
             "",
             f"Verdict against the targets {result['targets']}: {result['verdict']}.",
             "",
+            *unseen_keyword_lines(result),
         ]
     lines += [
         "## Limits",
         "",
         "- Trained only on this project's procedural objects under its renderer; not a general image model.",
-        "- Labels of unseen objects can only be matched through the frozen sentence model's word similarity.",
+        "- Unseen objects are grounded through other instances of their categories in the corpus; a "
+        "category with no instance in the corpus can only be matched through the frozen sentence model's "
+        "word similarity.",
         "",
     ]
     return "\n".join(lines)

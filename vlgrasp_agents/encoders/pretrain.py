@@ -31,13 +31,15 @@ from vlgrasp_agents.encoders.data import CropDataset, SceneCrops, SceneRenderer,
 from vlgrasp_agents.encoders.embedded import EmbeddedEncoder, EmbeddedEncoderConfig, shared_text_tower
 from vlgrasp_agents.encoders.grounding import grounding_trials, summarise
 from vlgrasp_agents.encoders.image_tower import ImageTowerConfig
-from vlgrasp_agents.encoders.texts import TextBank, build_text_bank, prompts_for
+from vlgrasp_agents.encoders.texts import TextBank, prompts_for, text_bank
 from vlgrasp_env.language import TRAIN_TEMPLATES
 
 #: Seed ranges: training scenes, validation scenes, and (in the benchmark) evaluation scenes never overlap.
 TRAIN_SEED_START = 0
 VAL_SEED_START = 100_000
 BENCHMARK_SEED_START = 200_000
+#: Corpus scenes (varied and further objects, :mod:`~vlgrasp_agents.encoders.corpus`) use their own range.
+CORPUS_SEED_START = 400_000
 
 
 @dataclass(frozen=True)
@@ -45,8 +47,11 @@ class Recipe:
     """The hyper-parameters; stored in the checkpoint's metadata."""
 
     train_scenes: int = 600
+    #: Scenes of corpus objects (the catalog's categories varied, and further categories) rendered beside
+    #: the seen objects' scenes; 0 trains on the seen objects alone.
+    corpus_scenes: int = 1200
     val_scenes: int = 40
-    epochs: int = 40
+    epochs: int = 30
     batch_size: int = 128
     lr: float = 2e-3
     weight_decay: float = 1e-4
@@ -56,7 +61,7 @@ class Recipe:
     #: second core) and the run is reproducible bit for bit.
     threads: int = 1
     #: Stop training early (between epochs) when this many minutes have passed since the start of training.
-    max_train_minutes: float = 25.0
+    max_train_minutes: float = 35.0
     #: Word-dropout variants per training text (template words only; the keyword always stays), and the
     #: std of Gaussian noise added to the frozen sentence embeddings: both keep the projection from
     #: memorising the five training sentences, so that a reworded instruction lands near its keyword.
@@ -78,12 +83,30 @@ def default_cache(recipe: Recipe) -> Path:
     )
 
 
-def load_or_render(path: Path, seeds: Sequence[int], crop_size: int, progress: bool) -> CropDataset:
+def corpus_cache(recipe: Recipe, corpus_key: str) -> Path:
+    """Cache of the corpus crops, keyed by the corpus hash (instances and geometry sources)."""
+    from vlgrasp_env.objects.catalog import cache_root
+
+    name = f"corpus_{corpus_key}_{recipe.corpus_scenes}_{recipe.crop_size}.npz"
+    return cache_root() / "encoder_data" / name
+
+
+def load_or_render(
+    path: Path, seeds: Sequence[int], crop_size: int, progress: bool, catalog: Any = None
+) -> CropDataset:
+    """The cached crops at ``path`` if they were made the same way, else rendered (and cached)."""
     if path.is_file():
-        dataset = CropDataset.load(path)
-        if dataset.info.get("num_scenes") == len(seeds) and dataset.info.get("crop_size") == crop_size:
+        try:
+            dataset = CropDataset.load(path)
+        except ValueError:
+            dataset = None  # an unreadable cache is rendered again, never trusted
+        if (
+            dataset is not None
+            and dataset.info.get("num_scenes") == len(seeds)
+            and dataset.info.get("crop_size") == crop_size
+        ):
             return dataset
-    dataset = generate(seeds, split="seen", crop_size=crop_size, progress=progress)
+    dataset = generate(seeds, split="seen", crop_size=crop_size, catalog=catalog, progress=progress)
     dataset.save(path)
     return dataset
 
@@ -130,7 +153,9 @@ def text_variants(bank: TextBank, n: int, p: float, seed: int) -> list[tuple[str
         keyword.setdefault(prompt.text, prompt.keyword)
     out = [bank.texts]
     for _ in range(n):
-        out.append(tuple(drop_template_words(t, keyword[t], p, rng) for t in bank.texts))
+        out.append(
+            tuple(drop_template_words(t, keyword[t], p, rng) if t in keyword else t for t in bank.texts)
+        )
     return out
 
 
@@ -264,15 +289,38 @@ def _train(
 
 def run(recipe: Recipe, out: Path, data: Path | None = None, progress: bool = True) -> dict[str, Any]:
     """The whole recipe; returns the summary that is also stored in the checkpoint."""
+    from vlgrasp_agents.encoders.corpus import corpus_catalog, sample_instances
+    from vlgrasp_agents.encoders.corpus.instances import corpus_hash
     from vlgrasp_env.objects import ObjectCatalog
 
     t0 = time.monotonic()
     seeds = list(range(TRAIN_SEED_START, TRAIN_SEED_START + recipe.train_scenes))
     cache = data or default_cache(recipe)
     dataset = load_or_render(cache, seeds, recipe.crop_size, progress)
-    t_data = time.monotonic() - t0
+    seen_info = {**dataset.info, "num_crops": len(dataset), "cache": str(cache)}
     catalog = ObjectCatalog.default()
-    bank = build_text_bank(catalog, "seen", "train")
+    specs = catalog.specs("seen")
+    captions: dict[str, tuple[str, ...]] = {}
+    corpus_info: dict[str, Any] = {"num_scenes": 0}
+    if recipe.corpus_scenes > 0:
+        objects = sample_instances()
+        corpus = corpus_catalog(objects)
+        corpus_seeds = list(range(CORPUS_SEED_START, CORPUS_SEED_START + recipe.corpus_scenes))
+        corpus_path = corpus_cache(recipe, corpus_hash(objects))
+        corpus_data = load_or_render(corpus_path, corpus_seeds, recipe.crop_size, progress, catalog=corpus)
+        corpus_info = {
+            **corpus_data.info,
+            "objects": len(objects),
+            "from_catalog_categories": sum(o.source == "catalog" for o in objects),
+            "further": sum(o.source == "further" for o in objects),
+            "num_crops": len(corpus_data),
+            "cache": str(corpus_path),
+        }
+        dataset = CropDataset.concat([dataset, corpus_data])
+        specs = specs + corpus.specs()
+        captions = {o.name: o.captions for o in objects}
+    t_data = time.monotonic() - t0
+    bank = text_bank(specs, "train", captions)
     encoder, history = train(dataset, bank, recipe, progress=progress)
     t_train = time.monotonic() - t0 - t_data
     val_seeds = list(range(VAL_SEED_START, VAL_SEED_START + recipe.val_scenes))
@@ -281,7 +329,8 @@ def run(recipe: Recipe, out: Path, data: Path | None = None, progress: bool = Tr
     validation = summarise(grounding_trials(encoder, val_scenes, prompts))
     summary: dict[str, Any] = {
         "recipe": asdict(recipe),
-        "data": {**dataset.info, "num_crops": len(dataset), "cache": str(cache)},
+        "data": seen_info,
+        "corpus": corpus_info,
         "texts": len(bank),
         "history": history,
         "validation_seen_train_templates": validation,

@@ -7,7 +7,7 @@ env's own language rules (``vlgrasp_env.language``), so encoder and env agree on
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from vlgrasp_env.language import KEYWORD_TYPES, TEMPLATE_SETS, Template, attributes, keyword_table
@@ -61,14 +61,28 @@ def prompts_for(
 
 def build_text_bank(catalog: ObjectCatalog, split: str = "seen", templates: str = "train") -> TextBank:
     """The text bank of one split with one template set ("train" for pretraining)."""
-    if templates not in TEMPLATE_SETS:
-        raise ValueError(f"templates {templates!r} is not one of {sorted(TEMPLATE_SETS)}")
     specs = catalog.specs(split)
     if not specs:
         raise ValueError(f"the {catalog.source} catalog has no objects in split {split!r}")
+    return text_bank(specs, templates)
+
+
+def text_bank(
+    specs: Sequence[ObjectSpec], templates: str = "train", captions: Mapping[str, Sequence[str]] | None = None
+) -> TextBank:
+    """The text bank of ``specs`` (one template set), plus free captions per object name.
+
+    A caption is a text whose targets are every object that has it; captions that repeat a template text
+    merge with it, as two readings of one template text do.
+    """
+    if templates not in TEMPLATE_SETS:
+        raise ValueError(f"templates {templates!r} is not one of {sorted(TEMPLATE_SETS)}")
     prompts = prompts_for(specs, TEMPLATE_SETS[templates])
     merged: dict[str, set[str]] = {}
     for prompt in prompts:
         merged.setdefault(prompt.text, set()).update(prompt.targets)
+    for name, texts in (captions or {}).items():
+        for text in texts:
+            merged.setdefault(text, set()).add(name)
     texts = tuple(merged)
     return TextBank(texts, tuple(frozenset(merged[t]) for t in texts), tuple(prompts))
