@@ -33,7 +33,13 @@ import torch
 
 from vlgrasp_agents.encoders.data import SceneCrops
 from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS, EmbeddedEncoder
-from vlgrasp_agents.encoders.grounding import grounding_trials, summarise
+from vlgrasp_agents.encoders.grounding import (
+    by_keyword,
+    confusions,
+    grounding_trials,
+    summarise,
+    wrong_picks,
+)
 from vlgrasp_agents.encoders.observation import ObservationEncoder
 from vlgrasp_agents.encoders.pretrain import BENCHMARK_SEED_START, render_scenes
 from vlgrasp_agents.encoders.texts import prompts_for
@@ -48,9 +54,10 @@ NAME = "encoder_zeroshot"
 #: Unseen scenes start this far after the seen ones so the two sets never share a seed.
 UNSEEN_SEED_OFFSET = 50_000
 TARGETS = {
-    "seen_train_top1_min": 0.85,
+    "seen_train_top1_min": 0.90,
     "novel_within_points": 5.0,
-    "unseen_color_shape_top1_min": 0.50,
+    "unseen_top1_min": 0.60,
+    "unseen_each_type_top1_min": 0.50,
     "latency_ms_max": 15.0,
 }
 
@@ -122,11 +129,15 @@ def evaluate(
         ),
     }
     unseen_specs = catalog.specs("unseen")
-    out["unseen_objects_unseen_keywords"] = (
-        summarise(grounding_trials(encoder, unseen, prompts_for(unseen_specs, TRAIN_TEMPLATES)))
-        if unseen_specs and unseen
-        else None
-    )
+    out["unseen_objects_unseen_keywords"] = None
+    if unseen_specs and unseen:
+        trials = grounding_trials(encoder, unseen, prompts_for(unseen_specs, TRAIN_TEMPLATES))
+        out["unseen_objects_unseen_keywords"] = {
+            **summarise(trials),
+            "by_keyword": by_keyword(trials),
+            "confusions": confusions(trials),
+            "wrong_picks": wrong_picks(trials),
+        }
     return out
 
 
@@ -136,13 +147,14 @@ def verdict(
     seen = trained["seen_train_templates"]["top1"]
     novel = trained["seen_novel_templates"]["top1"]
     unseen = trained["unseen_objects_unseen_keywords"]
-    colour = unseen["by_keyword_type"].get("color_shape", {}).get("top1") if unseen else None
+    types = unseen["by_keyword_type"] if unseen else {}
     return {
         "seen_train_top1_ok": bool(seen >= TARGETS["seen_train_top1_min"]),
         "novel_within_5_points_ok": bool(abs(seen - novel) * 100 <= TARGETS["novel_within_points"]),
-        "unseen_color_shape_ok": None
-        if colour is None
-        else bool(colour >= TARGETS["unseen_color_shape_top1_min"]),
+        "unseen_top1_ok": None if not unseen else bool(unseen["top1"] >= TARGETS["unseen_top1_min"]),
+        "unseen_each_type_ok": None
+        if not unseen
+        else {t: bool(v["top1"] >= TARGETS["unseen_each_type_top1_min"]) for t, v in types.items()},
         "latency_ok": bool(latency["median_ms"] <= TARGETS["latency_ms_max"]),
         "latency_one_thread_ok": bool(one_thread["median_ms"] <= TARGETS["latency_ms_max"]),
     }

@@ -28,6 +28,9 @@ class GroundingTrial:
     hit: bool
     num_boxes: int
     num_targets: int
+    keyword: str = ""
+    #: The object whose box was ranked first (a target when ``hit``).
+    picked: str = ""
 
 
 def grounding_trials(
@@ -58,6 +61,8 @@ def grounding_trials(
                     bool(is_target[top]),
                     len(names),
                     int(is_target.sum()),
+                    prompt.keyword,
+                    names[top],
                 )
             )
     return trials
@@ -80,3 +85,37 @@ def summarise(trials: Sequence[GroundingTrial]) -> dict[str, object]:
         **block(trials),
         "by_keyword_type": {k: block([t for t in trials if t.keyword_type == k]) for k in by_type},
     }
+
+
+def by_keyword(trials: Sequence[GroundingTrial]) -> dict[str, dict[str, object]]:
+    """Top-1 rate per keyword (with its type and trial count), sorted by keyword."""
+    out: dict[str, dict[str, object]] = {}
+    for keyword in sorted({t.keyword for t in trials}):
+        items = [t for t in trials if t.keyword == keyword]
+        out[keyword] = {
+            "keyword_type": items[0].keyword_type,
+            "top1": float(np.mean([t.hit for t in items])),
+            "trials": len(items),
+        }
+    return out
+
+
+def confusions(trials: Sequence[GroundingTrial], top: int = 15) -> list[dict[str, object]]:
+    """The most frequent wrong picks: (keyword, object ranked first instead of a target, count)."""
+    counts: dict[tuple[str, str], int] = {}
+    for t in trials:
+        if not t.hit:
+            counts[(t.keyword, t.picked)] = counts.get((t.keyword, t.picked), 0) + 1
+    ranked = sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))[:top]
+    return [{"keyword": k, "picked": p, "count": n} for (k, p), n in ranked]
+
+
+def wrong_picks(trials: Sequence[GroundingTrial], top: int = 10) -> list[dict[str, object]]:
+    """The objects most often ranked first when they were not a target, with how often."""
+    counts: dict[str, int] = {}
+    for t in trials:
+        if not t.hit:
+            counts[t.picked] = counts.get(t.picked, 0) + 1
+    misses = max(1, sum(counts.values()))
+    ranked = sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))[:top]
+    return [{"object": o, "count": n, "share_of_misses": n / misses} for o, n in ranked]
