@@ -82,8 +82,8 @@ ROWS: tuple[Row, ...] = (
         "vlg",
         "raw_image.pt",
         {"seen": (48.1, 4.35), "unseen": (45.3, 5.37)},
+        recipe=("--crop-source", "image"),
         env={"crop_source": "image"},
-        note="needs training with crop_source='image', which vlgrasp train does not offer yet",
     ),
     Row(
         "raw-image-grids",
@@ -91,8 +91,8 @@ ROWS: tuple[Row, ...] = (
         "vlg",
         "raw_image_grids.pt",
         {"seen": (60.7, 4.35), "unseen": (70.7, 3.49)},
+        recipe=("--crop-source", "grid"),
         env={"crop_source": "grid"},
-        note="needs training with crop_source='grid', which vlgrasp train does not offer yet",
     ),
     Row("ours", "Ours", "vlg", "ours.pt", {"seen": (74.3, 4.11), "unseen": (78.7, 3.98)}, recipe=()),
     Row(

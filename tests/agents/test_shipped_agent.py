@@ -48,3 +48,12 @@ def test_a_changed_copy_fails_the_checksum(tmp_path: Path) -> None:
     copy.write_bytes(bytes(data))
     with pytest.raises(AgentFileError, match="SHA-256"):
         SACGraspAgent.load(copy, sha256=json.loads(DEFAULT_AGENT_INFO.read_text())["sha256"])
+
+
+def test_the_shipped_agent_is_refused_beside_another_encoder(monkeypatch: pytest.MonkeyPatch) -> None:
+    import vlgrasp_agents.agents as agents
+
+    info = json.loads(DEFAULT_AGENT_INFO.read_text())
+    monkeypatch.setattr(agents, "default_agent_info", lambda: {**info, "encoder_sha256": "0" * 64})
+    with pytest.raises(AgentFileError, match="trained with encoder"):
+        load_default_agent()

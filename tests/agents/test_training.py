@@ -96,6 +96,15 @@ def test_the_single_process_path_trains_the_same_schedule(tmp_path: Path) -> Non
     assert summary["timings"]["learner_wait_s"] == 0.0
 
 
+def test_a_raw_image_grids_run_trains_on_grid_cells(tmp_path: Path) -> None:
+    config = load_config("smoke", **SMOKE, actor_process=False, validation_every=0, crop_source="grid")
+    run = train(config, tmp_path / "run", progress=False)
+    assert json.loads((run / "config.json").read_text())["crop_source"] == "grid"
+    assert len((run / "episodes.csv").read_text().splitlines()) == 1 + 4
+    with pytest.raises(ConfigError, match="crop_source 'pixels'"):
+        load_config("smoke", crop_source="pixels")
+
+
 def test_a_child_error_surfaces_with_its_traceback_and_waits_are_bounded() -> None:
     import operator
 

@@ -41,7 +41,15 @@ def load_default_agent(
     The acting mode (greedy or sampling, passing over failed grasps or not) defaults to the one recorded in
     ``vlg_default.json``, chosen on random scenes that neither training nor the test arrangements use.
     """
+    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
+
     info = default_agent_info()
+    if info.get("encoder_sha256") != DEFAULT_WEIGHTS_SHA256:
+        raise AgentFileError(
+            f"{DEFAULT_AGENT_INFO}: the shipped agent was trained with encoder "
+            f"{info.get('encoder_sha256')!r}, but the default encoder is {DEFAULT_WEIGHTS_SHA256!r}; "
+            "retrain it (`vlgrasp train`) and ship it (`python -m vlgrasp_agents.agents.ship`)"
+        )
     mode = info.get("acting", {})
     return SACGraspAgent.load(
         DEFAULT_AGENT,

@@ -24,6 +24,7 @@ from typing import Any
 
 from vlgrasp_agents.agents import DEFAULT_AGENT, DEFAULT_AGENT_INFO, HERE
 from vlgrasp_agents.common.dataclass_cli import flag_line
+from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
 from vlgrasp_agents.sac.agent import ACTING_MODES, sha256_of
 from vlgrasp_agents.training.config import PRESETS, load_config
 from vlgrasp_env.atomic import atomic_path, write_json_atomic, write_text_atomic
@@ -95,12 +96,18 @@ def ship(run: Path, evaluation: Path | None) -> dict[str, Any]:
     with atomic_path(DEFAULT_AGENT, suffix=".pt") as temp:
         shutil.copyfile(best, temp)
     summary = json.loads(summary_path.read_text(encoding="utf-8"))
+    if summary.get("encoder_sha256") != DEFAULT_WEIGHTS_SHA256:
+        raise SystemExit(
+            f"{run} was trained with encoder {summary.get('encoder_sha256')!r}, not this package's default "
+            f"encoder {DEFAULT_WEIGHTS_SHA256!r}: a shipped agent must match the shipped encoder; retrain it"
+        )
     from vlgrasp_agents.training.curves import plot_runs
 
     plot_runs([run], CURVE)
     record = {
         "sha256": sha256_of(DEFAULT_AGENT),
         "bytes": DEFAULT_AGENT.stat().st_size,
+        "encoder_sha256": summary["encoder_sha256"],
         "source_run": run.name,
         "reproduce": reproducing_command(summary["config"], run.name),
         "config": summary["config"],

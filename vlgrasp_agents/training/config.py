@@ -55,6 +55,13 @@ class TrainConfig:
     split: str = field(default="seen", metadata={"help": "object split trained on"})
     templates: str = field(default="train", metadata={"help": "instruction templates trained on"})
     robot: str = field(default="floating", metadata={"help": "floating or ur5e"})
+    crop_source: str = field(
+        default="boxes",
+        metadata={
+            "help": "what the policy sees: boxes (one crop per visible object, Ours), image (one "
+            "whole-image crop, the Raw Image baseline) or grid (3 x 3 image cells, Raw Image Grids)"
+        },
+    )
     width: int = field(default=256, metadata={"help": "fusion width"})
     heads: int = field(default=8, metadata={"help": "attention heads"})
     layers: int = field(default=1, metadata={"help": "cross-attention blocks"})
@@ -110,6 +117,10 @@ class TrainConfig:
             raise ConfigError(f"templates {self.templates!r} is not one of 'train', 'novel', 'all'")
         if self.robot not in ("floating", "ur5e"):
             raise ConfigError(f"robot {self.robot!r} is not one of 'floating', 'ur5e'")
+        from vlgrasp_env.perception import CROP_SOURCES
+
+        if self.crop_source not in CROP_SOURCES:
+            raise ConfigError(f"crop_source {self.crop_source!r} is not one of {', '.join(CROP_SOURCES)}")
         positive = (
             "width heads layers grasp_hidden position_hidden buffer_size batch_size train_freq "
             "gradient_steps max_boxes train_grasps eval_grasps checkpoint_every validation_scenes "
@@ -159,7 +170,11 @@ class TrainConfig:
 
 #: Fields added after runs were first written, with the value those runs had: a ``config.json`` without
 #: one resumes as it started, not with today's default.
-FIELDS_ADDED_LATER: dict[str, Any] = {"actor_process": False, "owner_attention": False}
+FIELDS_ADDED_LATER: dict[str, Any] = {
+    "actor_process": False,
+    "owner_attention": False,
+    "crop_source": "boxes",
+}
 
 PRESETS: dict[str, dict[str, Any]] = {
     "default": {},

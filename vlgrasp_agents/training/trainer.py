@@ -47,6 +47,7 @@ from tqdm.auto import tqdm
 
 from vlgrasp_agents.common.masks import sample_valid_indices
 from vlgrasp_agents.encoders.base import VisionLanguageEncoder
+from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
 from vlgrasp_agents.encoders.observation import EncodeObservation
 from vlgrasp_agents.evaluation import EvaluationReport, finite_or_none, run_episode
 from vlgrasp_agents.sac.agent import SACGraspAgent
@@ -96,11 +97,16 @@ def validation_seeds(config: TrainConfig) -> list[int]:
 
 
 def make_native_env(config: TrainConfig, **kwargs: Any) -> gym.Env[Any, Any]:
-    """The native env of a run (split, templates, robot of the config)."""
+    """The native env of a run (split, templates, robot and crop source of the config)."""
     import vlgrasp_env  # noqa: F401  (registers the envs)
 
     return gym.make(
-        "VLGraspClutter-v0", split=config.split, templates=config.templates, robot=config.robot, **kwargs
+        "VLGraspClutter-v0",
+        split=config.split,
+        templates=config.templates,
+        robot=config.robot,
+        crop_source=config.crop_source,
+        **kwargs,
     )
 
 
@@ -565,7 +571,10 @@ class Trainer:
             self.encoder,
             max_boxes=self.config.max_boxes,
             max_grasps=max_grasps or self.config.eval_grasps,
-            metadata={"config": self.config.to_dict()},
+            metadata={
+                "config": self.config.to_dict(),
+                "encoder_sha256": None if self._encoder_given else DEFAULT_WEIGHTS_SHA256,
+            },
         )
 
     def _validate(self, start: float) -> None:
@@ -647,6 +656,8 @@ class Trainer:
             "load_average_end": _load_average(),
             "cpu_count": os.cpu_count(),
             "torch_threads": th.get_num_threads(),
+            # the policy is only valid beside the encoder it was trained with
+            "encoder_sha256": None if self._encoder_given else DEFAULT_WEIGHTS_SHA256,
         }
         write_json_atomic(self.run_dir / "summary.json", summary)
         if self._validation_env is not None:
