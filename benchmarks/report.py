@@ -297,7 +297,7 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                 "encoder_zeroshot",
                 "trained.seen_train_templates.top1",
                 pct,
-                ">= 85%",
+                ">= 90%",
             ),
             (
                 "seen objects, novel templates",
@@ -307,19 +307,27 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                 "within 5 pts",
             ),
             (
-                "unseen objects, colour/shape keywords",
-                "encoder_zeroshot",
-                "trained.unseen_objects_unseen_keywords.by_keyword_type.color_shape.top1",
-                pct,
-                ">= 50%",
-            ),
-            (
                 "unseen objects, all keywords",
                 "encoder_zeroshot",
                 "trained.unseen_objects_unseen_keywords.top1",
                 pct,
-                "",
+                ">= 60%",
             ),
+            *[
+                (
+                    f"unseen objects, {title} keywords",
+                    "encoder_zeroshot",
+                    f"trained.unseen_objects_unseen_keywords.by_keyword_type.{kind}.top1",
+                    pct,
+                    ">= 50%",
+                )
+                for kind, title in (
+                    ("label", "label"),
+                    ("general_label", "general-label"),
+                    ("color_shape", "colour/shape"),
+                    ("function", "function"),
+                )
+            ],
             (
                 "random-init encoder (chance floor), seen",
                 "encoder_zeroshot",

@@ -140,13 +140,68 @@ def _load_average() -> float | None:
         return None
 
 
+def policy_encoder(path: Path) -> str | None:
+    """The encoder SHA-256 a policy file records (None when it records none)."""
+    import pickle
+
+    import torch
+
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=False)
+    except (OSError, RuntimeError, EOFError, pickle.UnpicklingError) as error:
+        raise ValueError(f"{path} is not a readable policy file ({error})") from error
+    value = payload.get("metadata", {}).get("encoder_sha256") if isinstance(payload, dict) else None
+    return None if value is None else str(value)
+
+
+def policy_id(row: Row, used: str | None) -> str:
+    """Names what a row's results depend on (policy file, or the encoder): the per-episode cache key.
+
+    A retrained policy or a new default encoder gets a new cache folder, never the old episodes.
+    """
+    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
+    from vlgrasp_agents.sac.agent import sha256_of
+
+    if used is not None and Path(used).is_file():
+        return "policy-" + sha256_of(Path(used))[:12]
+    if row.key == "ours":
+        from vlgrasp_agents.agents import default_agent_info
+
+        return "shipped-" + str(default_agent_info()["sha256"])[:12]
+    return "encoder-" + DEFAULT_WEIGHTS_SHA256[:12]
+
+
 def row_policy(row: Row, checkpoints: Path | None) -> tuple[PolicySpec | None, str | None, str]:
-    """(spec, file used, why missing) for a row: the shipped agent stands in for a missing ``ours.pt``."""
+    """(spec, file used, why missing) for a row: the shipped agent stands in for a missing ``ours.pt``.
+
+    A policy file trained beside another encoder than the default one is reported as missing (its
+    features would mean something else), with the command that retrains it.
+    """
+    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
+
     if row.file is None:
         return PolicySpec(row.policy), None, ""
     if checkpoints is not None and (checkpoints / row.file).is_file():
-        path = str(checkpoints / row.file)
-        return PolicySpec(row.policy, options=(("checkpoint", path),)), path, ""
+        path = checkpoints / row.file
+        try:
+            encoder = policy_encoder(path)
+        except ValueError as error:
+            return (
+                None,
+                None,
+                f"{error}; retrain it with `python -m benchmarks.table1 --train --rows {row.key}`",
+            )
+        if encoder != DEFAULT_WEIGHTS_SHA256:
+            return (
+                None,
+                None,
+                (
+                    f"{path} was trained with encoder {encoder!r}, not the default "
+                    f"{DEFAULT_WEIGHTS_SHA256[:12]}...; "
+                    f"retrain it with `python -m benchmarks.table1 --train --rows {row.key}`"
+                ),
+            )
+        return PolicySpec(row.policy, options=(("checkpoint", str(path)),)), str(path), ""
     if row.key == "ours":
         return PolicySpec("vlg"), "shipped agent (vlgrasp_agents/agents/vlg_default.pt)", ""
     where = f"{checkpoints}/{row.file}" if checkpoints is not None else f"--checkpoints DIR with {row.file}"
@@ -159,13 +214,19 @@ def row_policy(row: Row, checkpoints: Path | None) -> tuple[PolicySpec | None, s
 
 
 def evaluate_row(
-    row: Row, spec: PolicySpec, runs: int, workers: int, cache: Path, templates: str = "train"
+    row: Row,
+    spec: PolicySpec,
+    runs: int,
+    workers: int,
+    cache: Path,
+    templates: str = "train",
+    identity: str = "",
 ) -> dict[str, Any]:
     """Both splits of one row (or the seen split only with novel templates), timed, with the load."""
     start, load_start = time.perf_counter(), _load_average()
     splits: dict[str, Any] = {}
     per_case: dict[str, Any] = {}
-    folder = cache / row.key / templates
+    folder = cache / row.key / identity / templates
     from_cache = len(list(folder.glob("*/*.json"))) if folder.is_dir() else 0
     for split in SPLITS if templates == "train" else ("seen",):
         cases = list_test_cases(split)
@@ -184,6 +245,7 @@ def evaluate_row(
         per_case.update({f"{split}/{k}": v for k, v in summary.pop("per_case").items()})
         splits[split] = summary
     return {
+        "policy_id": identity,
         "splits": splits,
         "per_case": per_case,
         "wall_s": round(time.perf_counter() - start, 1),
@@ -196,16 +258,20 @@ def evaluate_row(
 
 
 def train_row(row: Row, checkpoints: Path, runs_dir: Path) -> Path:
-    """Train one row with its recipe (resumable) and put its chosen policy at ``checkpoints/row.file``."""
+    """Train one row with its recipe (resumable) and put its chosen policy at ``checkpoints/row.file``.
+
+    The run folder is named after the row and the default encoder, so a new encoder trains afresh.
+    """
     import shutil
 
+    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
     from vlgrasp_agents.training import train
     from vlgrasp_agents.training.config import load_config
 
     assert row.recipe is not None and row.file is not None
     overrides = dict(zip(row.recipe[::2], row.recipe[1::2], strict=True))
     config = load_config("default", **{k.lstrip("-").replace("-", "_"): v for k, v in overrides.items()})
-    run_dir = runs_dir / row.key
+    run_dir = runs_dir / f"{row.key}-{DEFAULT_WEIGHTS_SHA256[:8]}"
     resume = (run_dir / "checkpoint.pt").is_file()
     if not (run_dir / "summary.json").is_file():
         train(None if resume else config, run_dir, resume=resume)
@@ -324,13 +390,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         for key in keys:
             row = BY_KEY[key]
             if row.recipe is not None and row.key != "ours" and row.file is not None:
-                if not (checkpoints / row.file).is_file():
+                if row_policy(row, checkpoints)[0] is None:  # no file, or one of another encoder
                     train_row(row, checkpoints, args.train_dir)
         args.checkpoints = checkpoints
     previous_file = RESULTS / "table1.json"
     previous = json.loads(previous_file.read_text(encoding="utf-8")) if previous_file.is_file() else {}
+    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
+
     result: dict[str, Any] = {
         "benchmark": "table1",
+        "encoder_sha256": DEFAULT_WEIGHTS_SHA256,
         "runs": args.runs,
         "workers": args.workers,
         "cpu_count": os.cpu_count(),
@@ -344,7 +413,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             entry["missing"] = missing
             print(f"{row.name}: missing ({missing})", file=sys.stderr)
         else:
-            entry.update(evaluate_row(row, spec, args.runs, args.workers, args.cache))
+            identity = policy_id(row, used)
+            entry.update(evaluate_row(row, spec, args.runs, args.workers, args.cache, identity=identity))
             entry = keep_measured_wall(entry, previous.get("rows", {}).get(key))
         result["rows"][key] = entry
     ours, clip = result["rows"].get("ours", {}), result["rows"].get("clip-grounding", {})
@@ -355,7 +425,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if "splits" in ours and not args.no_novel:
         spec, _, _ = row_policy(BY_KEY["ours"], args.checkpoints)
         assert spec is not None
-        novel = evaluate_row(BY_KEY["ours"], spec, args.runs, args.workers, args.cache, "novel")
+        identity = result["rows"]["ours"]["policy_id"]
+        novel = evaluate_row(BY_KEY["ours"], spec, args.runs, args.workers, args.cache, "novel", identity)
         result["novel_templates"] = keep_measured_wall(novel, previous.get("novel_templates"))
     path = write_result("table1", result)
     write_text_atomic(DOC, render_markdown(result))

@@ -5,7 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import torch
+
 from benchmarks.table1 import BY_KEY, keep_measured_wall, render_markdown, row_policy
+from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
 
 
 def split(rate: float, motions: float | None) -> dict[str, Any]:
@@ -21,8 +24,15 @@ def test_a_row_without_its_file_is_missing_and_says_how_to_make_it(tmp_path: Pat
     spec, used, why = row_policy(BY_KEY["ours-prior"], tmp_path)
     assert spec is None and used is None and "ours_prior.pt" in why and "--train" in why
     spec, _, why = row_policy(BY_KEY["raw-image"], None)
-    assert spec is None and "crop_source" in why
-    (tmp_path / "ours_prior.pt").write_bytes(b"x")
+    assert spec is None and "--train --rows raw-image" in why
+    policy = tmp_path / "ours_prior.pt"
+    policy.write_bytes(b"x")
+    spec, _, why = row_policy(BY_KEY["ours-prior"], tmp_path)
+    assert spec is None and "not a readable policy file" in why
+    torch.save({"metadata": {"encoder_sha256": "0" * 64}}, policy)
+    spec, _, why = row_policy(BY_KEY["ours-prior"], tmp_path)
+    assert spec is None and "trained with encoder '000" in why and "--train --rows ours-prior" in why
+    torch.save({"metadata": {"encoder_sha256": DEFAULT_WEIGHTS_SHA256}}, policy)
     spec, used, why = row_policy(BY_KEY["ours-prior"], tmp_path)
     assert spec is not None and dict(spec.options)["checkpoint"] == used and not why
     spec, used, _ = row_policy(BY_KEY["ours"], tmp_path)  # no ours.pt: the shipped agent
@@ -56,3 +66,14 @@ def test_a_fully_cached_row_keeps_the_wall_time_of_the_run_that_computed_it() ->
     assert keep_measured_wall(partly, earlier)["wall_s"] == 1.0
     other = {**cached, "splits": {"seen": split(0.4, 2.5)}}
     assert keep_measured_wall(other, earlier)["wall_s"] == 1.0
+
+
+def test_a_retrained_policy_gets_its_own_episode_cache(tmp_path: Path) -> None:
+    from benchmarks.table1 import policy_id
+
+    first, second = tmp_path / "a.pt", tmp_path / "b.pt"
+    first.write_bytes(b"one")
+    second.write_bytes(b"two")
+    row = BY_KEY["ours-prior"]
+    assert policy_id(row, str(first)) != policy_id(row, str(second))
+    assert policy_id(BY_KEY["clip-grounding"], None).startswith("encoder-" + DEFAULT_WEIGHTS_SHA256[:12])
