@@ -58,6 +58,8 @@ class Row:
     recipe: tuple[str, ...] | None = None
     env: dict[str, Any] = field(default_factory=dict)
     note: str = ""
+    #: "rl" (``vlgrasp train`` with ``recipe``) or "cloning" (behaviour cloning of the oracle)
+    trainer: str = "rl"
 
 
 ROWS: tuple[Row, ...] = (
@@ -126,7 +128,8 @@ ROWS: tuple[Row, ...] = (
         "Supervised (behaviour cloning)",
         "vlg",
         "supervised.pt",
-        note="needs behaviour cloning on oracle sequences; not offered yet",
+        recipe=(),
+        trainer="cloning",
     ),
     Row("random", "Random valid grasp (beyond the paper)", "random"),
 )
@@ -272,12 +275,37 @@ def train_row(row: Row, checkpoints: Path, runs_dir: Path) -> Path:
     overrides = dict(zip(row.recipe[::2], row.recipe[1::2], strict=True))
     config = load_config("default", **{k.lstrip("-").replace("-", "_"): v for k, v in overrides.items()})
     run_dir = runs_dir / f"{row.key}-{DEFAULT_WEIGHTS_SHA256[:8]}"
-    resume = (run_dir / "checkpoint.pt").is_file()
-    if not (run_dir / "summary.json").is_file():
+    if row.trainer == "cloning":
+        from vlgrasp_agents.training.cloning import clone
+
+        if not (run_dir / "summary.json").is_file():
+            clone(run_dir, config)
+    elif not (run_dir / "summary.json").is_file():
+        resume = (run_dir / "checkpoint.pt").is_file()
         train(None if resume else config, run_dir, resume=resume)
     checkpoints.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(run_dir / "best_policy.pt", checkpoints / row.file)
     return run_dir
+
+
+def training_record(row: Row, used: str | None, train_dir: Path) -> dict[str, Any] | None:
+    """How the row's policy was trained (wall time, episodes, load), from its run's summary."""
+    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
+
+    if row.key == "ours" and used is not None and used.startswith("shipped"):
+        from vlgrasp_agents.agents import default_agent_info
+
+        info = default_agent_info()
+        training = info.get("training", {})
+        return {"run": info.get("source_run"), **{k: training.get(k) for k in TRAINING_KEYS}}
+    summary = train_dir / f"{row.key}-{DEFAULT_WEIGHTS_SHA256[:8]}" / "summary.json"
+    if used is None or not summary.is_file():
+        return None
+    data = json.loads(summary.read_text(encoding="utf-8"))
+    return {"run": str(summary.parent), **{k: data.get(k) for k in TRAINING_KEYS}}
+
+
+TRAINING_KEYS = ("wall_s", "episodes", "load_average_start", "load_average_end")
 
 
 def keep_measured_wall(entry: dict[str, Any], earlier: dict[str, Any] | None) -> dict[str, Any]:
@@ -311,10 +339,12 @@ def render_markdown(result: dict[str, Any]) -> str:
         "success = a target grasped within 8 grasps (95% Wilson interval), motions = mean grasps of the",
         "successful runs. The paper's numbers (its objects, grasp network and CLIP encoder) are in brackets.",
         "Wall: minutes of the run that evaluated the row; `cached`: read from the per-episode cache of an",
-        "earlier run (`--cache`), whose wall time was not kept.",
+        "earlier run (`--cache`), whose wall time was not kept. Trained: wall minutes of the row's training",
+        "run on this machine (2 shared cores; its load is in the JSON).",
         "",
-        "| method | success seen | success unseen | motions seen | motions unseen | wall (min) |",
-        "|---|---|---|---|---|---|",
+        "| method | success seen | success unseen | motions seen | motions unseen | wall (min) "
+        "| trained (min) |",
+        "|---|---|---|---|---|---|---|",
     ]
     for key, row in result["rows"].items():
         paper = BY_KEY[key].paper or {}
@@ -334,7 +364,9 @@ def render_markdown(result: dict[str, Any]) -> str:
             cells.append(num(row["splits"][split]["motion_number"]) + ref_m)
         fresh = row.get("episodes_from_cache", 0) < row["episodes"] or "wall_from" in row
         wall = f"{row['wall_s'] / 60:.1f}" if fresh else "cached"
-        lines.append(f"| {row['name']} | " + " | ".join(cells) + f" | {wall} |")
+        trained = (row.get("training") or {}).get("wall_s")
+        trained_min = "-" if trained is None else f"{trained / 60:.1f}"
+        lines.append(f"| {row['name']} | " + " | ".join(cells) + f" | {wall} | {trained_min} |")
     novel = result.get("novel_templates")
     if novel:
         seen = novel["splits"]["seen"]
@@ -414,6 +446,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"{row.name}: missing ({missing})", file=sys.stderr)
         else:
             identity = policy_id(row, used)
+            entry["training"] = training_record(row, used, args.train_dir)
             entry.update(evaluate_row(row, spec, args.runs, args.workers, args.cache, identity=identity))
             entry = keep_measured_wall(entry, previous.get("rows", {}).get(key))
         result["rows"][key] = entry

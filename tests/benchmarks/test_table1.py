@@ -52,7 +52,8 @@ def test_the_table_lists_evaluated_rows_with_the_papers_numbers_and_the_missing_
     }
     text = render_markdown(result)
     assert (
-        "| Ours | 80.0 (70.0-90.0) [74.3] | 60.0 (50.0-70.0) [78.7] | 2.50 [4.11] | - [3.98] | 2.0 |" in text
+        "| Ours | 80.0 (70.0-90.0) [74.3] | 60.0 (50.0-70.0) [78.7] | 2.50 [4.11] | - [3.98] | 2.0 | - |"
+        in text
     )
     assert "**Raw Image**: no policy file" in text and "seen: 1.3" in text
 

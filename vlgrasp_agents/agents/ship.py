@@ -84,6 +84,12 @@ def owner_attention_effect() -> dict[str, Any] | None:
 PAPER_OURS = {"seen": ("74.3%", "4.11"), "unseen": ("78.7%", "3.98")}
 
 
+def successful_episodes(run: Path) -> int:
+    """Successful training episodes in the run's episode log (behaviour cloning matches this count)."""
+    with (run / "episodes.csv").open(newline="", encoding="utf-8") as handle:
+        return sum(row.get("success") in ("1", "True", "true") for row in csv.DictReader(handle))
+
+
 def ship(run: Path, evaluation: Path | None) -> dict[str, Any]:
     best = run / "best_policy.pt"
     summary_path = run / "summary.json"
@@ -115,6 +121,7 @@ def ship(run: Path, evaluation: Path | None) -> dict[str, Any]:
         "owner_attention_effect": owner_attention_effect(),
         "training": {
             "episodes": summary["episodes"],
+            "successful_episodes": successful_episodes(run),
             "timesteps": summary["timesteps"],
             "wall_s": summary["wall_s"],
             "timings": summary["timings"],

@@ -1,0 +1,75 @@
+"""The scripted oracle: the grasp a policy that knew the targets would choose.
+
+It reads the env's ground truth (which objects are targets, which object each grasp lies on), so it is a
+yardstick, not a policy for the real task: ``benchmarks.oracle`` measures how solvable the arrangements
+are with it, and behaviour cloning (:mod:`vlgrasp_agents.training.cloning`) imitates its successful
+action sequences.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from vlgrasp_env.env import VLGraspClutterEnv
+from vlgrasp_env.grasping.base import unlike_failed
+
+
+def untried(grasps: Any, failed: Sequence[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
+    """(K,) bool: True for candidates unlike every grasp that already failed in this episode."""
+    return unlike_failed(grasps.positions, grasps.quaternions, failed)
+
+
+def oracle_action(
+    env: VLGraspClutterEnv,
+    obs: dict[str, Any],
+    failed: Sequence[tuple[np.ndarray, np.ndarray]] = (),
+    limit: int | None = None,
+) -> tuple[int, str]:
+    """The scripted choice and which rule made it ("target", "owner", "nearest", "any").
+
+    Rules, in order: the best grasp that lies on a target (its nearest cloud point belongs to one) and is
+    assigned to a target box; the best grasp on a target that the box-grasp map leaves out (farther than d
+    from the box centre: a policy may still choose it); the best grasp assigned to a target box (it may
+    lie on a neighbour inside d); the best grasp of the box nearest a target
+    (clearing the way); the best grasp overall. Within each rule, grasps like one that already failed in
+    this episode are passed over while others remain. ``limit`` keeps the choice among the first (best)
+    ``limit`` grasps, the ones a policy with that many grasp queries sees.
+    """
+    bodies = env.box_bodies
+    bgm = np.asarray(obs["box_grasp_map"], dtype=bool)
+    k = bgm.shape[1] if limit is None else min(bgm.shape[1], limit)
+    bgm = bgm[:, :k]
+    scores = env.grasp_set.scores[:k]
+    fresh = untried(env.grasp_set, failed)[:k]
+    targets = env.target_bodies
+
+    def best(candidates: np.ndarray) -> int | None:
+        candidates = np.asarray(candidates, dtype=np.intp)
+        if candidates.size == 0:
+            return None
+        pool = candidates[fresh[candidates]] if fresh[candidates].any() else candidates
+        return int(pool[np.argmax(scores[pool])])
+
+    rows = [i for i, b in enumerate(bodies) if b in targets]
+    on_target = np.isin(env.grasp_owners(), list(targets))[:k]
+    assigned = bgm[rows].any(axis=0) if rows else np.zeros(k, dtype=bool)
+    choice = best(np.flatnonzero(on_target & assigned))
+    if choice is not None:
+        return choice, "target"
+    choice = best(np.flatnonzero(on_target))
+    if choice is not None:
+        return choice, "owner"
+    choice = best(np.flatnonzero(assigned))
+    if choice is not None:
+        return choice, "target"
+    target_pos = np.array([env.body_position(b) for b in targets if env.scene and b in env.scene.bodies])
+    with_grasps = [i for i in range(len(bodies)) if bgm[i].any()]
+    if len(target_pos) and with_grasps:
+        dist = [np.min(np.linalg.norm(target_pos - obs["box_positions"][i], axis=1)) for i in with_grasps]
+        choice = best(np.flatnonzero(bgm[with_grasps[int(np.argmin(dist))]]))
+        if choice is not None:
+            return choice, "nearest"
+    return (best(np.arange(k)) or 0) if k else 0, "any"
