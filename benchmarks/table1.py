@@ -60,6 +60,8 @@ class Row:
     note: str = ""
     #: "rl" (``vlgrasp train`` with ``recipe``) or "cloning" (behaviour cloning of the oracle)
     trainer: str = "rl"
+    #: pretraining flags of the row's own encoder (None: the shipped encoder), made before training
+    encoder_recipe: tuple[str, ...] | None = None
 
 
 ROWS: tuple[Row, ...] = (
@@ -121,7 +123,8 @@ ROWS: tuple[Row, ...] = (
         "Ours w/ single-modal encoders",
         "vlg",
         "single_modal.pt",
-        note="needs an image tower never aligned to the text tower; not offered yet",
+        recipe=(),
+        encoder_recipe=("--objective", "classifier"),
     ),
     Row(
         "supervised",
@@ -143,8 +146,8 @@ def _load_average() -> float | None:
         return None
 
 
-def policy_encoder(path: Path) -> str | None:
-    """The encoder SHA-256 a policy file records (None when it records none)."""
+def policy_encoder(path: Path) -> tuple[str | None, str]:
+    """The encoder SHA-256 a policy file records (None when it records none) and its weights path."""
     import pickle
 
     import torch
@@ -153,8 +156,9 @@ def policy_encoder(path: Path) -> str | None:
         payload = torch.load(path, map_location="cpu", weights_only=False)
     except (OSError, RuntimeError, EOFError, pickle.UnpicklingError) as error:
         raise ValueError(f"{path} is not a readable policy file ({error})") from error
-    value = payload.get("metadata", {}).get("encoder_sha256") if isinstance(payload, dict) else None
-    return None if value is None else str(value)
+    metadata = payload.get("metadata", {}) if isinstance(payload, dict) else {}
+    value = metadata.get("encoder_sha256")
+    return (None if value is None else str(value)), str(metadata.get("config", {}).get("encoder") or "")
 
 
 def policy_id(row: Row, used: str | None) -> str:
@@ -181,26 +185,29 @@ def row_policy(row: Row, checkpoints: Path | None) -> tuple[PolicySpec | None, s
     features would mean something else), with the command that retrains it.
     """
     from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
+    from vlgrasp_agents.encoders.text_tower import sha256_of
 
     if row.file is None:
         return PolicySpec(row.policy), None, ""
     if checkpoints is not None and (checkpoints / row.file).is_file():
         path = checkpoints / row.file
         try:
-            encoder = policy_encoder(path)
+            encoder, weights = policy_encoder(path)
         except ValueError as error:
             return (
                 None,
                 None,
                 f"{error}; retrain it with `python -m benchmarks.table1 --train --rows {row.key}`",
             )
-        if encoder != DEFAULT_WEIGHTS_SHA256:
+        expected = DEFAULT_WEIGHTS_SHA256
+        if row.encoder_recipe is not None:  # its own encoder: the one the file names, unchanged
+            expected = sha256_of(Path(weights)) if weights and Path(weights).is_file() else "its encoder file"
+        if encoder != expected:
             return (
                 None,
                 None,
                 (
-                    f"{path} was trained with encoder {encoder!r}, not the default "
-                    f"{DEFAULT_WEIGHTS_SHA256[:12]}...; "
+                    f"{path} was trained with encoder {encoder!r}, not {expected[:16]}...; "
                     f"retrain it with `python -m benchmarks.table1 --train --rows {row.key}`"
                 ),
             )
@@ -272,8 +279,12 @@ def train_row(row: Row, checkpoints: Path, runs_dir: Path) -> Path:
     from vlgrasp_agents.training.config import load_config
 
     assert row.recipe is not None and row.file is not None
-    overrides = dict(zip(row.recipe[::2], row.recipe[1::2], strict=True))
-    config = load_config("default", **{k.lstrip("-").replace("-", "_"): v for k, v in overrides.items()})
+    overrides = {
+        k.lstrip("-").replace("-", "_"): v for k, v in zip(row.recipe[::2], row.recipe[1::2], strict=True)
+    }
+    if row.encoder_recipe is not None:
+        overrides["encoder"] = str(row_encoder(row, runs_dir))
+    config = load_config("default", **overrides)
     run_dir = runs_dir / f"{row.key}-{DEFAULT_WEIGHTS_SHA256[:8]}"
     if row.trainer == "cloning":
         from vlgrasp_agents.training.cloning import clone
@@ -306,6 +317,21 @@ def training_record(row: Row, used: str | None, train_dir: Path) -> dict[str, An
 
 
 TRAINING_KEYS = ("wall_s", "episodes", "load_average_start", "load_average_end")
+
+
+def row_encoder(row: Row, runs_dir: Path) -> Path:
+    """The row's own encoder (pretrained with the shipped recipe and ``row.encoder_recipe``), made once."""
+    from vlgrasp_agents.common.dataclass_cli import given_arguments
+    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
+    from vlgrasp_agents.encoders.pretrain import Recipe, build_parser
+    from vlgrasp_agents.encoders.pretrain import run as pretrain
+
+    assert row.encoder_recipe is not None
+    path = runs_dir / "encoders" / f"{row.key}-{DEFAULT_WEIGHTS_SHA256[:8]}.pt"
+    if not path.is_file():
+        args = build_parser().parse_args(["--out", str(path), *row.encoder_recipe])
+        pretrain(Recipe(**given_arguments(args, Recipe)), path)
+    return path
 
 
 def keep_measured_wall(entry: dict[str, Any], earlier: dict[str, Any] | None) -> dict[str, Any]:

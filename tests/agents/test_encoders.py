@@ -495,6 +495,30 @@ def test_training_lowers_the_loss_on_colour_coded_crops(minilm: MiniLMTextTower)
     assert history[-1]["loss"] < history[0]["loss"]
 
 
+def test_the_classifier_objective_trains_the_image_tower_only(minilm: MiniLMTextTower) -> None:
+    catalog = ObjectCatalog.default()
+    bank = build_text_bank(catalog, "seen", "train")
+    names = catalog.names("seen")
+    colours = np.random.default_rng(1).integers(0, 256, size=(len(names), 3))
+    labels = np.arange(64) % 8
+    crops = np.repeat(np.repeat(colours[labels][:, None, None, :], 32, 1), 32, 2).astype(np.uint8)
+    dataset = CropDataset(
+        crops, np.array([names[i] for i in labels]), np.zeros(64, np.int64), np.array(["scattered"] * 64), {}
+    )
+    classes = {catalog[n].name: catalog[n].labels[-1] for n in names}
+    recipe = Recipe(epochs=6, batch_size=32, lr=3e-3, objective="classifier")
+    torch.manual_seed(recipe.seed)
+    untrained = EmbeddedEncoder(SMALL)
+    encoder, history = train(dataset, bank, recipe, config=SMALL, progress=False, classes=classes)
+    assert history[-1]["loss"] < history[0]["loss"]
+    for before, after in zip(
+        untrained.text_projection.parameters(), encoder.text_projection.parameters(), strict=True
+    ):
+        assert torch.equal(before, after)  # the towers are never aligned
+    with pytest.raises(ValueError, match="needs classes"):
+        train(dataset, bank, recipe, config=SMALL, progress=False)
+
+
 @pytest.mark.slow  # building the env costs seconds; the padded-layout tests above run by default
 def test_encode_observation_composes_with_the_real_fixed_size_wrapper() -> None:
     import vlgrasp_env

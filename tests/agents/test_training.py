@@ -105,6 +105,26 @@ def test_a_raw_image_grids_run_trains_on_grid_cells(tmp_path: Path) -> None:
         load_config("smoke", crop_source="pixels")
 
 
+def test_a_run_trains_with_the_encoder_its_config_names(tmp_path: Path) -> None:
+    import torch
+
+    from vlgrasp_agents.encoders.embedded import EmbeddedEncoder, EmbeddedEncoderConfig
+    from vlgrasp_agents.encoders.image_tower import ImageTowerConfig
+    from vlgrasp_agents.encoders.text_tower import sha256_of
+    from vlgrasp_agents.sac.agent import SACGraspAgent
+
+    torch.manual_seed(0)
+    small = EmbeddedEncoderConfig(
+        dim=32, image=ImageTowerConfig(input_size=32, stem_width=8, widths=(16, 32), out_dim=32)
+    )
+    weights = EmbeddedEncoder(small).save(tmp_path / "encoder.pt")
+    config = load_config("smoke", **SMOKE, validation_every=0, encoder=str(weights))
+    run = train(config, tmp_path / "run", progress=False)  # the actor process loads it too
+    assert json.loads((run / "summary.json").read_text())["encoder_sha256"] == sha256_of(weights)
+    agent = SACGraspAgent.load(run / "final_policy.pt")  # the policy file names its encoder
+    assert agent.encoder.encoder.dim == 32
+
+
 def test_a_child_error_surfaces_with_its_traceback_and_waits_are_bounded() -> None:
     import operator
 

@@ -78,3 +78,18 @@ def test_a_retrained_policy_gets_its_own_episode_cache(tmp_path: Path) -> None:
     row = BY_KEY["ours-prior"]
     assert policy_id(row, str(first)) != policy_id(row, str(second))
     assert policy_id(BY_KEY["clip-grounding"], None).startswith("encoder-" + DEFAULT_WEIGHTS_SHA256[:12])
+
+
+def test_a_row_with_its_own_encoder_accepts_the_policy_of_that_encoder_only(tmp_path: Path) -> None:
+    from vlgrasp_agents.encoders.text_tower import sha256_of
+
+    weights = tmp_path / "classifier.pt"
+    weights.write_bytes(b"an encoder")
+    policy = tmp_path / "single_modal.pt"
+    metadata = {"encoder_sha256": sha256_of(weights), "config": {"encoder": str(weights)}}
+    torch.save({"metadata": metadata}, policy)
+    spec, used, why = row_policy(BY_KEY["single-modal"], tmp_path)
+    assert spec is not None and used == str(policy) and not why
+    weights.write_bytes(b"another encoder")
+    spec, _, why = row_policy(BY_KEY["single-modal"], tmp_path)
+    assert spec is None and "--train --rows single-modal" in why

@@ -70,6 +70,10 @@ class Recipe:
     text_noise: float = 0.0
     #: Side of the image tower's input (the 64 px crops are resized to it).
     input_size: int = 48
+    #: "contrastive" (crops and texts aligned: the shipped encoder) or "classifier": the image tower learns
+    #: to name each crop's category with a linear head, and the text projection keeps its random
+    #: initialisation, so the two towers are never aligned (the paper's single-modal RN50 + BERT ablation).
+    objective: str = "contrastive"
 
 
 def default_cache(recipe: Recipe) -> Path:
@@ -208,13 +212,24 @@ def train(
     recipe: Recipe,
     config: EmbeddedEncoderConfig | None = None,
     progress: bool = True,
+    classes: dict[str, str] | None = None,
 ) -> tuple[EmbeddedEncoder, list[dict[str, float]]]:
-    """Train an encoder on ``dataset`` against ``bank``; returns it (eval mode) and per-epoch losses."""
+    """Train an encoder on ``dataset`` against ``bank``; returns it (eval mode) and per-epoch losses.
+
+    ``classes`` (object name -> category) is what the classifier objective predicts.
+    """
+    if recipe.objective not in OBJECTIVES:
+        raise ValueError(f"objective {recipe.objective!r} is not one of {', '.join(OBJECTIVES)}")
+    if recipe.objective == "classifier" and not classes:
+        raise ValueError("the classifier objective needs classes (object name -> category)")
     threads = torch.get_num_threads()
     try:
-        return _train(dataset, bank, recipe, config, progress)
+        return _train(dataset, bank, recipe, config, progress, classes or {})
     finally:
         torch.set_num_threads(threads)
+
+
+OBJECTIVES = ("contrastive", "classifier")
 
 
 def _train(
@@ -223,6 +238,7 @@ def _train(
     recipe: Recipe,
     config: EmbeddedEncoderConfig | None,
     progress: bool,
+    classes: dict[str, str],
 ) -> tuple[EmbeddedEncoder, list[dict[str, float]]]:
     from tqdm import tqdm
 
@@ -232,9 +248,12 @@ def _train(
     encoder = EmbeddedEncoder(
         config or EmbeddedEncoderConfig(image=ImageTowerConfig(input_size=recipe.input_size))
     )
-    variants = text_variants(bank, recipe.text_variants, recipe.word_dropout, recipe.seed)
+    classifier = recipe.objective == "classifier"
+    variants = (
+        [] if classifier else text_variants(bank, recipe.text_variants, recipe.word_dropout, recipe.seed)
+    )
     tower = shared_text_tower()
-    embeddings = torch.stack([tower(list(texts)) for texts in variants])  # (V, T, 384)
+    embeddings = torch.stack([tower(list(texts)) for texts in variants]) if variants else None  # (V, T, 384)
     columns = torch.arange(len(bank))
     names = sorted(set(dataset.names.tolist()))
     name_index = {n: i for i, n in enumerate(names)}
@@ -242,7 +261,16 @@ def _train(
     for name, i in name_index.items():
         object_positives[i, bank.positives(name)] = True
     crop_objects = np.array([name_index[n] for n in dataset.names.tolist()])
+    head: nn.Module | None = None
+    if classifier:
+        categories = sorted(set(classes.values()))
+        head = nn.Linear(encoder.dim, len(categories))
+        crop_classes = torch.as_tensor([categories.index(classes[n]) for n in dataset.names.tolist()])
+        for parameter in [*encoder.text_projection.parameters(), encoder.log_logit_scale]:
+            parameter.requires_grad_(False)
     parameters = [p for p in encoder.parameters() if p.requires_grad]
+    if head is not None:
+        parameters += list(head.parameters())
     optimizer = torch.optim.AdamW(parameters, lr=recipe.lr, weight_decay=recipe.weight_decay)
     steps_per_epoch = max(1, len(dataset) // recipe.batch_size)
     total = recipe.epochs * steps_per_epoch
@@ -259,6 +287,18 @@ def _train(
         for step in range(steps_per_epoch):
             index = np.sort(order[step * recipe.batch_size : (step + 1) * recipe.batch_size])
             pixels = augment(dataset.crops[index], rng)
+            if head is not None:
+                logits = head(encoder.image_features(pixels))
+                loss = nn.functional.cross_entropy(logits, crop_classes[torch.from_numpy(index)])
+                optimizer.zero_grad(set_to_none=True)
+                loss.backward()
+                optimizer.step()
+                scheduler.step()
+                losses.append(float(loss.detach()))
+                bar.update(1)
+                bar.set_postfix(epoch=epoch, loss=f"{np.mean(losses[-20:]):.3f}")
+                continue
+            assert embeddings is not None
             image = nn.functional.normalize(encoder.image_features(pixels), dim=-1)
             if len(variants) > 1:
                 chosen = embeddings[torch.from_numpy(rng.integers(len(variants), size=len(bank))), columns]
@@ -321,7 +361,8 @@ def run(recipe: Recipe, out: Path, data: Path | None = None, progress: bool = Tr
         captions = {o.name: o.captions for o in objects}
     t_data = time.monotonic() - t0
     bank = text_bank(specs, "train", captions)
-    encoder, history = train(dataset, bank, recipe, progress=progress)
+    classes = {spec.name: spec.labels[-1] for spec in specs}
+    encoder, history = train(dataset, bank, recipe, progress=progress, classes=classes)
     t_train = time.monotonic() - t0 - t_data
     val_seeds = list(range(VAL_SEED_START, VAL_SEED_START + recipe.val_scenes))
     val_scenes = render_scenes(val_seeds, "seen", recipe.crop_size, progress)
@@ -377,6 +418,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     for name in ("train_scenes", "val_scenes", "epochs", "batch_size", "threads"):
         if getattr(recipe, name) < 1:
             raise SystemExit(f"--{name.replace('_', '-')} must be >= 1, got {getattr(recipe, name)}")
+    if recipe.objective not in OBJECTIVES:
+        raise SystemExit(f"--objective must be one of {', '.join(OBJECTIVES)}, got {recipe.objective!r}")
     summary = run(recipe, args.out, args.data, progress=True)
     if args.json:
         print(json.dumps(summary))

@@ -59,6 +59,27 @@ def policy_to_tensors(obs: dict[str, Any], device: th.device | str = "cpu") -> d
     return {k: th.as_tensor(np.asarray(v)).unsqueeze(0).to(device) for k, v in obs.items()}
 
 
+def _recorded_encoder(file: Path, metadata: dict[str, Any]) -> VisionLanguageEncoder:
+    """The encoder a policy file was trained with: the weights its config names, else the shipped one."""
+    path = str(metadata.get("config", {}).get("encoder") or "")
+    if not path:
+        from vlgrasp_agents.encoders import load_default_encoder
+
+        return load_default_encoder()
+    from vlgrasp_agents.encoders.embedded import EmbeddedEncoder
+    from vlgrasp_agents.encoders.text_tower import sha256_of as weights_sha256
+
+    weights = Path(path)
+    if not weights.is_file():
+        raise AgentFileError(
+            f"{file} was trained with the encoder {weights}, which is missing; pass encoder= or restore it"
+        )
+    expected = metadata.get("encoder_sha256")
+    if expected and weights_sha256(weights) != expected:
+        raise AgentFileError(f"{file} was trained with another {weights} (SHA-256 {expected}); retrain it")
+    return EmbeddedEncoder.load(weights)
+
+
 def _is_sb3_zip(path: Path) -> bool:
     """SB3's ``model.save`` archives hold a top-level ``data`` member; torch.save archives do not."""
     if not zipfile.is_zipfile(path):
@@ -210,11 +231,11 @@ class SACGraspAgent:
                     f"{file} has SHA-256 {actual}, expected {sha256}: the file is damaged or was replaced; "
                     "reinstall the package or retrain it"
                 )
-        if encoder is None:
-            from vlgrasp_agents.encoders import load_default_encoder
-
-            encoder = load_default_encoder()
         if _is_sb3_zip(file):
+            if encoder is None:
+                from vlgrasp_agents.encoders import load_default_encoder
+
+                encoder = load_default_encoder()
             agent = cls._from_sb3_zip(file, encoder, max_grasps, deterministic, seed)
             agent.avoid_failed = bool(avoid_failed)
             return agent
@@ -226,6 +247,8 @@ class SACGraspAgent:
             ) from error
         if not isinstance(payload, dict) or payload.get("format") != POLICY_FORMAT:
             raise AgentFileError(f"{file} is not a {POLICY_FORMAT} file")
+        if encoder is None:
+            encoder = _recorded_encoder(file, dict(payload.get("metadata", {})))
         kwargs = dict(payload["policy"])
         kwargs.pop("normalize_images", None)  # written by files saved before the policy dropped it
         policy = DiscreteSACPolicy(**kwargs)

@@ -198,12 +198,10 @@ def _child_entry(target: Callable[..., None], conn: Connection, *args: Any) -> N
 
 def _child_model(config: TrainConfig, encoder: VisionLanguageEncoder | None) -> tuple[Any, Any]:
     """The child's training env and a policy-only model (a minimal replay buffer: it never learns)."""
-    from vlgrasp_agents.training.trainer import build_model, make_training_env
+    from vlgrasp_agents.training.trainer import build_model, load_training_encoder, make_training_env
 
     if encoder is None:
-        from vlgrasp_agents.encoders import load_default_encoder
-
-        encoder = load_default_encoder()
+        encoder = load_training_encoder(config)
     env = make_training_env(config, encoder)
     model = build_model(config.replace(buffer_size=config.batch_size), env)
     model.policy.set_training_mode(False)

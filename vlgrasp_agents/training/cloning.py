@@ -35,7 +35,6 @@ import torch as th
 from tqdm.auto import tqdm
 
 from vlgrasp_agents.encoders.base import VisionLanguageEncoder
-from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
 from vlgrasp_agents.encoders.observation import ObservationEncoder
 from vlgrasp_agents.evaluation import EvaluationReport, finite_or_none, run_episode
 from vlgrasp_agents.sac.agent import SACGraspAgent
@@ -44,8 +43,10 @@ from vlgrasp_agents.training.trainer import (
     VALIDATION_COLUMNS,
     build_model,
     episode_seed,
+    load_training_encoder,
     make_native_env,
     make_training_env,
+    training_encoder_sha256,
     validation_seeds,
 )
 from vlgrasp_env.atomic import write_json_atomic
@@ -178,9 +179,7 @@ def clone(
     write_json_atomic(run / "config.json", {**config.to_dict(), "cloning": asdict(cloning)})
     encoder_given = encoder is not None
     if encoder is None:
-        from vlgrasp_agents.encoders import load_default_encoder
-
-        encoder = load_default_encoder()
+        encoder = load_training_encoder(config)
     th.manual_seed(cloning.seed)
     th.set_num_threads(config.torch_threads)
     rng = np.random.default_rng(cloning.seed)
@@ -197,7 +196,7 @@ def clone(
     actions = th.as_tensor(demos.actions, dtype=th.long)
     metadata = {
         "config": config.to_dict(),
-        "encoder_sha256": None if encoder_given else DEFAULT_WEIGHTS_SHA256,
+        "encoder_sha256": None if encoder_given else training_encoder_sha256(config),
         "trained_by": "behaviour cloning of the oracle",
     }
     validation_env = make_native_env(config)

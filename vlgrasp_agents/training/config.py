@@ -55,6 +55,13 @@ class TrainConfig:
     split: str = field(default="seen", metadata={"help": "object split trained on"})
     templates: str = field(default="train", metadata={"help": "instruction templates trained on"})
     robot: str = field(default="floating", metadata={"help": "floating or ur5e"})
+    encoder: str = field(
+        default="",
+        metadata={
+            "help": "embedded-encoder weights (.pt) to train with; empty: the shipped encoder (the "
+            "single-modal ablation passes a classifier-trained one)"
+        },
+    )
     crop_source: str = field(
         default="boxes",
         metadata={
@@ -174,6 +181,7 @@ FIELDS_ADDED_LATER: dict[str, Any] = {
     "actor_process": False,
     "owner_attention": False,
     "crop_source": "boxes",
+    "encoder": "",
 }
 
 PRESETS: dict[str, dict[str, Any]] = {

@@ -96,6 +96,26 @@ def validation_seeds(config: TrainConfig) -> list[int]:
     return [VALIDATION_SEED_BASE + i for i in range(config.validation_scenes)]
 
 
+def load_training_encoder(config: TrainConfig) -> VisionLanguageEncoder:
+    """The frozen encoder a run trains with: ``config.encoder`` when set, else the shipped one."""
+    if config.encoder:
+        from vlgrasp_agents.encoders.embedded import EmbeddedEncoder
+
+        return EmbeddedEncoder.load(config.encoder)
+    from vlgrasp_agents.encoders import load_default_encoder
+
+    return load_default_encoder()
+
+
+def training_encoder_sha256(config: TrainConfig) -> str:
+    """SHA-256 of the weights ``load_training_encoder`` reads (recorded in every policy file)."""
+    if config.encoder:
+        from vlgrasp_agents.encoders.text_tower import sha256_of
+
+        return sha256_of(Path(config.encoder))
+    return DEFAULT_WEIGHTS_SHA256
+
+
 def make_native_env(config: TrainConfig, **kwargs: Any) -> gym.Env[Any, Any]:
     """The native env of a run (split, templates, robot and crop source of the config)."""
     import vlgrasp_env  # noqa: F401  (registers the envs)
@@ -204,13 +224,9 @@ class Trainer:
     ) -> None:
         self.config = config
         self.run_dir = Path(run_dir)
-        # children load the default encoder themselves; a given one travels to them (pickled)
+        # children load the config's encoder themselves; a given one travels to them (pickled)
         self._encoder_given = encoder is not None
-        if encoder is None:
-            from vlgrasp_agents.encoders import load_default_encoder
-
-            encoder = load_default_encoder()
-        self.encoder = encoder
+        self.encoder = encoder if encoder is not None else load_training_encoder(config)
         self.progress = progress
         self.on_episode = on_episode
         self.timings = StepTimings()
@@ -573,7 +589,7 @@ class Trainer:
             max_grasps=max_grasps or self.config.eval_grasps,
             metadata={
                 "config": self.config.to_dict(),
-                "encoder_sha256": None if self._encoder_given else DEFAULT_WEIGHTS_SHA256,
+                "encoder_sha256": None if self._encoder_given else training_encoder_sha256(self.config),
             },
         )
 
@@ -657,7 +673,7 @@ class Trainer:
             "cpu_count": os.cpu_count(),
             "torch_threads": th.get_num_threads(),
             # the policy is only valid beside the encoder it was trained with
-            "encoder_sha256": None if self._encoder_given else DEFAULT_WEIGHTS_SHA256,
+            "encoder_sha256": None if self._encoder_given else training_encoder_sha256(self.config),
         }
         write_json_atomic(self.run_dir / "summary.json", summary)
         if self._validation_env is not None:
