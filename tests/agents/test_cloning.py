@@ -22,12 +22,14 @@ def test_collected_sequences_are_successful_and_within_the_policys_grasps() -> N
     assert len(demos.states) == len(demos.actions) >= 2
     assert all(0 <= a < config.train_grasps for a in demos.actions)
     first = demos.states[0]
-    assert first["box_features"].shape[0] == config.max_boxes and first["grasps"].shape[0] == config.train_grasps
+    assert first["box_features"].shape[0] == config.max_boxes
+    assert first["grasps"].shape[0] == config.train_grasps
 
 
 def test_cloning_writes_a_policy_that_acts_and_records_its_encoder(tmp_path: Path) -> None:
     config = load_config("smoke", **SMOKE)
-    run = clone(tmp_path / "bc", config, CloningConfig(sequences=2, epochs=2, validate_every=1), progress=False)
+    cloning = CloningConfig(sequences=2, epochs=2, validate_every=1)
+    run = clone(tmp_path / "bc", config, cloning, progress=False)
     summary = json.loads((run / "summary.json").read_text())
     assert summary["demonstrations"]["sequences"] == 2 and len(summary["history"]) == 2
     assert summary["encoder_sha256"] and summary["best_validation"]["epoch"] in (1, 2)
