@@ -106,9 +106,11 @@ def collect(
     The oracle chooses among the ``train_grasps`` best grasps, the ones the policy is shown.
     """
     from vlgrasp_agents.baselines.oracle import oracle_action
+    from vlgrasp_env.env import VLGraspClutterEnv
 
     env = make_native_env(config)
     native = env.unwrapped
+    assert isinstance(native, VLGraspClutterEnv)
     features = ObservationEncoder(encoder)
     crop_shape = tuple(int(v) for v in env.observation_space["crops"].feature_space.shape)  # type: ignore[index]
     states: list[dict[str, np.ndarray]] = []

@@ -45,7 +45,7 @@ def contact_sheet(path: Path, scenes: int = 6, columns: int = 8, rows: int = 6) 
     draw = ImageDraw.Draw(sheet)
     for k in range(min(len(data), columns * rows)):
         x, y = (k % columns) * cell, (k // columns) * (cell + caption)
-        crop = Image.fromarray(np.asarray(data.crops[k])).resize((cell, cell), Image.NEAREST)
+        crop = Image.fromarray(np.asarray(data.crops[k])).resize((cell, cell), Image.Resampling.NEAREST)
         sheet.paste(crop, (x, y))
         draw.text((x + 2, y + cell), objects[str(data.names[k])].labels[0][:16], fill="black")
     with atomic_path(path, suffix=".png") as temp:

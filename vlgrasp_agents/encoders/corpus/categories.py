@@ -11,6 +11,7 @@ Size: a table, one row per category; splitting it would only scatter the vocabul
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 
@@ -45,7 +46,7 @@ def _c(
     archetype: str,
     sizes: dict[str, tuple[float, float]],
     captions: str = "",
-    fixed: dict[str, object] | None = None,
+    fixed: Mapping[str, object] | None = None,
     **colours: str,
 ) -> None:
     words = _w(labels)

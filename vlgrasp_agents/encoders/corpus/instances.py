@@ -354,7 +354,7 @@ def corpus_catalog(objects: Sequence[CorpusObject] | None = None) -> ObjectCatal
             write_json_atomic(ext_cache, {n: list(e) for n, e in ext.items()}, sort_keys=True)
         except OSError:
             pass
-    specs = {n: to_spec(o, ext[n]) for n, o in by_name.items()}  # type: ignore[arg-type]
+    specs = {n: to_spec(o, ext[n]) for n, o in by_name.items()}
 
     def resolve(name: str) -> Path:
         obj = by_name[name]
