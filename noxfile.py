@@ -28,7 +28,7 @@ def _install(session: nox.Session, extras: str = "agents,dev", torch: tuple[str,
 
 @nox.session
 def tests(session: nox.Session) -> None:
-    """The default suite (everything not marked slow or clip); finishes in minutes on 2 cores."""
+    """The default suite (everything not marked slow, clip or cluster); finishes in minutes on 2 cores."""
     _install(session)
     Path("reports").mkdir(exist_ok=True)
     session.run("pytest", "--junitxml=reports/junit.xml", *session.posargs, env=OFFLINE)
@@ -46,6 +46,13 @@ def clip(session: nox.Session) -> None:
     """Tests of the open_clip encoder; needs torchvision, hence the other torch build."""
     _install(session, extras="agents,clip,dev", torch=TORCH_WITH_VISION)
     session.run("pytest", "-m", "clip", *session.posargs, env=OFFLINE)
+
+
+@nox.session
+def cluster(session: nox.Session) -> None:
+    """Tests of the Ray executor (marked cluster), on a Ray of 2 CPUs that the tests start."""
+    _install(session, extras="agents,cluster,dev")
+    session.run("pytest", "-m", "cluster", *session.posargs, env=OFFLINE)
 
 
 @nox.session
