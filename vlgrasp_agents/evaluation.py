@@ -6,6 +6,7 @@ budget (8 for test cases). The motion number is the mean number of grasps over t
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 from collections.abc import Callable, Sequence
@@ -17,6 +18,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from vlgrasp_agents.baselines.base import NativePolicy
+from vlgrasp_agents.common.executors import Executor, LocalExecutor, make_executor
 from vlgrasp_env.atomic import write_json_atomic
 
 FrameSink = Callable[[np.ndarray], None]
@@ -199,9 +201,13 @@ _WORKER: dict[str, Any] = {}
 
 
 def _init_worker(env_factory: Callable[[], Any], spec: PolicySpec) -> None:
+    """Build this worker's env and policy (a Ray worker may switch to another row's: the old env closes)."""
     import torch as th
 
     th.set_num_threads(1)
+    previous = _WORKER.pop("env", None)
+    if previous is not None:
+        previous.close()
     _WORKER["env"] = env_factory()
     _WORKER["policy"] = spec.build()
 
@@ -222,6 +228,8 @@ def evaluate(
     assets: str | os.PathLike[str] | None = None,
     workers: int = 1,
     cache: str | os.PathLike[str] | None = None,
+    executor: str | Executor = "local",
+    address: str | None = None,
 ) -> EvaluationReport:
     """Run every case ``runs`` times; run r of every case uses seed ``seed + r``.
 
@@ -235,15 +243,22 @@ def evaluate(
     rephrases each arrangement's instruction with a template training never used (same keyword; run r takes
     the r-th fitting novel template), the paper's language-generalisation test. ``assets`` is the folder of
     the public VLG object set, for arrangement files that name its URDFs (docs/testcases.md).
+
+    ``executor``: where the episodes run (:mod:`vlgrasp_agents.common.executors`): ``"local"`` (this process,
+    or a pool of ``workers`` processes), ``"ray"`` (Ray tasks: on the cluster at ``address``, or on a Ray of
+    ``workers`` CPUs started here), or an :class:`~vlgrasp_agents.common.executors.Executor` the caller
+    owns (then ``workers`` and ``address`` are unused). Every executor runs the same jobs with the same
+    seeds, so the report does not depend on it; the cache and the progress bar stay in this process.
     """
     if templates not in ("train", "novel"):
         raise ValueError(f"templates {templates!r} is not one of 'train', 'novel'")
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
-    if workers > 1 and not isinstance(policy, PolicySpec):
-        raise TypeError("evaluate(workers > 1) builds the policy in each worker: pass a PolicySpec")
-    if workers > 1 and (hasattr(env, "step") or not callable(env)):
-        raise TypeError("evaluate(workers > 1) needs an env factory each worker can call, not an env")
+    pool = executor if isinstance(executor, Executor) else make_executor(executor, workers, address)
+    inline = isinstance(pool, LocalExecutor) and pool.workers == 1
+    where = f"evaluate(executor={pool.name!r}" + (", workers > 1)" if pool.name == "local" else ")")
+    if not inline and not isinstance(policy, PolicySpec):
+        raise TypeError(f"{where} builds the policy in each worker: pass a PolicySpec")
+    if not inline and (hasattr(env, "step") or not callable(env)):
+        raise TypeError(f"{where} needs an env factory each worker can call, not an env")
     folder = None if assets is None else str(assets)
     jobs: list[Job] = [(str(c), r, seed + r, templates, folder) for c in cases for r in range(runs)]
     store = None if cache is None else Path(cache)
@@ -265,7 +280,7 @@ def evaluate(
             else:
                 results[index] = cached
                 bar.update(1)
-        if todo and workers == 1:
+        if todo and inline:
             owned = not hasattr(env, "step") and callable(env)
             environment = env() if owned else env
             native = policy.build() if isinstance(policy, PolicySpec) else policy
@@ -276,8 +291,11 @@ def evaluate(
                 if owned:
                     environment.close()
         elif todo:
-            assert isinstance(policy, PolicySpec)
-            _in_workers(env, policy, [(i, jobs[i]) for i in todo], workers, finished)
+            with contextlib.nullcontext() if pool is executor else pool:  # one made here is closed here
+                for position, result in pool.run(
+                    _worker_job, [jobs[i] for i in todo], _init_worker, (env, policy)
+                ):
+                    finished(todo[position], result)
     finally:
         bar.close()
     return EvaluationReport([results[i] for i in range(len(jobs))])
@@ -298,30 +316,6 @@ def _cached_result(path: Path) -> EpisodeResult | None:
         return EpisodeResult(**data)
     except (ValueError, TypeError, KeyError):
         return None  # half-written files cannot exist (atomic writes); anything else is redone
-
-
-def _in_workers(
-    env_factory: Callable[[], Any],
-    spec: PolicySpec,
-    jobs: list[tuple[int, Job]],
-    workers: int,
-    finished: Callable[[int, EpisodeResult], None],
-) -> None:
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    from vlgrasp_agents.common.processes import single_threaded_children, spawn_context
-
-    with single_threaded_children():
-        pool = ProcessPoolExecutor(
-            min(workers, len(jobs)),
-            mp_context=spawn_context(),
-            initializer=_init_worker,
-            initargs=(env_factory, spec),
-        )
-    with pool:
-        futures = {pool.submit(_worker_job, job): index for index, job in jobs}
-        for future in as_completed(futures):
-            finished(futures[future], future.result())
 
 
 def brief_result(result: dict[str, Any]) -> dict[str, Any]:

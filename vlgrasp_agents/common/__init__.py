@@ -1,4 +1,4 @@
-"""Helpers shared by the agents: action masks, positional encoding, the synthetic grounding task."""
+"""Helpers shared by the agents: action masks, positional encoding, job executors, synthetic grounding."""
 
 from __future__ import annotations
 
