@@ -4,6 +4,7 @@
     python -m benchmarks.table1 --rows ours,clip-grounding --workers 2
     python -m benchmarks.table1 --checkpoints DIR     # trained rows from DIR/<file> (see ROWS)
     python -m benchmarks.table1 --train               # train the rows that have a recipe and no file
+    python -m benchmarks.table1 --executor ray --address HEAD:6379   # the same jobs on a Ray cluster
 
 Counting is the paper's: 10 seen + 5 unseen arrangements x 15 runs (run r uses seed r), task success = a
 target grasped within 8 grasps, motion number = the mean grasps of the successful runs, with 95% Wilson
@@ -11,11 +12,14 @@ intervals; the paper's own numbers stand beside ours. "Ours" is the shipped agen
 ``--checkpoints`` holds ``ours.pt``; the novel-template comparison (the paper's Fig. 5) re-runs Ours on the
 seen arrangements with templates training never used.
 
-Every episode is a job (row, case, run); jobs run in a process pool (``--workers``, default all cores) and
-each finished one is cached under ``--cache`` at once, so a killed run resumes without redoing any, and
-the results do not depend on the number of workers (every episode resets the env and the policy with its
-own seed). A row whose policy file is missing is reported as missing, with the file it needs and how to
-make it, never silently dropped. Results: ``benchmarks/results/table1.json`` (strict JSON) and
+Every episode is a job (row, case, run); jobs run in a process pool (``--workers``, default all cores),
+or as Ray tasks with ``--executor ray`` (on the cluster at ``--address``, else on a Ray of ``--workers``
+CPUs started here), and each finished one is cached under ``--cache`` at once, so a killed run resumes
+without redoing any, and the results do not depend on the number of workers or the executor (every
+episode resets the env and the policy with its own seed). ``--train`` runs its trainings one after
+another here, or as parallel Ray tasks of ``TRAIN_CPUS`` CPUs each with ``--executor ray``. A row whose
+policy file is missing is reported as missing, with the file it needs and how to make it, never silently
+dropped. Results: ``benchmarks/results/table1.json`` (strict JSON) and
 ``docs/table1.md`` (generated).
 """
 
@@ -33,8 +37,16 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.common import RESULTS, write_result
+from vlgrasp_agents.common.executors import (
+    EXECUTORS,
+    ConnectError,
+    Executor,
+    LocalExecutor,
+    MissingExtraError,
+    make_executor,
+)
 from vlgrasp_agents.evaluation import EvaluationReport, PolicySpec, evaluate, make_eval_env
-from vlgrasp_env.atomic import write_text_atomic
+from vlgrasp_env.atomic import atomic_path, write_text_atomic
 from vlgrasp_env.testcases import list_test_cases
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -42,6 +54,8 @@ DOC = ROOT / "docs" / "table1.md"
 SPLITS = ("seen", "unseen")
 RATIO_BAR = 1.25
 WALL_BAR_MIN = 10.0
+#: CPUs a training occupies as a Ray task: the learner and the acting process (validation comes and goes).
+TRAIN_CPUS = 2
 
 
 @dataclass(frozen=True)
@@ -227,12 +241,14 @@ def evaluate_row(
     row: Row,
     spec: PolicySpec,
     runs: int,
-    workers: int,
+    executor: Executor,
     cache: Path,
     templates: str = "train",
     identity: str = "",
 ) -> dict[str, Any]:
-    """Both splits of one row (or the seen split only with novel templates), timed, with the load."""
+    """Both splits of one row (or the seen split only with novel templates), timed, with the load.
+
+    The caller owns ``executor`` (started once for every row: one Ray connection, not one per split)."""
     start, load_start = time.perf_counter(), _load_average()
     splits: dict[str, Any] = {}
     per_case: dict[str, Any] = {}
@@ -246,7 +262,7 @@ def evaluate_row(
             spec,
             cases,
             runs=runs,
-            workers=workers,
+            executor=executor,
             desc=f"{row.key} {split}" + ("" if templates == "train" else " novel"),
             templates=templates,
             cache=folder / split,
@@ -261,19 +277,19 @@ def evaluate_row(
         "wall_s": round(time.perf_counter() - start, 1),
         "episodes": sum(s["episodes"] for s in splits.values()),
         "episodes_from_cache": from_cache,
-        "workers": workers,
+        "workers": executor.slots,
+        "executor": executor.name,
         "load_average_start": load_start,
         "load_average_end": _load_average(),
     }
 
 
-def train_row(row: Row, checkpoints: Path, runs_dir: Path) -> Path:
-    """Train one row with its recipe (resumable) and put its chosen policy at ``checkpoints/row.file``.
+def train_row(row: Row, runs_dir: Path) -> tuple[str, bytes]:
+    """Train one row with its recipe (resumable): its run folder and the bytes of its chosen policy.
 
-    The run folder is named after the row and the default encoder, so a new encoder trains afresh.
+    The run folder is named after the row and the default encoder, so a new encoder trains afresh. The
+    policy comes back as bytes, not a path, so that a training on another Ray node lands here too.
     """
-    import shutil
-
     from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
     from vlgrasp_agents.training import train
     from vlgrasp_agents.training.config import load_config
@@ -294,9 +310,26 @@ def train_row(row: Row, checkpoints: Path, runs_dir: Path) -> Path:
     elif not (run_dir / "summary.json").is_file():
         resume = (run_dir / "checkpoint.pt").is_file()
         train(None if resume else config, run_dir, resume=resume)
-    checkpoints.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(run_dir / "best_policy.pt", checkpoints / row.file)
-    return run_dir
+    return str(run_dir), (run_dir / "best_policy.pt").read_bytes()
+
+
+def train_rows(rows: Sequence[Row], checkpoints: Path, runs_dir: Path, executor: Executor) -> list[str]:
+    """Train ``rows`` and put each chosen policy at ``checkpoints/row.file``; their run folders.
+
+    Locally the trainings run one after another in this process: each already keeps two cores busy (its
+    learner and its acting process), so a second one beside it would only compete for them. On Ray they
+    are parallel tasks of ``TRAIN_CPUS`` CPUs; a run folder is written on the node that trains it.
+    """
+    trainer = LocalExecutor(1) if isinstance(executor, LocalExecutor) else executor
+    run_dirs = [""] * len(rows)
+    job = functools.partial(train_row, runs_dir=runs_dir)
+    for index, (run_dir, policy) in trainer.run(job, list(rows), cpus_per_job=TRAIN_CPUS):
+        file = rows[index].file
+        assert file is not None
+        with atomic_path(checkpoints / file) as temp:
+            temp.write_bytes(policy)
+        run_dirs[index] = run_dir
+    return run_dirs
 
 
 def training_record(row: Row, used: str | None, train_dir: Path) -> dict[str, Any] | None:
@@ -340,7 +373,7 @@ def keep_measured_wall(entry: dict[str, Any], earlier: dict[str, Any] | None) ->
         return entry
     if earlier.get("episodes_from_cache", 1) != 0 or earlier.get("splits") != entry["splits"]:
         return entry
-    keys = ("wall_s", "workers", "load_average_start", "load_average_end", "episodes_from_cache")
+    keys = ("wall_s", "workers", "executor", "load_average_start", "load_average_end", "episodes_from_cache")
     return {**entry, **{k: earlier[k] for k in keys if k in earlier}, "wall_from": "the run that computed it"}
 
 
@@ -421,7 +454,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--rows", default=",".join(BY_KEY), help=f"comma-separated subset of {', '.join(BY_KEY)}"
     )
     parser.add_argument("--runs", type=int, default=15, help="runs per arrangement (paper: 15)")
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="worker processes")
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="worker processes (local), or the CPUs of the Ray started here (--executor ray, no --address)",
+    )
+    parser.add_argument(
+        "--executor",
+        choices=EXECUTORS,
+        default="local",
+        help="where the jobs run (ray: pip install '.[cluster]')",
+    )
+    parser.add_argument(
+        "--address", default=None, help="Ray cluster to connect to (HOST:PORT, ray://HOST:PORT or auto)"
+    )
     parser.add_argument("--checkpoints", type=Path, default=None, help="folder of trained policy files")
     parser.add_argument(
         "--cache", type=Path, default=ROOT / "runs" / "table1-cache", help="per-episode cache"
@@ -443,13 +490,30 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error(f"--rows: unknown {unknown}; valid: {', '.join(BY_KEY)}")
     if args.runs < 1 or args.workers < 1:
         parser.error("--runs and --workers must be >= 1")
+    if args.address is not None and args.executor != "ray":
+        parser.error(f"--address {args.address} is a Ray cluster's: add --executor ray")
+    executor = make_executor(args.executor, args.workers, args.address)
+    try:
+        executor.start()  # a missing Ray or an unreachable cluster fails here, before any job
+    except (MissingExtraError, ConnectError) as error:
+        raise SystemExit(f"benchmarks.table1: {error}") from error
+    with executor:
+        return run_table(args, keys, executor)
+
+
+def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor) -> int:
+    """Train what ``--train`` asks for, evaluate ``keys`` on ``executor``, write the results and the doc."""
     if args.train:
         checkpoints = args.checkpoints or args.train_dir / "policies"
-        for key in keys:
-            row = BY_KEY[key]
-            if row.recipe is not None and row.key != "ours" and row.file is not None:
-                if row_policy(row, checkpoints)[0] is None:  # no file, or one of another encoder
-                    train_row(row, checkpoints, args.train_dir)
+        todo = [
+            row
+            for row in map(BY_KEY.__getitem__, keys)
+            if row.recipe is not None
+            and row.key != "ours"
+            and row.file is not None
+            and row_policy(row, checkpoints)[0] is None  # no file, or one of another encoder
+        ]
+        train_rows(todo, checkpoints, args.train_dir, executor)
         args.checkpoints = checkpoints
     previous_file = RESULTS / "table1.json"
     previous = json.loads(previous_file.read_text(encoding="utf-8")) if previous_file.is_file() else {}
@@ -459,7 +523,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "benchmark": "table1",
         "encoder_sha256": DEFAULT_WEIGHTS_SHA256,
         "runs": args.runs,
-        "workers": args.workers,
+        "workers": executor.slots,
+        "executor": executor.name,
         "cpu_count": os.cpu_count(),
         "rows": {},
     }
@@ -473,7 +538,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         else:
             identity = policy_id(row, used)
             entry["training"] = training_record(row, used, args.train_dir)
-            entry.update(evaluate_row(row, spec, args.runs, args.workers, args.cache, identity=identity))
+            entry.update(evaluate_row(row, spec, args.runs, executor, args.cache, identity=identity))
             entry = keep_measured_wall(entry, previous.get("rows", {}).get(key))
         result["rows"][key] = entry
     ours, clip = result["rows"].get("ours", {}), result["rows"].get("clip-grounding", {})
@@ -485,7 +550,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         spec, _, _ = row_policy(BY_KEY["ours"], args.checkpoints)
         assert spec is not None
         identity = result["rows"]["ours"]["policy_id"]
-        novel = evaluate_row(BY_KEY["ours"], spec, args.runs, args.workers, args.cache, "novel", identity)
+        novel = evaluate_row(BY_KEY["ours"], spec, args.runs, executor, args.cache, "novel", identity)
         result["novel_templates"] = keep_measured_wall(novel, previous.get("novel_templates"))
     path = write_result("table1", result)
     write_text_atomic(DOC, render_markdown(result))

@@ -1,13 +1,19 @@
-"""Table I runner: rows without a policy are reported as missing, the table renders, cached walls carry."""
+"""Table I runner: rows without a policy are reported as missing, the table renders, cached walls carry;
+the jobs and trainings go through the chosen executor, and a missing Ray or a bad address fails at once."""
 
 from __future__ import annotations
 
+import socket
+import sys
+import types
 from pathlib import Path
 from typing import Any
 
+import pytest
 import torch
 
-from benchmarks.table1 import BY_KEY, keep_measured_wall, render_markdown, row_policy
+from benchmarks.table1 import BY_KEY, keep_measured_wall, main, render_markdown, row_policy
+from vlgrasp_agents.common.executors import Executor, LocalExecutor
 from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
 
 
@@ -93,3 +99,82 @@ def test_a_row_with_its_own_encoder_accepts_the_policy_of_that_encoder_only(tmp_
     weights.write_bytes(b"another encoder")
     spec, _, why = row_policy(BY_KEY["single-modal"], tmp_path)
     assert spec is None and "--train --rows single-modal" in why
+
+
+def test_the_ray_executor_without_ray_fails_before_any_job_naming_the_extra(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` now raises ImportError
+    with pytest.raises(SystemExit, match=r"pip install 'vlgrasp\[cluster\]'"):
+        main(["--executor", "ray", "--rows", "random"])
+
+
+def test_a_bad_address_fails_at_once_naming_it(monkeypatch: pytest.MonkeyPatch, capsys: Any) -> None:
+    with pytest.raises(SystemExit):
+        main(["--address", "head:6379", "--rows", "random"])
+    assert "add --executor ray" in capsys.readouterr().err
+    fake = types.ModuleType("ray")
+    fake.is_initialized = lambda: False  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "ray", fake)
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        address = f"127.0.0.1:{probe.getsockname()[1]}"  # nothing listens there once released
+    with pytest.raises(SystemExit, match="no Ray cluster reachable") as error:
+        main(["--executor", "ray", "--address", address, "--rows", "random"])
+    assert address in str(error.value) and "ray start --head" in str(error.value)
+
+
+class InlineCluster(Executor):
+    """Stands in for Ray: runs the jobs here and records what each one asked for."""
+
+    name = "ray"
+    slots = 4
+
+    def run(
+        self, fn: Any, items: Any, initializer: Any = None, initargs: Any = (), cpus_per_job: int = 1
+    ) -> Any:
+        self.cpus_per_job = cpus_per_job
+        for index in reversed(range(len(items))):  # out of order, as parallel jobs finish
+            yield index, fn(items[index])
+
+
+def test_trainings_run_through_the_executor_and_land_in_the_checkpoints(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    from benchmarks import table1
+
+    def fake_train(row: Any, runs_dir: Path) -> tuple[str, bytes]:
+        return str(runs_dir / row.key), row.key.encode()
+
+    monkeypatch.setattr(table1, "train_row", fake_train)
+    rows = [BY_KEY["ours-prior"], BY_KEY["film"]]
+    cluster = InlineCluster()
+    run_dirs = table1.train_rows(rows, tmp_path / "policies", tmp_path / "runs", cluster)
+    assert run_dirs == [str(tmp_path / "runs" / r.key) for r in rows] and cluster.cpus_per_job == 2
+    assert (tmp_path / "policies" / "ours_prior.pt").read_bytes() == b"ours-prior"
+    assert (tmp_path / "policies" / "film.pt").read_bytes() == b"film"
+    assert table1.train_rows(rows[:1], tmp_path / "local", tmp_path / "runs", LocalExecutor(2))
+    assert (tmp_path / "local" / "ours_prior.pt").read_bytes() == b"ours-prior"
+
+
+@pytest.mark.cluster
+def test_table1_on_ray_gives_the_local_rows_and_reads_its_cache(
+    local_ray: Any, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    from benchmarks import table1
+    from vlgrasp_env.testcases import list_test_cases
+
+    written: list[dict[str, Any]] = []
+    monkeypatch.setattr(table1, "list_test_cases", lambda split: list_test_cases(split)[:1])
+    monkeypatch.setattr(table1, "write_result", lambda name, result: written.append(result) or tmp_path)
+    monkeypatch.setattr(table1, "RESULTS", tmp_path)
+    monkeypatch.setattr(table1, "DOC", tmp_path / "table1.md")
+    common = ["--rows", "random", "--runs", "1", "--no-novel", "--json", "--workers", "2"]
+    assert main([*common, "--workers", "1", "--cache", str(tmp_path / "local")]) == 0
+    assert main([*common, "--executor", "ray", "--cache", str(tmp_path / "ray")]) == 0
+    assert main([*common, "--executor", "ray", "--cache", str(tmp_path / "ray")]) == 0
+    local, ray, again = (result["rows"]["random"] for result in written)
+    assert ray["splits"] == local["splits"] and ray["per_case"] == local["per_case"]
+    assert ray["executor"] == "ray" and written[1]["executor"] == "ray" and written[1]["workers"] == 2
+    assert ray["episodes_from_cache"] == 0 and again["episodes_from_cache"] == again["episodes"] == 2
+    assert again["splits"] == local["splits"]
