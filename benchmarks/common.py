@@ -31,10 +31,12 @@ def publish(name: str, result: dict[str, Any], as_json: bool) -> Path:
     return path
 
 
-def parse_splits(parser: argparse.ArgumentParser, text: str) -> list[str]:
+def parse_splits(
+    parser: argparse.ArgumentParser, text: str, allowed: tuple[str, ...] = ("seen", "unseen")
+) -> list[str]:
     """``--cases seen,unseen`` as a list; anything else is a parser error naming it."""
     splits = [s.strip() for s in text.split(",") if s.strip()]
     for split in splits:
-        if split not in ("seen", "unseen"):
-            parser.error(f"--cases: {split!r} is not one of seen, unseen")
+        if split not in allowed:
+            parser.error(f"--cases: {split!r} is not one of {', '.join(allowed)}")
     return splits

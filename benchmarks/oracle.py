@@ -27,7 +27,7 @@ from benchmarks.common import parse_splits, write_result
 from vlgrasp_agents.baselines.oracle import oracle_action
 from vlgrasp_agents.evaluation import run_episode as episode_loop
 from vlgrasp_env.env import VLGraspClutterEnv
-from vlgrasp_env.testcases import list_test_cases, load_test_case
+from vlgrasp_env.testcases import CASE_SETS, HEAVY_MAX_GRASPS, list_test_cases, load_test_case
 
 #: What each attempt records, in the order of the results file.
 ATTEMPT_KEYS = (
@@ -88,10 +88,15 @@ class ScriptedPolicy:
         self.attempts.append({**self._pending, "outcome": info["outcome"], "grasped": info["grasped"]})
 
 
-def run_episode(env: VLGraspClutterEnv, case: Any, seed: int, policy: str) -> dict[str, Any]:
+def run_episode(
+    env: VLGraspClutterEnv, case: Any, seed: int, policy: str, max_grasps: int | None = None
+) -> dict[str, Any]:
     """One episode through the project's episode loop, with the per-attempt record."""
     scripted = ScriptedPolicy(env, policy)
-    result = episode_loop(env, scripted, seed, {"test_case": case}, on_step=scripted.on_step)
+    options: dict[str, Any] = {"test_case": case}
+    if max_grasps is not None:
+        options["max_grasps"] = max_grasps
+    result = episode_loop(env, scripted, seed, options, on_step=scripted.on_step)
     attempts = [{k: a[k] for k in ATTEMPT_KEYS} for a in scripted.attempts]
     return {
         "case": case.name,
@@ -135,13 +140,16 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cases", default="seen,unseen", help="comma-separated splits: seen, unseen")
+    parser.add_argument(
+        "--cases", default="seen,unseen", help="comma-separated: seen, unseen, heavy (30 objects, 50 grasps)"
+    )
     parser.add_argument("--runs", type=int, default=3, help="runs per arrangement (seeds 0..runs-1)")
     parser.add_argument("--robot", default="floating", choices=["floating", "ur5e"])
     parser.add_argument("--policies", default="oracle,random")
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    parser.add_argument("--out", default="oracle", help="results file name (benchmarks/results/NAME.json)")
     args = parser.parse_args(argv)
-    splits = parse_splits(parser, args.cases)
+    splits = parse_splits(parser, args.cases, CASE_SETS)
     policies = [p.strip() for p in args.policies.split(",") if p.strip()]
     for p in policies:
         if p not in ("oracle", "random"):
@@ -157,14 +165,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     episodes: dict[str, dict[str, list[dict[str, Any]]]] = {p: {} for p in policies}
     start = time.perf_counter()
     for split in splits:
-        env = VLGraspClutterEnv(robot=args.robot, split=split)
+        env = VLGraspClutterEnv(robot=args.robot, split="unseen" if split == "unseen" else "seen")
+        budget = HEAVY_MAX_GRASPS if split == "heavy" else None
         result["proposer"] = type(env.proposer).__name__
         cases = [load_test_case(p, env.catalog) for p in list_test_cases(split)]
         if not cases:
             raise SystemExit(f"no test arrangements for split {split!r} in vlgrasp_env/testcases/{split}/")
         jobs = [(policy, case, seed) for policy in policies for case in cases for seed in range(args.runs)]
         for policy, case, seed in tqdm(jobs, desc=f"{split}", file=sys.stderr):
-            episodes[policy].setdefault(split, []).append(run_episode(env, case, seed, policy))
+            episodes[policy].setdefault(split, []).append(run_episode(env, case, seed, policy, budget))
         env.close()
     for policy in policies:
         result[policy] = {split: summarise(eps) for split, eps in episodes[policy].items()}
@@ -189,7 +198,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             for s in splits
         )
     result["wall_s"] = round(time.perf_counter() - start, 1)
-    path = write_result("oracle", result)
+    path = write_result(args.out, result)
     if args.json:
         print(json.dumps(result, sort_keys=True))
     else:

@@ -47,7 +47,7 @@ from vlgrasp_agents.common.executors import (
 )
 from vlgrasp_agents.evaluation import EvaluationReport, PolicySpec, evaluate, make_eval_env
 from vlgrasp_env.atomic import atomic_path, write_text_atomic
-from vlgrasp_env.testcases import list_test_cases
+from vlgrasp_env.testcases import HEAVY_MAX_GRASPS, list_test_cases
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "table1.md"
@@ -245,8 +245,10 @@ def evaluate_row(
     cache: Path,
     templates: str = "train",
     identity: str = "",
+    heavy: bool = False,
 ) -> dict[str, Any]:
-    """Both splits of one row (or the seen split only with novel templates), timed, with the load.
+    """Both splits of one row (or the seen split only with novel templates, or the heavy-clutter cases
+    with their 50-grasp budget), timed, with the load.
 
     The caller owns ``executor`` (started once for every row: one Ray connection, not one per split)."""
     start, load_start = time.perf_counter(), _load_average()
@@ -254,9 +256,11 @@ def evaluate_row(
     per_case: dict[str, Any] = {}
     folder = cache / row.key / identity / templates
     from_cache = len(list(folder.glob("*/*.json"))) if folder.is_dir() else 0
-    for split in SPLITS if templates == "train" else ("seen",):
+    sets = ("heavy",) if heavy else SPLITS if templates == "train" else ("seen",)
+    for split in sets:
         cases = list_test_cases(split)
-        factory = functools.partial(make_eval_env, split=split, templates=templates, **row.env)
+        objects = "unseen" if split == "unseen" else "seen"
+        factory = functools.partial(make_eval_env, split=objects, templates=templates, **row.env)
         report: EvaluationReport = evaluate(
             factory,
             spec,
@@ -266,6 +270,7 @@ def evaluate_row(
             desc=f"{row.key} {split}" + ("" if templates == "train" else " novel"),
             templates=templates,
             cache=folder / split,
+            max_grasps=HEAVY_MAX_GRASPS if split == "heavy" else None,
         )
         summary = report.summary()
         per_case.update({f"{split}/{k}": v for k, v in summary.pop("per_case").items()})
@@ -381,6 +386,34 @@ def ratio(ours: float | None, theirs: float | None) -> float | None:
     return None if ours is None or not theirs else round(ours / theirs, 4)
 
 
+HEAVY_ROWS = ("ours", "clip-grounding")
+ORACLE_HEAVY = RESULTS / "oracle_heavy.json"
+
+
+def heavy_rows(
+    result: dict[str, Any], args: argparse.Namespace, executor: Executor, earlier: dict[str, Any]
+) -> dict[str, Any]:
+    """Ours and CLIP Grounding on the heavy-clutter arrangements, and the oracle from its own benchmark."""
+    out: dict[str, Any] = {"runs": args.heavy_runs, "max_grasps": HEAVY_MAX_GRASPS, "rows": {}}
+    for key in HEAVY_ROWS:
+        if "splits" not in result["rows"].get(key, {}):
+            continue
+        row = BY_KEY[key]
+        spec, _, _ = row_policy(row, args.checkpoints)
+        assert spec is not None
+        identity = result["rows"][key]["policy_id"]
+        entry = evaluate_row(row, spec, args.heavy_runs, executor, args.cache, identity=identity, heavy=True)
+        out["rows"][key] = {"name": row.name, **keep_measured_wall(entry, earlier.get("rows", {}).get(key))}
+    if ORACLE_HEAVY.is_file():
+        oracle = json.loads(ORACLE_HEAVY.read_text(encoding="utf-8"))
+        out["oracle"] = {
+            "from": f"benchmarks/results/{ORACLE_HEAVY.name} (python -m benchmarks.oracle --cases heavy "
+            f"--runs {oracle.get('runs')} --out oracle_heavy)",
+            **{k: oracle["oracle"]["heavy"].get(k) for k in ("episodes", "success_rate", "motions")},
+        }
+    return out
+
+
 def render_markdown(result: dict[str, Any]) -> str:
     """``docs/table1.md``: the table, the missing rows and the counting, from the results file."""
 
@@ -434,6 +467,31 @@ def render_markdown(result: dict[str, Any]) -> str:
             f"Ours on the seen arrangements with templates training never used (the paper's Fig. 5): success "
             f"{pct(seen['success_rate'])}%, motions {num(seen['motion_number'])}.",
         ]
+    heavy = result.get("heavy")
+    if heavy and (heavy.get("rows") or heavy.get("oracle")):
+        lines += [
+            "",
+            "## Heavy clutter (beyond the paper)",
+            "",
+            f"Five arrangements of 30 seen objects (`vlgrasp_env/testcases/heavy/`), up to "
+            f"{heavy['max_grasps']} grasps, {heavy['runs']} runs each (the oracle: its own runs).",
+            "",
+            "| method | success | motions | episodes |",
+            "|---|---|---|---|",
+        ]
+        for row in heavy.get("rows", {}).values():
+            h = row["splits"]["heavy"]
+            low, high = h["success_ci95"]
+            lines.append(
+                f"| {row['name']} | {pct(h['success_rate'])} ({pct(low)}-{pct(high)}) | "
+                f"{num(h['motion_number'])} | {h['episodes']} |"
+            )
+        oracle = heavy.get("oracle")
+        if oracle:
+            lines.append(
+                f"| oracle (knows the targets) | {pct(oracle['success_rate'])} | {num(oracle['motions'])} | "
+                f"{oracle['episodes']} |"
+            )
     missing = [(r["name"], r["missing"]) for r in result["rows"].values() if r.get("missing")]
     if missing:
         lines += ["", "## Rows without a policy yet", ""]
@@ -476,6 +534,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--train", action="store_true", help="train rows that have a recipe and no file")
     parser.add_argument("--train-dir", type=Path, default=ROOT / "runs" / "table1-train")
     parser.add_argument("--no-novel", action="store_true", help="skip the novel-template run of Ours")
+    parser.add_argument(
+        "--heavy-runs",
+        type=int,
+        default=3,
+        help="runs per heavy-clutter arrangement for Ours and CLIP Grounding (0: skip; 50-grasp episodes)",
+    )
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
     parser.add_argument("--render-only", action="store_true", help="rewrite docs/table1.md from the results")
     args = parser.parse_args(argv)
@@ -490,6 +554,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error(f"--rows: unknown {unknown}; valid: {', '.join(BY_KEY)}")
     if args.runs < 1 or args.workers < 1:
         parser.error("--runs and --workers must be >= 1")
+    if args.heavy_runs < 0:
+        parser.error(f"--heavy-runs must be >= 0 (0 skips heavy clutter), got {args.heavy_runs}")
     if args.address is not None and args.executor != "ray":
         parser.error(f"--address {args.address} is a Ray cluster's: add --executor ray")
     executor = make_executor(args.executor, args.workers, args.address)
@@ -552,6 +618,8 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
         identity = result["rows"]["ours"]["policy_id"]
         novel = evaluate_row(BY_KEY["ours"], spec, args.runs, executor, args.cache, "novel", identity)
         result["novel_templates"] = keep_measured_wall(novel, previous.get("novel_templates"))
+    if args.heavy_runs > 0:
+        result["heavy"] = heavy_rows(result, args, executor, previous.get("heavy", {}))
     path = write_result("table1", result)
     write_text_atomic(DOC, render_markdown(result))
     if args.json:

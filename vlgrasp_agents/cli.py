@@ -22,17 +22,19 @@ def _cmd_version(args: argparse.Namespace) -> int:
 
 
 def resolve_cases(spec: Sequence[str]) -> list[Path]:
-    """``seen`` / ``unseen`` expand to the shipped arrangements; anything else is a path to one file."""
-    from vlgrasp_env.testcases import list_test_cases
+    """``seen`` / ``unseen`` / ``heavy`` expand to the shipped arrangements; anything else is one file."""
+    from vlgrasp_env.testcases import CASE_SETS, list_test_cases
 
     cases: list[Path] = []
     for item in spec:
-        if item in SPLITS:
+        if item in CASE_SETS:
             cases.extend(list_test_cases(item))
             continue
         path = Path(item)
         if not path.is_file():
-            raise SystemExit(f"vlgrasp: no arrangement file at {path} (give 'seen', 'unseen' or a .txt path)")
+            raise SystemExit(
+                f"vlgrasp: no arrangement file at {path} (give 'seen', 'unseen', 'heavy' or a .txt path)"
+            )
         cases.append(path)
     return cases
 
@@ -55,7 +57,8 @@ def make_policy(name: str, seed: int, checkpoint: str | None = None) -> Any:
 
 
 def _split_of(case: Path) -> str:
-    return "unseen" if case.parent.name == "unseen" else "seen"
+    """The case set of an arrangement file: its shipped folder's name, "seen" for a file elsewhere."""
+    return case.parent.name if case.parent.name in ("unseen", "heavy") else "seen"
 
 
 def evaluate_policy(
@@ -80,11 +83,14 @@ def evaluate_policy(
     spec = PolicySpec(name, seed, (("checkpoint", checkpoint),) if checkpoint else ())
     report = EvaluationReport()
     splits: dict[str, Any] = {}
-    for split in SPLITS:
+    from vlgrasp_env.testcases import CASE_SETS, HEAVY_MAX_GRASPS
+
+    for split in CASE_SETS:
         split_cases = [c for c in cases if _split_of(c) == split]
         if not split_cases:
             continue
-        factory = functools.partial(make_eval_env, split=split, robot=robot, templates=templates)
+        objects = "unseen" if split == "unseen" else "seen"  # heavy clutter uses seen objects
+        factory = functools.partial(make_eval_env, split=objects, robot=robot, templates=templates)
         part = evaluate(
             factory,
             spec if workers > 1 else policy,
@@ -95,6 +101,7 @@ def evaluate_policy(
             desc=f"{name} {split}",
             templates=templates,
             assets=assets,
+            max_grasps=HEAVY_MAX_GRASPS if split == "heavy" else None,
         )
         splits[split] = part.summary()
         report.episodes.extend(part.episodes)
@@ -223,7 +230,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     ev = sub.add_parser("evaluate", help="run a policy on test arrangements (Table I counting)")
     ev.add_argument("policy", help=f"a registered policy ({', '.join(POLICIES)}, or your own)")
-    ev.add_argument("--cases", nargs="+", default=["seen"], help="'seen', 'unseen' and/or arrangement files")
+    ev.add_argument(
+        "--cases",
+        nargs="+",
+        default=["seen"],
+        help="'seen', 'unseen', 'heavy' (30 objects, 50 grasps) and/or arrangement files",
+    )
     ev.add_argument("--runs", type=int, default=15, help="runs per arrangement (paper: 15)")
     ev.add_argument("--robot", default="floating", choices=("floating", "ur5e"))
     ev.add_argument("--seed", type=int, default=0)

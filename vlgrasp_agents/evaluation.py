@@ -183,15 +183,17 @@ def make_eval_env(**kwargs: Any) -> Any:
     return gym.make("VLGraspClutter-v0", **kwargs)
 
 
-#: One evaluation episode: (case, run, seed, templates, assets).
-Job = tuple[str, int, int, str, "str | None"]
+#: One evaluation episode: (case, run, seed, templates, assets, grasp budget or None for the stage's).
+Job = tuple[str, int, int, str, "str | None", "int | None"]
 
 
 def _run_job(environment: Any, policy: NativePolicy, job: Job) -> EpisodeResult:
-    case, run, seed, templates, assets = job
+    case, run, seed, templates, assets, max_grasps = job
     options: dict[str, Any] = {"test_case": case}
     if assets is not None:
         options["assets"] = assets
+    if max_grasps is not None:
+        options["max_grasps"] = max_grasps
     if templates == "novel":
         options["instruction"] = novel_instruction(case, environment.unwrapped.catalog, run, assets)
     return run_episode(environment, policy, seed, options, case_name=Path(case).stem, run=run)
@@ -230,6 +232,7 @@ def evaluate(
     cache: str | os.PathLike[str] | None = None,
     executor: str | Executor = "local",
     address: str | None = None,
+    max_grasps: int | None = None,
 ) -> EvaluationReport:
     """Run every case ``runs`` times; run r of every case uses seed ``seed + r``.
 
@@ -249,6 +252,7 @@ def evaluate(
     ``workers`` CPUs started here), or an :class:`~vlgrasp_agents.common.executors.Executor` the caller
     owns (then ``workers`` and ``address`` are unused). Every executor runs the same jobs with the same
     seeds, so the report does not depend on it; the cache and the progress bar stay in this process.
+    ``max_grasps``: the grasp budget of every episode instead of the test cases' 8 (heavy clutter: 50).
     """
     if templates not in ("train", "novel"):
         raise ValueError(f"templates {templates!r} is not one of 'train', 'novel'")
@@ -260,7 +264,9 @@ def evaluate(
     if not inline and (hasattr(env, "step") or not callable(env)):
         raise TypeError(f"{where} needs an env factory each worker can call, not an env")
     folder = None if assets is None else str(assets)
-    jobs: list[Job] = [(str(c), r, seed + r, templates, folder) for c in cases for r in range(runs)]
+    jobs: list[Job] = [
+        (str(c), r, seed + r, templates, folder, max_grasps) for c in cases for r in range(runs)
+    ]
     store = None if cache is None else Path(cache)
     results: dict[int, EpisodeResult] = {}
     bar = tqdm(total=len(jobs), desc=desc, disable=not progress, unit="run")
@@ -302,8 +308,9 @@ def evaluate(
 
 
 def _job_file(job: Job) -> str:
-    case, run, seed, templates, _ = job
-    return f"{Path(case).parent.name}-{Path(case).stem}-run{run}-seed{seed}-{templates}.json"
+    case, run, seed, templates, _, max_grasps = job
+    budget = "" if max_grasps is None else f"-budget{max_grasps}"
+    return f"{Path(case).parent.name}-{Path(case).stem}-run{run}-seed{seed}-{templates}{budget}.json"
 
 
 def _cached_result(path: Path) -> EpisodeResult | None:

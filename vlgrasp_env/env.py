@@ -61,7 +61,7 @@ STAGE_OBJECTS = {k: stage.objects for k, stage in STAGES.items()}
 STAGE_MAX_GRASPS = {k: stage.max_grasps for k, stage in STAGES.items()}
 #: Reward of a grasp that lifts nothing.
 FAILURE_REWARD = -1.0
-RESET_OPTIONS = ("stage", "num_objects", "test_case", "instruction", "assets")
+RESET_OPTIONS = ("stage", "num_objects", "test_case", "instruction", "assets", "max_grasps")
 #: Trailing characters an instruction may end with that the templates do not hold ("... banana!!").
 _TRAILING = re.compile(r"[\s.!?,;:]+$")
 #: Reset redraws a random scene (bounded) when no target survived the drop or nothing can be grasped.
@@ -220,6 +220,12 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
             raise ValueError(f"unknown reset options {sorted(unknown)}; valid: {', '.join(RESET_OPTIONS)}")
         rng = self.np_random
         test_case = options.get("test_case")
+        budget = options.get("max_grasps")
+        if budget is not None and (isinstance(budget, bool) or not isinstance(budget, int) or budget < 1):
+            raise ValueError(
+                f"options['max_grasps'] = {budget!r}: the grasp budget of the episode must be an int >= 1 "
+                "(leave it out for the stage's budget: 5 in stage I, 8 in stage II and test cases)"
+            )
         try:
             if test_case is not None:
                 ignored = [key for key in ("stage", "num_objects") if key in options]
@@ -229,6 +235,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
                         "fixes its objects and uses the stage II rules; leave them out"
                     )
                 self._reset_test_case(test_case, options.get("instruction"), options.get("assets"))
+                self._set_budget(budget)
                 self._observe()
                 return self._finish_reset()
             if "assets" in options:
@@ -241,6 +248,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
             n = STAGE_OBJECTS[stage] if n is None else self._num_objects_option(n)
             for _ in range(MAX_DROP_TRIES):
                 self._reset_random(stage, n, rng, options.get("instruction"))
+                self._set_budget(budget)
                 self._observe()
                 if self._targets_present() and len(self._grasps) > 0:
                     break
@@ -250,6 +258,11 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
             if isinstance(exc, ObjectLoadError):
                 self.sim.reconnect()  # PyBullet keeps the broken file: a new client reads the repaired one
             raise
+
+    def _set_budget(self, budget: int | None) -> None:
+        """``options['max_grasps']``: another grasp budget than the stage's (heavy clutter allows 50)."""
+        if budget is not None and self._episode is not None:
+            self._episode.max_grasps = budget
 
     def _forget_episode(self) -> None:
         """No episode: step() raises ResetNeeded and render() draws an empty frame until a reset succeeds."""
@@ -441,6 +454,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
             "grasped": grasped,
             "targets": names,
             "num_grasps": ep.num_grasps,
+            "max_grasps": ep.max_grasps,
             "stage": ep.stage,
             "keyword": ep.keyword,
             "keyword_type": ep.keyword_type,

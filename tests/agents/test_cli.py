@@ -36,8 +36,17 @@ def test_demo_on_a_random_scene_with_an_instruction(tmp_path: Path) -> None:
 def test_cases_expand_splits_and_refuse_missing_files(tmp_path: Path) -> None:
     assert len(resolve_cases(["seen"])) == 10
     assert len(resolve_cases(["unseen"])) == 5
+    assert len(resolve_cases(["heavy"])) == 5
     with pytest.raises(SystemExit, match="no arrangement file"):
         resolve_cases([str(tmp_path / "nope.txt")])
+
+
+def test_heavy_cases_are_played_with_their_budget_of_50_grasps(tmp_path: Path) -> None:
+    out = tmp_path / "heavy.json"
+    heavy = str(resolve_cases(["heavy"])[3])  # a copy outside the shipped folder would be a seen case
+    assert main(["evaluate", "random", "--cases", heavy, "--runs", "1", "--out", str(out)]) == 0
+    result = json.loads(out.read_text())
+    assert list(result["splits"]) == ["heavy"] and 1 <= result["runs"][0]["grasps"] <= 50
 
 
 def test_unknown_command_exits_with_usage() -> None:

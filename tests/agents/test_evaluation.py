@@ -125,3 +125,16 @@ def test_a_cached_evaluation_resumes_without_redoing_finished_episodes(tmp_path:
     assert again.to_json() == first.to_json()
     cached = evaluate(ScriptedEnv(), MustNotAct(1), cases, runs=3, progress=False, cache=tmp_path)
     assert cached.to_json() == first.to_json()
+
+
+def test_a_grasp_budget_ends_every_episode_after_that_many_grasps(tmp_path: Any) -> None:
+    import functools
+
+    from vlgrasp_agents.evaluation import make_eval_env
+    from vlgrasp_env.testcases import list_test_cases
+
+    cases = list_test_cases("seen")[:1]
+    factory = functools.partial(make_eval_env, split="seen")
+    report = evaluate(factory, RandomPolicy(2), cases, runs=2, progress=False, max_grasps=1, cache=tmp_path)
+    assert [e.grasps for e in report.episodes] == [1, 1]
+    assert all(p.name.endswith("-budget1.json") for p in tmp_path.glob("*.json"))

@@ -178,3 +178,22 @@ def test_table1_on_ray_gives_the_local_rows_and_reads_its_cache(
     assert ray["executor"] == "ray" and written[1]["executor"] == "ray" and written[1]["workers"] == 2
     assert ray["episodes_from_cache"] == 0 and again["episodes_from_cache"] == again["episodes"] == 2
     assert again["splits"] == local["splits"]
+
+
+def test_the_heavy_clutter_table_lists_the_rows_and_the_oracle() -> None:
+    heavy_split = {"heavy": split(0.4, 12.0)}
+    result = {
+        "runs": 15,
+        "workers": 2,
+        "rows": {},
+        "heavy": {
+            "runs": 3,
+            "max_grasps": 50,
+            "rows": {"ours": {"name": "Ours", "splits": heavy_split}},
+            "oracle": {"success_rate": 0.9, "motions": 3.5, "episodes": 15},
+        },
+    }
+    text = render_markdown(result)
+    assert "## Heavy clutter" in text and "up to 50 grasps, 3 runs" in text
+    assert "| Ours | 40.0 (30.0-50.0) | 12.00 | 5 |" in text
+    assert "| oracle (knows the targets) | 90.0 | 3.50 | 15 |" in text

@@ -114,6 +114,8 @@ def test_a_closed_env_raises_on_every_use_and_never_touches_another_world() -> N
         ({"test_case": "seen/00", "stage": 2}, r"\['stage'\] cannot be combined with options\['test_case'\]"),
         ({"test_case": "seen/00", "num_objects": 5}, r"\['num_objects'\] cannot be combined"),
         ({"test_case": "seen/00", "instruction": 123}, r"with a test case it must be a str"),
+        ({"max_grasps": 0}, r"options\['max_grasps'\] = 0: the grasp budget of the episode must be an int"),
+        ({"max_grasps": 5.0}, r"options\['max_grasps'\] = 5.0"),
     ],
 )
 def test_bad_reset_options_name_the_option_and_the_valid_values(
@@ -121,6 +123,15 @@ def test_bad_reset_options_name_the_option_and_the_valid_values(
 ) -> None:
     with pytest.raises(ValueError, match=pattern):
         env.reset(seed=0, options=options)
+
+
+def test_a_grasp_budget_option_ends_the_episode_after_that_many_grasps(env: gym.Env) -> None:
+    _, info = env.reset(seed=0, options={"stage": 1, "num_objects": 6})
+    assert info["max_grasps"] == 5
+    _, info = env.reset(seed=0, options={"stage": 1, "num_objects": 6, "max_grasps": 1})
+    assert info["max_grasps"] == 1
+    _, _, terminated, truncated, _ = env.step(0)
+    assert terminated or truncated
 
 
 def test_numpy_integers_are_valid_options(env: gym.Env) -> None:

@@ -81,29 +81,32 @@ def test_keyword_is_recovered_from_the_templates() -> None:
     assert parse_keyword("make me a sandwich", catalog) == (None, None)
 
 
-def test_ten_seen_and_five_unseen_cases_are_shipped() -> None:
+def test_ten_seen_five_unseen_and_five_heavy_cases_are_shipped() -> None:
     assert len(list_test_cases("seen")) == 10
     assert len(list_test_cases("unseen")) == 5
+    assert len(list_test_cases("heavy")) == 5
     with pytest.raises(ValueError, match="split"):
         list_test_cases("train")
 
 
-@pytest.mark.parametrize("split", ["seen", "unseen"])
+@pytest.mark.parametrize("split", ["seen", "unseen", "heavy"])
 def test_shipped_cases_use_their_split_and_keywords(split: str) -> None:
     from vlgrasp_env.language import satisfies
     from vlgrasp_env.objects import ObjectCatalog
 
     catalog = ObjectCatalog.default()
+    objects = "unseen" if split == "unseen" else "seen"
     for path in list_test_cases(split):
         case = load_test_case(path, catalog)
-        assert all(catalog[o.reference].split == split for o in case.objects), path
+        assert all(catalog[o.reference].split == objects for o in case.objects), path
+        assert len(case.objects) == (30 if split == "heavy" else 15), path
         keyword, kind = case.keyword(catalog)
         assert keyword is not None, f"{path}: instruction {case.instruction!r} fits no template"
         flags = [satisfies(catalog[o.reference], keyword, kind) for o in case.objects]
         assert sorted(np.flatnonzero(flags).tolist()) == sorted(case.targets), path
 
 
-@pytest.mark.parametrize("split", ["seen", "unseen"])
+@pytest.mark.parametrize("split", ["seen", "unseen", "heavy"])
 def test_shipped_cases_load_and_settle_in_place(split: str) -> None:
     from vlgrasp_env.objects import ObjectCatalog
     from vlgrasp_env.scene import Scene

@@ -40,6 +40,10 @@ from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
 HERE = Path(__file__).parent
 SPLITS = ("seen", "unseen")
+#: Folders of shipped arrangements: the paper's two splits, and heavy clutter (30 seen objects, beyond the
+#: paper; played with a budget of ``HEAVY_MAX_GRASPS`` grasps).
+CASE_SETS = (*SPLITS, "heavy")
+HEAVY_MAX_GRASPS = 50
 #: The most objects one arrangement may hold: ``reset(options={"num_objects": n})`` accepts 1 to 40.
 MAX_OBJECTS = 40
 #: Slack (m) beyond the workspace's x/y limits for saved poses: a settled pile can rest on the very edge.
@@ -415,9 +419,9 @@ def save_test_case(case: TestCase, path: str | os.PathLike[str]) -> Path:
 
 
 def list_test_cases(split: str) -> list[Path]:
-    """The shipped arrangement files of ``split`` ("seen" or "unseen"), sorted by name."""
-    if split not in SPLITS:
-        raise ValueError(f"split {split!r} is not one of {SPLITS}")
+    """The shipped arrangement files of ``split`` ("seen", "unseen" or "heavy"), sorted by name."""
+    if split not in CASE_SETS:
+        raise ValueError(f"split {split!r} is not one of {CASE_SETS}")
     return sorted((HERE / split).glob("*.txt"))
 
 
@@ -432,6 +436,8 @@ def make_test_case(
 
 
 __all__ = [
+    "CASE_SETS",
+    "HEAVY_MAX_GRASPS",
     "MAX_OBJECTS",
     "POSE_MARGIN",
     "ArrangedObject",

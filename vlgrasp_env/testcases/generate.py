@@ -1,4 +1,4 @@
-"""Build the shipped test arrangements: ``python -m vlgrasp_env.testcases.generate [--split seen|unseen]``.
+"""Build the shipped test arrangements: ``python -m vlgrasp_env.testcases.generate [--split NAME]``.
 
 Like the paper's test cases: 15 objects (all of the split's objects when it has fewer) in adversarial
 clutter, the target(s) dropped first at the middle of the pile so the others land on and around them.
@@ -10,6 +10,10 @@ grasp, so the cases are not chosen for being easy for any policy.
 The instruction mix follows the paper: seen = round x2, eat, container, cup x2, fruit, drink, a named
 object x2; unseen = clean, container, round, cup and a named object, with unseen objects only. Settled
 poses are saved lowest first, so dropping them in file order rebuilds the pile.
+
+``heavy`` (beyond the paper, ThinkGrasp's harder setting): 30 seen objects per arrangement in a wider pile,
+the same rules for keeping a candidate, five instructions of the four keyword types; the env plays them
+with a budget of 50 grasps (``HEAVY_MAX_GRASPS``).
 """
 
 from __future__ import annotations
@@ -68,7 +72,33 @@ UNSEEN: tuple[CaseSpec, ...] = (
     CaseSpec("cup", "label", "I need a {keyword}", "cup"),
     CaseSpec("hammer", "label", "give me the {keyword}", "hammer"),
 )
-PLANS = {"seen": SEEN, "unseen": UNSEEN}
+HEAVY: tuple[CaseSpec, ...] = (
+    CaseSpec("banana", "label", "give me the {keyword}", "banana"),
+    CaseSpec("drink", "function", "get something to {keyword}", "drink", 2),
+    CaseSpec("fruit", "general_label", "I need a {keyword}", "fruit", 2),
+    CaseSpec("round", "color_shape", "grasp a {keyword} object", "round"),
+    CaseSpec("cup", "label", "I need a {keyword}", "cup"),
+)
+PLANS = {"seen": SEEN, "unseen": UNSEEN, "heavy": HEAVY}
+
+
+@dataclass(frozen=True)
+class CaseSet:
+    """Which objects a folder's cases draw from, how many, and how wide the pile may be (m)."""
+
+    objects: str
+    count: int
+    half_size: float
+    #: Drop objects that rolled off the table again (up to this many rounds) instead of rejecting the
+    #: candidate: with 30 objects almost every drop loses one or two over the edge.
+    refills: int = 0
+
+
+CASE_SETS = {
+    "seen": CaseSet("seen", NUM_OBJECTS, 0.06),
+    "unseen": CaseSet("unseen", NUM_OBJECTS, 0.06),
+    "heavy": CaseSet("seen", 30, 0.12, refills=4),
+}
 
 
 def _text(spec: CaseSpec) -> str:
@@ -121,11 +151,12 @@ def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generato
     """Drop candidates until one is adversarial; returns the case and a note on why it qualifies."""
     from vlgrasp_env.language import satisfies
 
-    names = catalog.names(split=split)
+    case_set = CASE_SETS[split]
+    names = catalog.names(split=case_set.objects)
     matching = [n for n in names if satisfies(catalog[n], spec.keyword, spec.keyword_type)]
     pool = [n for n in names if n not in matching]
     if not matching:
-        raise ValueError(f"no {split} object satisfies {spec.keyword_type} {spec.keyword!r}")
+        raise ValueError(f"no {case_set.objects} object satisfies {spec.keyword_type} {spec.keyword!r}")
     world = World(catalog, DEFAULT_WORKSPACE)
     sim, camera = world.sim, world.top_camera
     reasons: Counter[str] = Counter()
@@ -134,10 +165,17 @@ def build_case(spec: CaseSpec, split: str, catalog: Any, rng: np.random.Generato
             scene = world.build_scene()
             k = min(spec.targets, len(matching))
             targets = [matching[int(i)] for i in rng.choice(len(matching), size=k, replace=False)]
-            n_other = min(NUM_OBJECTS, len(names)) - k
+            n_other = min(case_set.count, len(names)) - k
             others = [pool[int(i)] for i in rng.choice(len(pool), size=n_other, replace=n_other > len(pool))]
-            objs = scene.drop_cluttered(targets + others, rng, half_size=0.06 + 0.005 * (attempt % 4))
-            if scene.remove_fallen():
+            half_size = case_set.half_size + 0.005 * (attempt % 4)
+            objs = scene.drop_cluttered(targets + others, rng, half_size=half_size)
+            target_keys = {o.key for o in objs[:k]}
+            for _ in range(case_set.refills):
+                fallen = scene.remove_fallen()
+                if not fallen or target_keys & {o.key for o in fallen}:
+                    break
+                scene.drop_cluttered([o.name for o in fallen], rng, half_size=case_set.half_size / 2)
+            if scene.remove_fallen() or not target_keys <= {o.key for o in scene.objects}:
                 reasons["an object left the workspace in the drop"] += 1
                 continue
             target_names = {o.key: o.name for o in objs[:k]}
@@ -198,16 +236,16 @@ def check_reload(case: TestCase, catalog: Any) -> float:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--split", choices=["seen", "unseen", "all"], default="all")
+    parser.add_argument("--split", choices=["seen", "unseen", "heavy", "all"], default="all")
     parser.add_argument("--seed", type=int, default=2023)
     parser.add_argument("--out", type=Path, default=HERE, help="folder holding seen/ and unseen/")
     args = parser.parse_args(argv)
     from vlgrasp_env.objects import ObjectCatalog
 
     catalog = ObjectCatalog.default()
-    splits = ["seen", "unseen"] if args.split == "all" else [args.split]
+    splits = list(PLANS) if args.split == "all" else [args.split]
     for split in splits:
-        rng = np.random.default_rng([args.seed, ("seen", "unseen").index(split)])
+        rng = np.random.default_rng([args.seed, list(PLANS).index(split)])
         plans = PLANS[split]
         for i, spec in enumerate(tqdm(plans, desc=f"{split} cases")):
             case, note = build_case(spec, split, catalog, rng)
