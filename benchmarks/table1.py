@@ -189,6 +189,8 @@ def policy_id(row: Row, used: str | None) -> str:
         from vlgrasp_agents.agents import default_agent_info
 
         return "shipped-" + str(default_agent_info()["sha256"])[:12]
+    if row.policy == "random":
+        return "no-encoder"  # the random policy reads no features: only the env decides its episodes
     return "encoder-" + DEFAULT_WEIGHTS_SHA256[:12]
 
 

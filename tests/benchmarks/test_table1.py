@@ -84,6 +84,7 @@ def test_a_retrained_policy_gets_its_own_episode_cache(tmp_path: Path) -> None:
     row = BY_KEY["ours-prior"]
     assert policy_id(row, str(first)) != policy_id(row, str(second))
     assert policy_id(BY_KEY["clip-grounding"], None).startswith("encoder-" + DEFAULT_WEIGHTS_SHA256[:12])
+    assert policy_id(BY_KEY["random"], None) == "no-encoder"
 
 
 def test_a_row_with_its_own_encoder_accepts_the_policy_of_that_encoder_only(tmp_path: Path) -> None:
