@@ -149,7 +149,12 @@ ROWS: tuple[Row, ...] = (
         trainer="cloning",
     ),
     Row("random", "Random valid grasp (beyond the paper)", "random"),
+    # the paper's arm: the floating gripper used for speed should not change the table
+    Row("ours-ur5e", "Ours, UR5e arm", "vlg", "ours.pt", env={"robot": "ur5e"}),
+    Row("clip-grounding-ur5e", "CLIP Grounding, UR5e arm", "clip-grounding", env={"robot": "ur5e"}),
 )
+#: Rows on the UR5e arm and the floating-gripper row each must agree with.
+ARM_ROWS = {"ours-ur5e": "ours", "clip-grounding-ur5e": "clip-grounding"}
 BY_KEY = {row.key: row for row in ROWS}
 
 
@@ -185,7 +190,7 @@ def policy_id(row: Row, used: str | None) -> str:
 
     if used is not None and Path(used).is_file():
         return "policy-" + sha256_of(Path(used))[:12]
-    if row.key == "ours":
+    if row.file == "ours.pt" and used is not None and used.startswith("shipped"):
         from vlgrasp_agents.agents import default_agent_info
 
         return "shipped-" + str(default_agent_info()["sha256"])[:12]
@@ -228,7 +233,7 @@ def row_policy(row: Row, checkpoints: Path | None) -> tuple[PolicySpec | None, s
                 ),
             )
         return PolicySpec(row.policy, options=(("checkpoint", str(path)),)), str(path), ""
-    if row.key == "ours":
+    if row.file == "ours.pt":
         return PolicySpec("vlg"), "shipped agent (vlgrasp_agents/agents/vlg_default.pt)", ""
     where = f"{checkpoints}/{row.file}" if checkpoints is not None else f"--checkpoints DIR with {row.file}"
     how = (
@@ -343,7 +348,7 @@ def training_record(row: Row, used: str | None, train_dir: Path) -> dict[str, An
     """How the row's policy was trained (wall time, episodes, load), from its run's summary."""
     from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
 
-    if row.key == "ours" and used is not None and used.startswith("shipped"):
+    if row.file == "ours.pt" and used is not None and used.startswith("shipped"):
         from vlgrasp_agents.agents import default_agent_info
 
         info = default_agent_info()
@@ -386,6 +391,18 @@ def keep_measured_wall(entry: dict[str, Any], earlier: dict[str, Any] | None) ->
 
 def ratio(ours: float | None, theirs: float | None) -> float | None:
     return None if ours is None or not theirs else round(ours / theirs, 4)
+
+
+def arm_agreement(rows: dict[str, Any]) -> dict[str, dict[str, bool]]:
+    """Per UR5e row and split: is its success inside the 95% interval of the floating-gripper row?"""
+    out: dict[str, dict[str, bool]] = {}
+    for arm, floating in ARM_ROWS.items():
+        if "splits" in rows.get(arm, {}) and "splits" in rows.get(floating, {}):
+            out[arm] = {}
+            for split in SPLITS:
+                low, high = rows[floating]["splits"][split]["success_ci95"]
+                out[arm][split] = bool(low <= rows[arm]["splits"][split]["success_rate"] <= high)
+    return out
 
 
 HEAVY_ROWS = ("ours", "clip-grounding")
@@ -501,6 +518,9 @@ def render_markdown(result: dict[str, Any]) -> str:
     lines += ["", "## Ratios and bars", ""]
     for split, value in result.get("ours_over_clip_grounding", {}).items():
         lines.append(f"- Ours / CLIP Grounding success, {split}: {value} (bar >= {RATIO_BAR})")
+    for arm, splits in result.get("ur5e_within_floating_ci95", {}).items():
+        found = ", ".join(f"{split} {'yes' if ok else 'no'}" for split, ok in splits.items())
+        lines.append(f"- {arm}: success inside the floating gripper's 95% interval: {found}")
     lines.append(
         f"- evaluation wall time per row (both splits, {result['workers']} workers): "
         f"bar <= {WALL_BAR_MIN} min"
@@ -614,6 +634,9 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
         result["ours_over_clip_grounding"] = {
             s: ratio(ours["splits"][s]["success_rate"], clip["splits"][s]["success_rate"]) for s in SPLITS
         }
+    arms = arm_agreement(result["rows"])
+    if arms:
+        result["ur5e_within_floating_ci95"] = arms
     if "splits" in ours and not args.no_novel:
         spec, _, _ = row_policy(BY_KEY["ours"], args.checkpoints)
         assert spec is not None

@@ -198,3 +198,14 @@ def test_the_heavy_clutter_table_lists_the_rows_and_the_oracle() -> None:
     assert "## Heavy clutter" in text and "up to 50 grasps, 3 runs" in text
     assert "| Ours | 40.0 (30.0-50.0) | 12.00 | 5 |" in text
     assert "| oracle (knows the targets) | 90.0 | 3.50 | 15 |" in text
+
+
+def test_the_arm_rows_are_checked_against_the_floating_grippers_interval() -> None:
+    from benchmarks.table1 import arm_agreement
+
+    floating = {"splits": {"seen": split(0.8, 3.0), "unseen": split(0.6, 3.0)}}  # intervals +- 0.1
+    arm = {"splits": {"seen": split(0.75, 3.0), "unseen": split(0.4, 3.0)}}
+    rows = {"ours": floating, "ours-ur5e": arm}
+    assert arm_agreement(rows) == {"ours-ur5e": {"seen": True, "unseen": False}}
+    spec, used, _ = row_policy(BY_KEY["ours-ur5e"], None)  # the shipped agent, on the arm's env
+    assert spec is not None and "shipped" in str(used) and BY_KEY["ours-ur5e"].env == {"robot": "ur5e"}
