@@ -51,7 +51,7 @@ class Recipe:
     #: the seen objects' scenes; 0 trains on the seen objects alone.
     corpus_scenes: int = 1200
     val_scenes: int = 40
-    epochs: int = 30
+    epochs: int = 60
     batch_size: int = 128
     lr: float = 2e-3
     weight_decay: float = 1e-4
@@ -61,7 +61,7 @@ class Recipe:
     #: second core) and the run is reproducible bit for bit.
     threads: int = 1
     #: Stop training early (between epochs) when this many minutes have passed since the start of training.
-    max_train_minutes: float = 35.0
+    max_train_minutes: float = 50.0
     #: Word-dropout variants per training text (template words only; the keyword always stays), and the
     #: std of Gaussian noise added to the frozen sentence embeddings: both keep the projection from
     #: memorising the five training sentences, so that a reworded instruction lands near its keyword.
