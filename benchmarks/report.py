@@ -140,7 +140,7 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
     ),
     "Policies on 30 held-out random stage-II scenes (seen objects)": (
         "python -m benchmarks.random_scenes --json --scenes 30 --policies clip-grounding random "
-        "--vlg-modes greedy greedy-avoid sample sample-avoid --checkpoint vlg=runs/ship-v2/best_policy.pt",
+        "--vlg-modes greedy greedy-avoid sample sample-avoid --checkpoint vlg=runs/ship-v3/best_policy.pt",
         [
             ("CLIP Grounding success", "random_scenes", "clip-grounding.success_rate", pct, ""),
             ("CLIP Grounding motions", "random_scenes", "clip-grounding.motion_number", num(".2f"), ""),
