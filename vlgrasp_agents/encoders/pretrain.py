@@ -277,6 +277,21 @@ def _train(
     scheduler = torch.optim.lr_scheduler.LambdaLR(
         optimizer, lambda s: min(1.0, (s + 1) / 50) * 0.5 * (1 + math.cos(math.pi * min(s, total) / total))
     )
+
+    def contrastive_step_loss(index: np.ndarray, pixels: torch.Tensor) -> torch.Tensor:
+        assert embeddings is not None
+        image = nn.functional.normalize(encoder.image_features(pixels), dim=-1)
+        if len(variants) > 1:
+            chosen = embeddings[torch.from_numpy(rng.integers(len(variants), size=len(bank))), columns]
+        else:
+            chosen = embeddings[0]
+        if recipe.text_noise > 0:
+            noise = torch.from_numpy(rng.standard_normal(chosen.shape).astype(np.float32))
+            chosen = nn.functional.normalize(chosen + recipe.text_noise * noise, dim=-1)
+        text = nn.functional.normalize(encoder.text_features_from_embeddings(chosen), dim=-1)
+        scale = encoder.log_logit_scale.exp().clamp(max=100.0)
+        return multi_positive_loss(scale * image @ text.T, object_positives[crop_objects[index]])
+
     history: list[dict[str, float]] = []
     start = time.monotonic()
     bar = tqdm(total=total, desc="pretraining", unit="step", disable=not progress)
@@ -290,26 +305,8 @@ def _train(
             if head is not None:
                 logits = head(encoder.image_features(pixels))
                 loss = nn.functional.cross_entropy(logits, crop_classes[torch.from_numpy(index)])
-                optimizer.zero_grad(set_to_none=True)
-                loss.backward()
-                optimizer.step()
-                scheduler.step()
-                losses.append(float(loss.detach()))
-                bar.update(1)
-                bar.set_postfix(epoch=epoch, loss=f"{np.mean(losses[-20:]):.3f}")
-                continue
-            assert embeddings is not None
-            image = nn.functional.normalize(encoder.image_features(pixels), dim=-1)
-            if len(variants) > 1:
-                chosen = embeddings[torch.from_numpy(rng.integers(len(variants), size=len(bank))), columns]
             else:
-                chosen = embeddings[0]
-            if recipe.text_noise > 0:
-                noise = torch.from_numpy(rng.standard_normal(chosen.shape).astype(np.float32))
-                chosen = nn.functional.normalize(chosen + recipe.text_noise * noise, dim=-1)
-            text = nn.functional.normalize(encoder.text_features_from_embeddings(chosen), dim=-1)
-            scale = encoder.log_logit_scale.exp().clamp(max=100.0)
-            loss = multi_positive_loss(scale * image @ text.T, object_positives[crop_objects[index]])
+                loss = contrastive_step_loss(index, pixels)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()

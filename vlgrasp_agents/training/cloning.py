@@ -41,6 +41,7 @@ from vlgrasp_agents.sac.agent import SACGraspAgent
 from vlgrasp_agents.training.config import TrainConfig, load_config
 from vlgrasp_agents.training.trainer import (
     VALIDATION_COLUMNS,
+    _load_average,
     build_model,
     episode_seed,
     load_training_encoder,
@@ -259,13 +260,6 @@ def clone(
         },
     )
     return run
-
-
-def _load_average() -> float | None:
-    try:
-        return round(os.getloadavg()[0], 2)
-    except OSError:
-        return None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
