@@ -16,7 +16,9 @@ Every episode is a job (row, case, run); jobs run in a process pool (``--workers
 or as Ray tasks with ``--executor ray`` (on the cluster at ``--address``, else on a Ray of ``--workers``
 CPUs started here), and each finished one is cached under ``--cache`` at once, so a killed run resumes
 without redoing any, and the results do not depend on the number of workers or the executor (every
-episode resets the env and the policy with its own seed). ``--train`` runs its trainings one after
+episode resets the env and the policy with its own seed). The cache is keyed by the policy (its file's
+hash, or the encoder it reads) and by :func:`~vlgrasp_env.fingerprint.env_fingerprint`, so a changed env
+replays every episode. ``--train`` runs its trainings one after
 another here, or as parallel Ray tasks of ``TRAIN_CPUS`` CPUs each with ``--executor ray``. A row whose
 policy file is missing is reported as missing, with the file it needs and how to make it, never silently
 dropped. Results: ``benchmarks/results/table1.json`` (strict JSON) and
@@ -47,6 +49,7 @@ from vlgrasp_agents.common.executors import (
 )
 from vlgrasp_agents.evaluation import EvaluationReport, PolicySpec, evaluate, make_eval_env
 from vlgrasp_env.atomic import atomic_path, write_text_atomic
+from vlgrasp_env.fingerprint import env_fingerprint
 from vlgrasp_env.testcases import HEAVY_MAX_GRASPS, list_test_cases
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -153,6 +156,8 @@ ROWS: tuple[Row, ...] = (
     Row("ours-ur5e", "Ours, UR5e arm", "vlg", "ours.pt", env={"robot": "ur5e"}),
     Row("clip-grounding-ur5e", "CLIP Grounding, UR5e arm", "clip-grounding", env={"robot": "ur5e"}),
 )
+#: Rows that Ours must match or beat in success on both splits.
+OURS_AT_LEAST = ("raw-image", "raw-image-grids")
 #: Rows on the UR5e arm and the floating-gripper row each must agree with.
 ARM_ROWS = {"ours-ur5e": "ours", "clip-grounding-ur5e": "clip-grounding"}
 BY_KEY = {row.key: row for row in ROWS}
@@ -178,6 +183,12 @@ def policy_encoder(path: Path) -> tuple[str | None, str]:
     metadata = payload.get("metadata", {}) if isinstance(payload, dict) else {}
     value = metadata.get("encoder_sha256")
     return (None if value is None else str(value)), str(metadata.get("config", {}).get("encoder") or "")
+
+
+def cache_folder(cache: Path, key: str, identity: str, templates: str) -> Path:
+    """Where a row's episodes are cached: per policy and per env as it is now (see ``env_fingerprint``),
+    so episodes played by another policy or on another env are never reused."""
+    return cache / key / identity / ("env-" + env_fingerprint()[:12]) / templates
 
 
 def policy_id(row: Row, used: str | None) -> str:
@@ -261,7 +272,7 @@ def evaluate_row(
     start, load_start = time.perf_counter(), _load_average()
     splits: dict[str, Any] = {}
     per_case: dict[str, Any] = {}
-    folder = cache / row.key / identity / templates
+    folder = cache_folder(cache, row.key, identity, templates)
     from_cache = len(list(folder.glob("*/*.json"))) if folder.is_dir() else 0
     sets = ("heavy",) if heavy else SPLITS if templates == "train" else ("seen",)
     for split in sets:
@@ -405,6 +416,36 @@ def arm_agreement(rows: dict[str, Any]) -> dict[str, dict[str, bool]]:
     return out
 
 
+#: Rows whose training curves share one plot, as in the paper's Fig. 4.
+CURVE_ROWS = ("ours", "ours-prior", "no-pretrain", "raw-image", "raw-image-grids")
+CURVES = ROOT / "docs" / "table1_curves.png"
+
+
+def curve_runs(rows: dict[str, Any]) -> list[tuple[str, Path]]:
+    """(row name, run folder) of each ``CURVE_ROWS`` row whose training run is on this machine.
+
+    The shipped agent's record names its run folder under ``runs/``; a trained row's names its path."""
+    out = []
+    for key in CURVE_ROWS:
+        run = (rows.get(key, {}).get("training") or {}).get("run")
+        if not run:
+            continue
+        folder = Path(run) if Path(run).is_absolute() else ROOT / "runs" / run
+        if (folder / "episodes.csv").is_file():
+            out.append((rows[key]["name"], folder))
+    return out
+
+
+def write_curves(rows: dict[str, Any], out: Path = CURVES) -> Path | None:
+    """Fig. 4 of the rows whose runs are here; None (the committed figure kept) when there are none."""
+    from vlgrasp_agents.training.curves import plot_runs
+
+    runs = curve_runs(rows)
+    if not runs:
+        return None
+    return plot_runs([folder for _, folder in runs], out, labels=[name for name, _ in runs])
+
+
 HEAVY_ROWS = ("ours", "clip-grounding")
 ORACLE_HEAVY = RESULTS / "oracle_heavy.json"
 
@@ -511,6 +552,14 @@ def render_markdown(result: dict[str, Any]) -> str:
                 f"| oracle (knows the targets) | {pct(oracle['success_rate'])} | {num(oracle['motions'])} | "
                 f"{oracle['episodes']} |"
             )
+    curves = result.get("curves")
+    if curves:
+        lines += [
+            "",
+            "## Training curves (the paper's Fig. 4)",
+            "",
+            f"![training curves of {', '.join(curves['rows'])}]({Path(curves['figure']).name})",
+        ]
     missing = [(r["name"], r["missing"]) for r in result["rows"].values() if r.get("missing")]
     if missing:
         lines += ["", "## Rows without a policy yet", ""]
@@ -518,6 +567,9 @@ def render_markdown(result: dict[str, Any]) -> str:
     lines += ["", "## Ratios and bars", ""]
     for split, value in result.get("ours_over_clip_grounding", {}).items():
         lines.append(f"- Ours / CLIP Grounding success, {split}: {value} (bar >= {RATIO_BAR})")
+    for key, splits in result.get("ours_at_least", {}).items():
+        found = ", ".join(f"{split} {'yes' if ok else 'no'}" for split, ok in splits.items())
+        lines.append(f"- Ours >= {result['rows'][key]['name']} in success: {found}")
     for arm, splits in result.get("ur5e_within_floating_ci95", {}).items():
         found = ", ".join(f"{split} {'yes' if ok else 'no'}" for split, ok in splits.items())
         lines.append(f"- {arm}: success inside the floating gripper's 95% interval: {found}")
@@ -610,6 +662,7 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
     result: dict[str, Any] = {
         "benchmark": "table1",
         "encoder_sha256": DEFAULT_WEIGHTS_SHA256,
+        "env_fingerprint": env_fingerprint(),
         "runs": args.runs,
         "workers": executor.slots,
         "executor": executor.name,
@@ -634,6 +687,13 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
         result["ours_over_clip_grounding"] = {
             s: ratio(ours["splits"][s]["success_rate"], clip["splits"][s]["success_rate"]) for s in SPLITS
         }
+    beaten = {
+        key: {s: ours["splits"][s]["success_rate"] >= row["splits"][s]["success_rate"] for s in SPLITS}
+        for key, row in result["rows"].items()
+        if key in OURS_AT_LEAST and "splits" in ours and "splits" in row
+    }
+    if beaten:
+        result["ours_at_least"] = beaten
     arms = arm_agreement(result["rows"])
     if arms:
         result["ur5e_within_floating_ci95"] = arms
@@ -645,6 +705,12 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
         result["novel_templates"] = keep_measured_wall(novel, previous.get("novel_templates"))
     if args.heavy_runs > 0:
         result["heavy"] = heavy_rows(result, args, executor, previous.get("heavy", {}))
+    curves = write_curves(result["rows"])
+    if curves is not None:
+        result["curves"] = {
+            "figure": str(curves.relative_to(ROOT)),
+            "rows": [name for name, _ in curve_runs(result["rows"])],
+        }
     path = write_result("table1", result)
     write_text_atomic(DOC, render_markdown(result))
     if args.json:

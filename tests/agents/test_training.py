@@ -196,6 +196,10 @@ def test_resume_refuses_a_damaged_or_missing_checkpoint(uninterrupted: Path, tmp
 def test_plot_draws_the_curves_of_runs(uninterrupted: Path, tmp_path: Path) -> None:
     out = plot_runs([uninterrupted], tmp_path / "curve.png", window=2)
     assert out.stat().st_size > 5_000
+    named = plot_runs([uninterrupted], tmp_path / "named.png", window=2, labels=["Ours"])
+    assert named.read_bytes() != out.read_bytes()  # the legend names the line
+    with pytest.raises(ValueError, match="1 labels for 2 runs"):
+        plot_runs([uninterrupted, uninterrupted], tmp_path / "bad.png", labels=["Ours"])
     assert moving_average(__import__("numpy").array([1.0, 0.0, 1.0, 1.0]), 2).tolist() == [1.0, 0.5, 0.5, 1.0]
 
 

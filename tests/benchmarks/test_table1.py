@@ -209,3 +209,49 @@ def test_the_arm_rows_are_checked_against_the_floating_grippers_interval() -> No
     assert arm_agreement(rows) == {"ours-ur5e": {"seen": True, "unseen": False}}
     spec, used, _ = row_policy(BY_KEY["ours-ur5e"], None)  # the shipped agent, on the arm's env
     assert spec is not None and "shipped" in str(used) and BY_KEY["ours-ur5e"].env == {"robot": "ur5e"}
+
+
+def test_the_episode_cache_is_kept_apart_per_env(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import benchmarks.table1 as table1
+
+    before = table1.cache_folder(tmp_path, "ours", "shipped-abc", "train")
+    monkeypatch.setattr(table1, "env_fingerprint", lambda: "f" * 64)
+    after = table1.cache_folder(tmp_path, "ours", "shipped-abc", "train")
+    assert before != after and after == tmp_path / "ours" / "shipped-abc" / ("env-" + "f" * 12) / "train"
+
+
+def test_fig4_draws_the_rows_whose_runs_are_here_and_keeps_the_figure_otherwise(tmp_path: Path) -> None:
+    from benchmarks.table1 import curve_runs, write_curves
+
+    run = tmp_path / "raw-image-8e00e776"
+    run.mkdir()
+    episodes = [f"{i},{1 + i // 6},{i % 2},{i % 2},2" for i in range(12)]
+    lines = ["episode,stage,reward,success,grasps", *episodes]
+    (run / "episodes.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    rows = {
+        "raw-image": {"name": "Raw Image", "training": {"run": str(run)}},
+        "raw-image-grids": {"name": "Raw Image Grids", "training": {"run": str(tmp_path / "gone")}},
+        "clip-grounding": {"name": "CLIP Grounding", "training": None},
+    }
+    assert curve_runs(rows) == [("Raw Image", run)]
+    out = write_curves(rows, tmp_path / "fig4.png")
+    assert out is not None and out.stat().st_size > 5_000
+    assert write_curves({"raw-image-grids": rows["raw-image-grids"]}, tmp_path / "none.png") is None
+    assert not (tmp_path / "none.png").exists()
+
+
+def test_the_table_says_whether_ours_beats_the_raw_image_rows() -> None:
+    rows = {
+        "ours": {"name": "Ours", "splits": {"seen": split(0.8, 2.5), "unseen": split(0.6, 3.0)}},
+        "raw-image": {"name": "Raw Image", "splits": {"seen": split(0.5, 4.0), "unseen": split(0.7, 3.0)}},
+    }
+    result = {
+        "runs": 15,
+        "workers": 2,
+        "rows": {k: {**v, "episodes": 10, "wall_s": 60.0} for k, v in rows.items()},
+        "ours_at_least": {"raw-image": {"seen": True, "unseen": False}},
+        "curves": {"figure": "docs/table1_curves.png", "rows": ["Ours", "Raw Image"]},
+    }
+    text = render_markdown(result)
+    assert "- Ours >= Raw Image in success: seen yes, unseen no" in text
+    assert "![training curves of Ours, Raw Image](table1_curves.png)" in text

@@ -58,8 +58,15 @@ def _label(run_dir: Path) -> str:
     return run_dir.name
 
 
-def plot_runs(runs: Sequence[str | os.PathLike[str]], out: str | os.PathLike[str], window: int = 50) -> Path:
-    """Draw reward and success rate of every run; writes ``out`` atomically and returns its path."""
+def plot_runs(
+    runs: Sequence[str | os.PathLike[str]],
+    out: str | os.PathLike[str],
+    window: int = 50,
+    labels: Sequence[str] | None = None,
+) -> Path:
+    """Draw reward and success rate of every run; writes ``out`` atomically and returns its path.
+
+    ``labels`` names the lines (default: each run folder's name and method)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -67,15 +74,17 @@ def plot_runs(runs: Sequence[str | os.PathLike[str]], out: str | os.PathLike[str
 
     if not runs:
         raise ValueError("give at least one run folder")
+    if labels is not None and len(labels) != len(runs):
+        raise ValueError(f"{len(labels)} labels for {len(runs)} runs: give one label per run")
     fig, (ax_reward, ax_success) = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
     stage_changes: set[float] = set()
-    for run in runs:
+    for n, run in enumerate(runs):
         run_dir = Path(run)
         data = read_episodes(run_dir)
         if data["episode"].size == 0:
             continue
         episodes = data["episode"] + 1
-        label = _label(run_dir)
+        label = _label(run_dir) if labels is None else labels[n]
         (line,) = ax_reward.plot(episodes, moving_average(data["reward"], window), label=label)
         ax_success.plot(
             episodes, moving_average(data["success"], window), color=line.get_color(), label=label
