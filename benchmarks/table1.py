@@ -4,6 +4,7 @@
     python -m benchmarks.table1 --rows ours,clip-grounding --workers 2
     python -m benchmarks.table1 --checkpoints DIR     # trained rows from DIR/<file> (see ROWS)
     python -m benchmarks.table1 --train               # train the rows that have a recipe and no file
+    python -m benchmarks.table1 --train --rows ours --seeds 3   # Ours from 3 training seeds, mean +- std
     python -m benchmarks.table1 --executor ray --address HEAD:6379   # the same jobs on a Ray cluster
 
 Counting is the paper's: 10 seen + 5 unseen arrangements x 15 runs (run r uses seed r), task success = a
@@ -210,8 +211,25 @@ def policy_id(row: Row, used: str | None) -> str:
     return "encoder-" + DEFAULT_WEIGHTS_SHA256[:12]
 
 
-def row_policy(row: Row, checkpoints: Path | None) -> tuple[PolicySpec | None, str | None, str]:
-    """(spec, file used, why missing) for a row: the shipped agent stands in for a missing ``ours.pt``.
+def seed_file(row: Row, seed: int = 0) -> str:
+    """The policy file of one training seed: the row's own file for seed 0, ``<stem>.seed<s>.pt`` after."""
+    assert row.file is not None
+    return row.file if seed == 0 else f"{Path(row.file).stem}.seed{seed}.pt"
+
+
+def run_name(row: Row, seed: int = 0) -> str:
+    """The run folder of one training seed, named after the row and the default encoder."""
+    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
+
+    base = f"{row.key}-{DEFAULT_WEIGHTS_SHA256[:8]}"
+    return base if seed == 0 else f"{base}-seed{seed}"
+
+
+def row_policy(
+    row: Row, checkpoints: Path | None, seed: int = 0
+) -> tuple[PolicySpec | None, str | None, str]:
+    """(spec, file used, why missing) for a row's training ``seed``: the shipped agent stands in for a
+    missing ``ours.pt`` (seed 0; further seeds are always trained here).
 
     A policy file trained beside another encoder than the default one is reported as missing (its
     features would mean something else), with the command that retrains it.
@@ -221,15 +239,18 @@ def row_policy(row: Row, checkpoints: Path | None) -> tuple[PolicySpec | None, s
 
     if row.file is None:
         return PolicySpec(row.policy), None, ""
-    if checkpoints is not None and (checkpoints / row.file).is_file():
-        path = checkpoints / row.file
+    file = seed_file(row, seed)
+    command = f"python -m benchmarks.table1 --train --rows {row.key}"
+    command += f" --seeds {seed + 1}" if seed else ""
+    if checkpoints is not None and (checkpoints / file).is_file():
+        path = checkpoints / file
         try:
             encoder, weights = policy_encoder(path)
         except ValueError as error:
             return (
                 None,
                 None,
-                f"{error}; retrain it with `python -m benchmarks.table1 --train --rows {row.key}`",
+                f"{error}; retrain it with `{command}`",
             )
         expected = DEFAULT_WEIGHTS_SHA256
         if row.encoder_recipe is not None:  # its own encoder: the one the file names, unchanged
@@ -240,18 +261,14 @@ def row_policy(row: Row, checkpoints: Path | None) -> tuple[PolicySpec | None, s
                 None,
                 (
                     f"{path} was trained with encoder {encoder!r}, not {expected[:16]}...; "
-                    f"retrain it with `python -m benchmarks.table1 --train --rows {row.key}`"
+                    f"retrain it with `{command}`"
                 ),
             )
         return PolicySpec(row.policy, options=(("checkpoint", str(path)),)), str(path), ""
-    if row.file == "ours.pt":
+    if row.file == "ours.pt" and seed == 0:
         return PolicySpec("vlg"), "shipped agent (vlgrasp_agents/agents/vlg_default.pt)", ""
-    where = f"{checkpoints}/{row.file}" if checkpoints is not None else f"--checkpoints DIR with {row.file}"
-    how = (
-        f"train it with `python -m benchmarks.table1 --train --rows {row.key}`"
-        if row.recipe is not None
-        else row.note
-    )
+    where = f"{checkpoints}/{file}" if checkpoints is not None else f"--checkpoints DIR with {file}"
+    how = f"train it with `{command}`" if row.recipe is not None else row.note
     return None, None, f"no policy file ({where}); {how}"
 
 
@@ -307,24 +324,26 @@ def evaluate_row(
     }
 
 
-def train_row(row: Row, runs_dir: Path) -> tuple[str, bytes]:
-    """Train one row with its recipe (resumable): its run folder and the bytes of its chosen policy.
+def train_row(row: Row, runs_dir: Path, seed: int = 0) -> tuple[str, bytes]:
+    """Train one row with its recipe and ``seed`` (resumable): its run folder and its chosen policy's bytes.
 
-    The run folder is named after the row and the default encoder, so a new encoder trains afresh. The
-    policy comes back as bytes, not a path, so that a training on another Ray node lands here too.
+    The run folder is named after the row, the default encoder and the seed (:func:`run_name`), so a new
+    encoder trains afresh. The policy comes back as bytes, not a path, so that a training on another Ray
+    node lands here too.
     """
-    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
     from vlgrasp_agents.training import train
     from vlgrasp_agents.training.config import load_config
 
     assert row.recipe is not None and row.file is not None
-    overrides = {
+    overrides: dict[str, Any] = {
         k.lstrip("-").replace("-", "_"): v for k, v in zip(row.recipe[::2], row.recipe[1::2], strict=True)
     }
     if row.encoder_recipe is not None:
         overrides["encoder"] = str(row_encoder(row, runs_dir))
+    if seed:
+        overrides["seed"] = seed
     config = load_config("default", **overrides)
-    run_dir = runs_dir / f"{row.key}-{DEFAULT_WEIGHTS_SHA256[:8]}"
+    run_dir = runs_dir / run_name(row, seed)
     if row.trainer == "cloning":
         from vlgrasp_agents.training.cloning import clone
 
@@ -336,36 +355,77 @@ def train_row(row: Row, runs_dir: Path) -> tuple[str, bytes]:
     return str(run_dir), (run_dir / "best_policy.pt").read_bytes()
 
 
-def train_rows(rows: Sequence[Row], checkpoints: Path, runs_dir: Path, executor: Executor) -> list[str]:
-    """Train ``rows`` and put each chosen policy at ``checkpoints/row.file``; their run folders.
+def _train_job(job: tuple[Row, int], runs_dir: Path) -> tuple[str, bytes]:
+    return train_row(job[0], runs_dir, job[1])
+
+
+def train_rows(
+    jobs: Sequence[Row | tuple[Row, int]], checkpoints: Path, runs_dir: Path, executor: Executor
+) -> list[str]:
+    """Train each (row, seed) of ``jobs`` (a bare row: seed 0) and put its chosen policy at
+    ``checkpoints/seed_file(row, seed)``; their run folders.
 
     Locally the trainings run one after another in this process: each already keeps two cores busy (its
     learner and its acting process), so a second one beside it would only compete for them. On Ray they
     are parallel tasks of ``TRAIN_CPUS`` CPUs; a run folder is written on the node that trains it.
     """
     trainer = LocalExecutor(1) if isinstance(executor, LocalExecutor) else executor
-    run_dirs = [""] * len(rows)
-    job = functools.partial(train_row, runs_dir=runs_dir)
-    for index, (run_dir, policy) in trainer.run(job, list(rows), cpus_per_job=TRAIN_CPUS):
-        file = rows[index].file
-        assert file is not None
-        with atomic_path(checkpoints / file) as temp:
+    pairs = [job if isinstance(job, tuple) else (job, 0) for job in jobs]
+    run_dirs = [""] * len(pairs)
+    job = functools.partial(_train_job, runs_dir=runs_dir)
+    for index, (run_dir, policy) in trainer.run(job, pairs, cpus_per_job=TRAIN_CPUS):
+        row, seed = pairs[index]
+        with atomic_path(checkpoints / seed_file(row, seed)) as temp:
             temp.write_bytes(policy)
         run_dirs[index] = run_dir
     return run_dirs
 
 
-def training_record(row: Row, used: str | None, train_dir: Path) -> dict[str, Any] | None:
-    """How the row's policy was trained (wall time, episodes, load), from its run's summary."""
-    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
+def seed_runs(
+    row: Row, first: dict[str, Any], args: argparse.Namespace, executor: Executor
+) -> dict[str, Any]:
+    """Every training seed of a row evaluated like seed 0 (``first``), and their mean and spread.
 
+    A seed without a policy is listed as missing and left out of the mean, never silently."""
+    per_seed: list[dict[str, Any]] = [{"seed": 0, "policy_id": first["policy_id"], "splits": first["splits"]}]
+    for seed in range(1, args.seeds):
+        spec, used, missing = row_policy(row, args.checkpoints, seed)
+        if spec is None:
+            per_seed.append({"seed": seed, "missing": missing})
+            continue
+        identity = policy_id(row, used)
+        evaluated = evaluate_row(row, spec, args.runs, executor, args.cache, identity=identity)
+        training = training_record(row, used, args.train_dir, seed)
+        per_seed.append(
+            {"seed": seed, "policy_id": identity, "splits": evaluated["splits"], "training": training}
+        )
+    return {"requested": args.seeds, "per_seed": per_seed, **seed_spread(per_seed)}
+
+
+def seed_spread(per_seed: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Mean and sample standard deviation over the evaluated seeds, per split, of success and motions."""
+    import statistics
+
+    done = [s for s in per_seed if "splits" in s]
+    out: dict[str, Any] = {"evaluated": len(done)}
+    for measure in ("success_rate", "motion_number"):
+        for split in SPLITS:
+            values = [s["splits"][split][measure] for s in done if s["splits"][split][measure] is not None]
+            std = statistics.stdev(values) if len(values) > 1 else None
+            out.setdefault(f"{measure}_mean", {})[split] = statistics.fmean(values) if values else None
+            out.setdefault(f"{measure}_std", {})[split] = std
+    return out
+
+
+def training_record(row: Row, used: str | None, train_dir: Path, seed: int = 0) -> dict[str, Any] | None:
+    """How the row's policy was trained (wall time, episodes, load), from its run's summary."""
     if row.file == "ours.pt" and used is not None and used.startswith("shipped"):
         from vlgrasp_agents.agents import default_agent_info
 
         info = default_agent_info()
         training = info.get("training", {})
         return {"run": info.get("source_run"), **{k: training.get(k) for k in TRAINING_KEYS}}
-    summary = train_dir / f"{row.key}-{DEFAULT_WEIGHTS_SHA256[:8]}" / "summary.json"
+    summary = train_dir / run_name(row, seed) / "summary.json"
     if used is None or not summary.is_file():
         return None
     data = json.loads(summary.read_text(encoding="utf-8"))
@@ -552,6 +612,29 @@ def render_markdown(result: dict[str, Any]) -> str:
                 f"| oracle (knows the targets) | {pct(oracle['success_rate'])} | {num(oracle['motions'])} | "
                 f"{oracle['episodes']} |"
             )
+    seeded = [(row["name"], row["seeds"]) for row in result["rows"].values() if row.get("seeds")]
+    if seeded:
+        lines += [
+            "",
+            "## Training seeds",
+            "",
+            "Each seed trained with the row's recipe and evaluated like the row: mean ± standard deviation.",
+            "",
+            "| method | seeds evaluated | success seen | success unseen | motions seen | motions unseen |",
+            "|---|---|---|---|---|---|",
+        ]
+        for name, seeds in seeded:
+
+            def spread(measure: str, split: str, scale: float, digits: int, seeds: Any = seeds) -> str:
+                mean, std = seeds[f"{measure}_mean"][split], seeds[f"{measure}_std"][split]
+                if mean is None:
+                    return "-"
+                return f"{scale * mean:.{digits}f}" + ("" if std is None else f" ± {scale * std:.{digits}f}")
+
+            cells = [spread("success_rate", split, 100, 1) for split in SPLITS]
+            cells += [spread("motion_number", split, 1, 2) for split in SPLITS]
+            count = f"{seeds['evaluated']} of {seeds['requested']}"
+            lines.append(f"| {name} | {count} | " + " | ".join(cells) + " |")
     curves = result.get("curves")
     if curves:
         lines += [
@@ -609,6 +692,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--train-dir", type=Path, default=ROOT / "runs" / "table1-train")
     parser.add_argument("--no-novel", action="store_true", help="skip the novel-template run of Ours")
     parser.add_argument(
+        "--seeds",
+        type=int,
+        default=1,
+        help="training seeds of every trained row (seed 0 is the row's own policy; mean and std when > 1)",
+    )
+    parser.add_argument(
         "--heavy-runs",
         type=int,
         default=3,
@@ -626,8 +715,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     unknown = [k for k in keys if k not in BY_KEY]
     if unknown:
         parser.error(f"--rows: unknown {unknown}; valid: {', '.join(BY_KEY)}")
-    if args.runs < 1 or args.workers < 1:
-        parser.error("--runs and --workers must be >= 1")
+    if args.runs < 1 or args.workers < 1 or args.seeds < 1:
+        parser.error("--runs, --workers and --seeds must be >= 1")
     if args.heavy_runs < 0:
         parser.error(f"--heavy-runs must be >= 0 (0 skips heavy clutter), got {args.heavy_runs}")
     if args.address is not None and args.executor != "ray":
@@ -646,12 +735,13 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
     if args.train:
         checkpoints = args.checkpoints or args.train_dir / "policies"
         todo = [
-            row
+            (row, seed)
             for row in map(BY_KEY.__getitem__, keys)
+            for seed in range(args.seeds)
             if row.recipe is not None
-            and row.key != "ours"
             and row.file is not None
-            and row_policy(row, checkpoints)[0] is None  # no file, or one of another encoder
+            and not (row.key == "ours" and seed == 0)  # the shipped agent
+            and row_policy(row, checkpoints, seed)[0] is None  # no file, or one of another encoder
         ]
         train_rows(todo, checkpoints, args.train_dir, executor)
         args.checkpoints = checkpoints
@@ -681,6 +771,8 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
             entry["training"] = training_record(row, used, args.train_dir)
             entry.update(evaluate_row(row, spec, args.runs, executor, args.cache, identity=identity))
             entry = keep_measured_wall(entry, previous.get("rows", {}).get(key))
+            if args.seeds > 1 and row.recipe is not None:
+                entry["seeds"] = seed_runs(row, entry, args, executor)
         result["rows"][key] = entry
     ours, clip = result["rows"].get("ours", {}), result["rows"].get("clip-grounding", {})
     if "splits" in ours and "splits" in clip:

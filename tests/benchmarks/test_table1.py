@@ -144,8 +144,8 @@ def test_trainings_run_through_the_executor_and_land_in_the_checkpoints(
 ) -> None:
     from benchmarks import table1
 
-    def fake_train(row: Any, runs_dir: Path) -> tuple[str, bytes]:
-        return str(runs_dir / row.key), row.key.encode()
+    def fake_train(row: Any, runs_dir: Path, seed: int = 0) -> tuple[str, bytes]:
+        return str(runs_dir / row.key), row.key.encode() + (f" seed {seed}".encode() if seed else b"")
 
     monkeypatch.setattr(table1, "train_row", fake_train)
     rows = [BY_KEY["ours-prior"], BY_KEY["film"]]
@@ -156,6 +156,8 @@ def test_trainings_run_through_the_executor_and_land_in_the_checkpoints(
     assert (tmp_path / "policies" / "film.pt").read_bytes() == b"film"
     assert table1.train_rows(rows[:1], tmp_path / "local", tmp_path / "runs", LocalExecutor(2))
     assert (tmp_path / "local" / "ours_prior.pt").read_bytes() == b"ours-prior"
+    table1.train_rows([(BY_KEY["ours"], 2)], tmp_path / "local", tmp_path / "runs", LocalExecutor(1))
+    assert (tmp_path / "local" / "ours.seed2.pt").read_bytes() == b"ours seed 2"
 
 
 @pytest.mark.cluster
@@ -255,3 +257,36 @@ def test_the_table_says_whether_ours_beats_the_raw_image_rows() -> None:
     text = render_markdown(result)
     assert "- Ours >= Raw Image in success: seen yes, unseen no" in text
     assert "![training curves of Ours, Raw Image](table1_curves.png)" in text
+
+
+def test_further_seeds_are_their_own_files_and_never_the_shipped_agent(tmp_path: Path) -> None:
+    from benchmarks.table1 import run_name, seed_file
+
+    assert seed_file(BY_KEY["ours-prior"], 0) == "ours_prior.pt"
+    assert seed_file(BY_KEY["ours-prior"], 2) == "ours_prior.seed2.pt"
+    assert run_name(BY_KEY["ours"], 1) == run_name(BY_KEY["ours"]) + "-seed1"
+    spec, _, why = row_policy(BY_KEY["ours"], tmp_path, seed=1)
+    assert spec is None and "ours.seed1.pt" in why and "--train --rows ours --seeds 2" in why
+    torch.save({"metadata": {"encoder_sha256": DEFAULT_WEIGHTS_SHA256}}, tmp_path / "ours.seed1.pt")
+    spec, used, _ = row_policy(BY_KEY["ours"], tmp_path, seed=1)
+    assert spec is not None and used == str(tmp_path / "ours.seed1.pt")
+
+
+def test_seeds_give_a_mean_and_spread_and_a_missing_seed_is_left_out_and_named() -> None:
+    from benchmarks.table1 import seed_spread
+
+    per_seed = [
+        {"seed": 0, "splits": {"seen": split(0.8, 3.0), "unseen": split(0.4, None)}},
+        {"seed": 1, "splits": {"seen": split(0.6, 4.0), "unseen": split(0.5, 5.0)}},
+        {"seed": 2, "missing": "no policy file"},
+    ]
+    spread = seed_spread(per_seed)
+    assert spread["evaluated"] == 2
+    assert spread["success_rate_mean"]["seen"] == pytest.approx(0.7)
+    assert spread["success_rate_std"]["seen"] == pytest.approx(0.1414, abs=1e-4)
+    assert spread["motion_number_mean"]["unseen"] == 5.0 and spread["motion_number_std"]["unseen"] is None
+    row = {"name": "Ours", "splits": {"seen": split(0.8, 3.0), "unseen": split(0.4, None)}, "wall_s": 60.0}
+    seeds = {"requested": 3, "per_seed": per_seed, **spread}
+    result = {"runs": 15, "workers": 2, "rows": {"ours": {**row, "episodes": 10, "seeds": seeds}}}
+    text = render_markdown(result)
+    assert "| Ours | 2 of 3 | 70.0 ± 14.1 | 45.0 ± 7.1 | 3.50 ± 0.71 | 5.00 |" in text
