@@ -460,6 +460,38 @@ def keep_measured_wall(entry: dict[str, Any], earlier: dict[str, Any] | None) ->
     return {**entry, **{k: earlier[k] for k in keys if k in earlier}, "wall_from": "the run that computed it"}
 
 
+def ordering_differences(rows: dict[str, Any]) -> list[dict[str, Any]]:
+    """Pairs of evaluated rows whose order in success differs from the paper's, per split.
+
+    Each entry names the split, the row the paper puts higher, the other row, and both gaps in points
+    (paper: positive; here: zero or negative), so the note can say by how much the order turned."""
+    out = []
+    papers = {k: BY_KEY[k].paper or {} for k, row in rows.items() if "splits" in row}
+    ranked = [k for k, paper in papers.items() if paper]
+    for split in SPLITS:
+        for n, a in enumerate(ranked):
+            for b in ranked[n + 1 :]:
+                pa, pb = papers[a].get(split), papers[b].get(split)
+                if pa is None or pb is None or pa[0] == pb[0]:
+                    continue
+                high, low = (a, b) if pa[0] > pb[0] else (b, a)
+                paper_gap = abs(pa[0] - pb[0])
+                here = 100 * (
+                    rows[high]["splits"][split]["success_rate"] - rows[low]["splits"][split]["success_rate"]
+                )
+                if here <= 0:
+                    out.append(
+                        {
+                            "split": split,
+                            "paper_higher": high,
+                            "other": low,
+                            "paper_gap_points": round(paper_gap, 1),
+                            "gap_here_points": round(here, 1),
+                        }
+                    )
+    return out
+
+
 def ratio(ours: float | None, theirs: float | None) -> float | None:
     return None if ours is None or not theirs else round(ours / theirs, 4)
 
@@ -647,6 +679,20 @@ def render_markdown(result: dict[str, Any]) -> str:
     if missing:
         lines += ["", "## Rows without a policy yet", ""]
         lines += [f"- **{name}**: {why}" for name, why in missing]
+    turned = result.get("ordering_differences")
+    if turned is not None:
+        lines += ["", "## Where the order differs from the paper's", ""]
+        if not turned:
+            lines.append(
+                "Every pair of evaluated rows with paper numbers is in the paper's order on both splits."
+            )
+        for d in turned:
+            high, low = result["rows"][d["paper_higher"]]["name"], result["rows"][d["other"]]["name"]
+            gap = d["gap_here_points"]
+            here = "here they tie" if gap == 0 else f"here it is {-gap:.1f} points below"
+            lines.append(
+                f"- {d['split']}: the paper has {high} {d['paper_gap_points']:.1f} points above {low}; {here}"
+            )
     lines += ["", "## Ratios and bars", ""]
     for split, value in result.get("ours_over_clip_grounding", {}).items():
         lines.append(f"- Ours / CLIP Grounding success, {split}: {value} (bar >= {RATIO_BAR})")
@@ -786,6 +832,7 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
     }
     if beaten:
         result["ours_at_least"] = beaten
+    result["ordering_differences"] = ordering_differences(result["rows"])
     arms = arm_agreement(result["rows"])
     if arms:
         result["ur5e_within_floating_ci95"] = arms

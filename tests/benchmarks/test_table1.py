@@ -290,3 +290,30 @@ def test_seeds_give_a_mean_and_spread_and_a_missing_seed_is_left_out_and_named()
     result = {"runs": 15, "workers": 2, "rows": {"ours": {**row, "episodes": 10, "seeds": seeds}}}
     text = render_markdown(result)
     assert "| Ours | 2 of 3 | 70.0 ± 14.1 | 45.0 ± 7.1 | 3.50 ± 0.71 | 5.00 |" in text
+
+
+def test_pairs_out_of_the_papers_order_are_listed_with_both_gaps() -> None:
+    from benchmarks.table1 import ordering_differences
+
+    rows = {  # the paper: Ours 74.3 / 78.7, CLIP Grounding 59.3 / 64.0, Raw Image 48.1 / 45.3
+        "ours": {"name": "Ours", "splits": {"seen": split(0.75, 3.0), "unseen": split(0.40, 3.0)}},
+        "clip-grounding": {
+            "name": "CLIP Grounding",
+            "splits": {"seen": split(0.85, 3.0), "unseen": split(0.7, 3.0)},
+        },
+        "raw-image": {"name": "Raw Image", "splits": {"seen": split(0.30, 4.0), "unseen": split(0.40, 4.0)}},
+        "random": {
+            "name": "Random",
+            "splits": {"seen": split(0.9, 4.0), "unseen": split(0.9, 4.0)},
+        },  # no paper row
+    }
+    found = ordering_differences(rows)
+    assert {(d["split"], d["paper_higher"], d["other"]) for d in found} == {
+        ("seen", "ours", "clip-grounding"),
+        ("unseen", "ours", "clip-grounding"),
+        ("unseen", "ours", "raw-image"),
+    }
+    seen = next(d for d in found if d["split"] == "seen")
+    assert seen["paper_gap_points"] == 15.0 and seen["gap_here_points"] == -10.0
+    text = render_markdown({"runs": 15, "workers": 2, "rows": {}, "ordering_differences": []})
+    assert "in the paper's order on both splits" in text
