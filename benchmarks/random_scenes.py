@@ -2,6 +2,8 @@
 
     python -m benchmarks.random_scenes --json [--scenes 50] [--policies vlg clip-grounding random]
         [--checkpoint vlg=runs/NAME/best_policy.pt]
+    python -m benchmarks.random_scenes --policies clip-grounding --vlg-modes greedy-avoid \
+        --checkpoint vlg=runs/A/best_policy.pt --vlg-file prior=runs/B/best_policy.pt  # two side by side
 
 Training validates on the first ``validation_scenes`` scenes above the validation seed base (they choose
 the checkpoint to ship); this benchmark takes the next ``--scenes`` seeds, so the shipped agent's figure
@@ -46,10 +48,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="also run the vlg policy in these acting modes (greedy, greedy-avoid, sample, sample-avoid)",
     )
     parser.add_argument(
+        "--vlg-file",
+        action="append",
+        default=[],
+        metavar="LABEL=FILE",
+        help="another vlg policy file, run in every --vlg-mode (results labelled LABEL[mode])",
+    )
+    parser.add_argument(
         "--max-grasps", type=int, default=None, help="grasp queries of the vlg agent (default: its file's)"
     )
     args = parser.parse_args(argv)
+    for item in (*args.checkpoint, *args.vlg_file):
+        if "=" not in item or not item.split("=", 1)[1]:
+            parser.error(f"{item!r}: give LABEL=FILE")
     checkpoints = dict(item.split("=", 1) for item in args.checkpoint)
+    files = dict(item.split("=", 1) for item in args.vlg_file)
+    if files and not args.vlg_modes:
+        parser.error("--vlg-file runs in the --vlg-modes given: name at least one (e.g. greedy-avoid)")
     jobs: list[tuple[str, str, dict[str, Any]]] = []
     for name in args.policies:
         options: dict[str, Any] = {"checkpoint": checkpoints[name]} if name in checkpoints else {}
@@ -59,6 +74,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.max_grasps is not None:
             options["max_grasps"] = args.max_grasps
         jobs.append((f"vlg[{mode}]", "vlg", {**options, **ACTING_MODES[mode]}))
+        for label, file in files.items():
+            jobs.append((f"{label}[{mode}]", "vlg", {**options, "checkpoint": file, **ACTING_MODES[mode]}))
     first = VALIDATION_SEED_BASE + load_config("default").validation_scenes
     seeds = [first + i for i in range(args.scenes)]
     load = os.getloadavg()[0]
