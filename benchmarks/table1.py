@@ -192,20 +192,30 @@ def cache_folder(cache: Path, key: str, identity: str, templates: str) -> Path:
     return cache / key / identity / ("env-" + env_fingerprint()[:12]) / templates
 
 
-def policy_id(row: Row, used: str | None) -> str:
-    """Names what a row's results depend on (policy file, or the encoder): the per-episode cache key.
+def acting_mode() -> str:
+    """How every learned row acts: the shipped agent's recorded mode (chosen on held-out random scenes),
+    so that the rows differ in their training only."""
+    from vlgrasp_agents.agents import default_agent_info
 
-    A retrained policy or a new default encoder gets a new cache folder, never the old episodes.
+    return str(default_agent_info()["acting"]["mode"])
+
+
+def policy_id(row: Row, used: str | None) -> str:
+    """Names what a row's results depend on (policy file and acting mode, or the encoder): the per-episode
+    cache key.
+
+    A retrained policy, another acting mode or a new default encoder gets a new cache folder, never the
+    old episodes.
     """
     from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
     from vlgrasp_agents.sac.agent import sha256_of
 
     if used is not None and Path(used).is_file():
-        return "policy-" + sha256_of(Path(used))[:12]
+        return f"policy-{sha256_of(Path(used))[:12]}-{acting_mode()}"
     if row.file == "ours.pt" and used is not None and used.startswith("shipped"):
         from vlgrasp_agents.agents import default_agent_info
 
-        return "shipped-" + str(default_agent_info()["sha256"])[:12]
+        return f"shipped-{str(default_agent_info()['sha256'])[:12]}-{acting_mode()}"
     if row.policy == "random":
         return "no-encoder"  # the random policy reads no features: only the env decides its episodes
     return "encoder-" + DEFAULT_WEIGHTS_SHA256[:12]
@@ -264,7 +274,10 @@ def row_policy(
                     f"retrain it with `{command}`"
                 ),
             )
-        return PolicySpec(row.policy, options=(("checkpoint", str(path)),)), str(path), ""
+        from vlgrasp_agents.sac.agent import ACTING_MODES
+
+        options = (("checkpoint", str(path)), *sorted(ACTING_MODES[acting_mode()].items()))
+        return PolicySpec(row.policy, options=options), str(path), ""
     if row.file == "ours.pt" and seed == 0:
         return PolicySpec("vlg"), "shipped agent (vlgrasp_agents/agents/vlg_default.pt)", ""
     where = f"{checkpoints}/{file}" if checkpoints is not None else f"--checkpoints DIR with {file}"
@@ -585,6 +598,11 @@ def render_markdown(result: dict[str, Any]) -> str:
         "Wall: minutes of the run that evaluated the row; `cached`: read from the per-episode cache of an",
         "earlier run (`--cache`), whose wall time was not kept. Trained: wall minutes of the row's training",
         "run on this machine (2 shared cores; its load is in the JSON).",
+        *(
+            [f"Every learned row acts as the shipped agent does: `{result['acting_mode']}`."]
+            if result.get("acting_mode")
+            else []
+        ),
         "",
         "| method | success seen | success unseen | motions seen | motions unseen | wall (min) "
         "| trained (min) |",
@@ -799,6 +817,7 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
         "benchmark": "table1",
         "encoder_sha256": DEFAULT_WEIGHTS_SHA256,
         "env_fingerprint": env_fingerprint(),
+        "acting_mode": acting_mode(),
         "runs": args.runs,
         "workers": executor.slots,
         "executor": executor.name,

@@ -41,6 +41,10 @@ def test_a_row_without_its_file_is_missing_and_says_how_to_make_it(tmp_path: Pat
     torch.save({"metadata": {"encoder_sha256": DEFAULT_WEIGHTS_SHA256}}, policy)
     spec, used, why = row_policy(BY_KEY["ours-prior"], tmp_path)
     assert spec is not None and dict(spec.options)["checkpoint"] == used and not why
+    from benchmarks.table1 import acting_mode
+    from vlgrasp_agents.sac.agent import ACTING_MODES
+
+    assert ACTING_MODES[acting_mode()].items() <= dict(spec.options).items()  # acts as the shipped agent
     spec, used, _ = row_policy(BY_KEY["ours"], tmp_path)  # no ours.pt: the shipped agent
     assert spec is not None and spec.name == "vlg" and "shipped" in str(used)
 
@@ -75,7 +79,10 @@ def test_a_fully_cached_row_keeps_the_wall_time_of_the_run_that_computed_it() ->
     assert keep_measured_wall(other, earlier)["wall_s"] == 1.0
 
 
-def test_a_retrained_policy_gets_its_own_episode_cache(tmp_path: Path) -> None:
+def test_a_retrained_policy_gets_its_own_episode_cache(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import benchmarks.table1 as table1
     from benchmarks.table1 import policy_id
 
     first, second = tmp_path / "a.pt", tmp_path / "b.pt"
@@ -83,6 +90,8 @@ def test_a_retrained_policy_gets_its_own_episode_cache(tmp_path: Path) -> None:
     second.write_bytes(b"two")
     row = BY_KEY["ours-prior"]
     assert policy_id(row, str(first)) != policy_id(row, str(second))
+    monkeypatch.setattr(table1, "acting_mode", lambda: "sample")
+    assert policy_id(row, str(first)).endswith("-sample")  # another acting mode, other episodes
     assert policy_id(BY_KEY["clip-grounding"], None).startswith("encoder-" + DEFAULT_WEIGHTS_SHA256[:12])
     assert policy_id(BY_KEY["random"], None) == "no-encoder"
 
