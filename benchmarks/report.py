@@ -123,6 +123,48 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                 ">= 1.25",
             ),
             (
+                "Ours w/ CLIP-guided loss success, seen",
+                "table1",
+                "rows.ours-prior.splits.seen.success_rate",
+                pct,
+                "paper 77.3%",
+            ),
+            (
+                "Ours w/ CLIP-guided loss success, unseen",
+                "table1",
+                "rows.ours-prior.splits.unseen.success_rate",
+                pct,
+                "paper 74.7%",
+            ),
+            (
+                "Raw Image Grids success, seen",
+                "table1",
+                "rows.raw-image-grids.splits.seen.success_rate",
+                pct,
+                "<= Ours (paper 60.7%)",
+            ),
+            (
+                "Raw Image Grids success, unseen",
+                "table1",
+                "rows.raw-image-grids.splits.unseen.success_rate",
+                pct,
+                "<= Ours (paper 70.7%)",
+            ),
+            (
+                "behaviour cloning of the oracle, seen",
+                "table1",
+                "rows.supervised.splits.seen.success_rate",
+                pct,
+                "",
+            ),
+            (
+                "behaviour cloning of the oracle, unseen",
+                "table1",
+                "rows.supervised.splits.unseen.success_rate",
+                pct,
+                "",
+            ),
+            (
                 "Ours, novel templates, seen",
                 "table1",
                 "novel_templates.splits.seen.success_rate",
@@ -168,6 +210,33 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                 "",
             ),
             ("VLG greedy motions", "random_scenes", "vlg[greedy].motion_number", num(".2f"), ""),
+        ],
+    ),
+    "The CLIP-guided run beside the shipped agent, same 30 held-out random scenes": (
+        "python -m benchmarks.random_scenes --json --scenes 30 --policies --vlg-modes greedy-avoid "
+        "--vlg-file ours-prior=runs/table1-train/policies/ours_prior.pt --out random_scenes_prior",
+        [
+            (
+                "shipped agent (vlg), greedy passing over failed grasps",
+                "random_scenes_prior",
+                "vlg[greedy-avoid].success_rate",
+                pct,
+                "",
+            ),
+            (
+                "Ours w/ CLIP-guided loss, same acting",
+                "random_scenes_prior",
+                "ours-prior[greedy-avoid].success_rate",
+                pct,
+                "",
+            ),
+            (
+                "Ours w/ CLIP-guided loss motions",
+                "random_scenes_prior",
+                "ours-prior[greedy-avoid].motion_number",
+                num(".2f"),
+                "",
+            ),
         ],
     ),
     "Training speed (2 CPU cores, 1 torch thread)": (
