@@ -137,6 +137,20 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                 "paper 74.7%",
             ),
             (
+                "Raw Image success, seen",
+                "table1",
+                "rows.raw-image.splits.seen.success_rate",
+                pct,
+                "<= Ours (paper 48.1%)",
+            ),
+            (
+                "Raw Image success, unseen",
+                "table1",
+                "rows.raw-image.splits.unseen.success_rate",
+                pct,
+                "<= Ours (paper 45.3%)",
+            ),
+            (
                 "Raw Image Grids success, seen",
                 "table1",
                 "rows.raw-image-grids.splits.seen.success_rate",
