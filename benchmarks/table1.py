@@ -18,11 +18,11 @@ or as Ray tasks with ``--executor ray`` (on the cluster at ``--address``, else o
 CPUs started here), and each finished one is cached under ``--cache`` at once, so a killed run resumes
 without redoing any, and the results do not depend on the number of workers or the executor (every
 episode resets the env and the policy with its own seed). The cache is keyed by the policy (its file's
-hash, or the encoder it reads) and by :func:`~vlgrasp_env.fingerprint.env_fingerprint`, so a changed env
-replays every episode. ``--train`` runs its trainings one after
-another here, or as parallel Ray tasks of ``TRAIN_CPUS`` CPUs each with ``--executor ray``. A row whose
-policy file is missing is reported as missing, with the file it needs and how to make it, never silently
-dropped. Results: ``benchmarks/results/table1.json`` (strict JSON) and
+hash and acting mode, or the encoder it reads) and by
+:func:`~vlgrasp_env.fingerprint.env_fingerprint`, so a changed env replays every episode. ``--train`` runs
+its trainings one after another here, or as parallel Ray tasks of ``TRAIN_CPUS`` CPUs each with
+``--executor ray``. A row whose policy file is missing is reported as missing, with the file it needs and
+how to make it, never silently dropped. Results: ``benchmarks/results/table1.json`` (strict JSON) and
 ``docs/table1.md`` (generated).
 """
 
@@ -373,21 +373,20 @@ def _train_job(job: tuple[Row, int], runs_dir: Path) -> tuple[str, bytes]:
 
 
 def train_rows(
-    jobs: Sequence[Row | tuple[Row, int]], checkpoints: Path, runs_dir: Path, executor: Executor
+    jobs: Sequence[tuple[Row, int]], checkpoints: Path, runs_dir: Path, executor: Executor
 ) -> list[str]:
-    """Train each (row, seed) of ``jobs`` (a bare row: seed 0) and put its chosen policy at
-    ``checkpoints/seed_file(row, seed)``; their run folders.
+    """Train each (row, seed) of ``jobs`` and put its chosen policy at ``checkpoints/seed_file(row, seed)``;
+    their run folders.
 
     Locally the trainings run one after another in this process: each already keeps two cores busy (its
     learner and its acting process), so a second one beside it would only compete for them. On Ray they
     are parallel tasks of ``TRAIN_CPUS`` CPUs; a run folder is written on the node that trains it.
     """
     trainer = LocalExecutor(1) if isinstance(executor, LocalExecutor) else executor
-    pairs = [job if isinstance(job, tuple) else (job, 0) for job in jobs]
-    run_dirs = [""] * len(pairs)
+    run_dirs = [""] * len(jobs)
     job = functools.partial(_train_job, runs_dir=runs_dir)
-    for index, (run_dir, policy) in trainer.run(job, pairs, cpus_per_job=TRAIN_CPUS):
-        row, seed = pairs[index]
+    for index, (run_dir, policy) in trainer.run(job, list(jobs), cpus_per_job=TRAIN_CPUS):
+        row, seed = jobs[index]
         with atomic_path(checkpoints / seed_file(row, seed)) as temp:
             temp.write_bytes(policy)
         run_dirs[index] = run_dir
@@ -541,11 +540,10 @@ def curve_runs(rows: dict[str, Any]) -> list[tuple[str, Path]]:
     return out
 
 
-def write_curves(rows: dict[str, Any], out: Path = CURVES) -> Path | None:
-    """Fig. 4 of the rows whose runs are here; None (the committed figure kept) when there are none."""
+def write_curves(runs: Sequence[tuple[str, Path]], out: Path = CURVES) -> Path | None:
+    """Fig. 4 of ``runs`` (see :func:`curve_runs`); None (the committed figure kept) when there are none."""
     from vlgrasp_agents.training.curves import plot_runs
 
-    runs = curve_runs(rows)
     if not runs:
         return None
     return plot_runs([folder for _, folder in runs], out, labels=[name for name, _ in runs])
@@ -714,12 +712,14 @@ def render_markdown(result: dict[str, Any]) -> str:
     lines += ["", "## Ratios and bars", ""]
     for split, value in result.get("ours_over_clip_grounding", {}).items():
         lines.append(f"- Ours / CLIP Grounding success, {split}: {value} (bar >= {RATIO_BAR})")
+
+    def per_split(splits: dict[str, bool]) -> str:
+        return ", ".join(f"{split} {'yes' if ok else 'no'}" for split, ok in splits.items())
+
     for key, splits in result.get("ours_at_least", {}).items():
-        found = ", ".join(f"{split} {'yes' if ok else 'no'}" for split, ok in splits.items())
-        lines.append(f"- Ours >= {result['rows'][key]['name']} in success: {found}")
+        lines.append(f"- Ours >= {result['rows'][key]['name']} in success: {per_split(splits)}")
     for arm, splits in result.get("ur5e_within_floating_ci95", {}).items():
-        found = ", ".join(f"{split} {'yes' if ok else 'no'}" for split, ok in splits.items())
-        lines.append(f"- {arm}: success inside the floating gripper's 95% interval: {found}")
+        lines.append(f"- {arm}: success inside the floating gripper's 95% interval: {per_split(splits)}")
     lines.append(
         f"- evaluation wall time per row (both splits, {result['workers']} workers): "
         f"bar <= {WALL_BAR_MIN} min"
@@ -863,12 +863,10 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
         result["novel_templates"] = keep_measured_wall(novel, previous.get("novel_templates"))
     if args.heavy_runs > 0:
         result["heavy"] = heavy_rows(result, args, executor, previous.get("heavy", {}))
-    curves = write_curves(result["rows"])
+    runs = curve_runs(result["rows"])
+    curves = write_curves(runs)
     if curves is not None:
-        result["curves"] = {
-            "figure": str(curves.relative_to(ROOT)),
-            "rows": [name for name, _ in curve_runs(result["rows"])],
-        }
+        result["curves"] = {"figure": str(curves.relative_to(ROOT)), "rows": [name for name, _ in runs]}
     path = write_result("table1", result)
     write_text_atomic(DOC, render_markdown(result))
     if args.json:

@@ -159,11 +159,11 @@ def test_trainings_run_through_the_executor_and_land_in_the_checkpoints(
     monkeypatch.setattr(table1, "train_row", fake_train)
     rows = [BY_KEY["ours-prior"], BY_KEY["film"]]
     cluster = InlineCluster()
-    run_dirs = table1.train_rows(rows, tmp_path / "policies", tmp_path / "runs", cluster)
+    run_dirs = table1.train_rows([(r, 0) for r in rows], tmp_path / "policies", tmp_path / "runs", cluster)
     assert run_dirs == [str(tmp_path / "runs" / r.key) for r in rows] and cluster.cpus_per_job == 2
     assert (tmp_path / "policies" / "ours_prior.pt").read_bytes() == b"ours-prior"
     assert (tmp_path / "policies" / "film.pt").read_bytes() == b"film"
-    assert table1.train_rows(rows[:1], tmp_path / "local", tmp_path / "runs", LocalExecutor(2))
+    assert table1.train_rows([(rows[0], 0)], tmp_path / "local", tmp_path / "runs", LocalExecutor(2))
     assert (tmp_path / "local" / "ours_prior.pt").read_bytes() == b"ours-prior"
     table1.train_rows([(BY_KEY["ours"], 2)], tmp_path / "local", tmp_path / "runs", LocalExecutor(1))
     assert (tmp_path / "local" / "ours.seed2.pt").read_bytes() == b"ours seed 2"
@@ -245,9 +245,11 @@ def test_fig4_draws_the_rows_whose_runs_are_here_and_keeps_the_figure_otherwise(
         "clip-grounding": {"name": "CLIP Grounding", "training": None},
     }
     assert curve_runs(rows) == [("Raw Image", run)]
-    out = write_curves(rows, tmp_path / "fig4.png")
+    out = write_curves(curve_runs(rows), tmp_path / "fig4.png")
     assert out is not None and out.stat().st_size > 5_000
-    assert write_curves({"raw-image-grids": rows["raw-image-grids"]}, tmp_path / "none.png") is None
+    assert (
+        write_curves(curve_runs({"raw-image-grids": rows["raw-image-grids"]}), tmp_path / "none.png") is None
+    )
     assert not (tmp_path / "none.png").exists()
 
 
