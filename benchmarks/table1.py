@@ -116,7 +116,14 @@ ROWS: tuple[Row, ...] = (
         recipe=("--crop-source", "grid"),
         env={"crop_source": "grid"},
     ),
-    Row("ours", "Ours", "vlg", "ours.pt", {"seen": (74.3, 4.11), "unseen": (78.7, 3.98)}, recipe=()),
+    Row(
+        "ours",
+        "Ours",
+        "vlg",
+        "ours.pt",
+        {"seen": (74.3, 4.11), "unseen": (78.7, 3.98)},
+        recipe=("--method", "vlg"),
+    ),
     Row(
         "ours-prior",
         "Ours w/ CLIP-guided loss",
@@ -141,7 +148,7 @@ ROWS: tuple[Row, ...] = (
         "Ours w/ single-modal encoders",
         "vlg",
         "single_modal.pt",
-        recipe=(),
+        recipe=("--method", "vlg"),
         encoder_recipe=("--objective", "classifier"),
     ),
     Row(
@@ -149,7 +156,7 @@ ROWS: tuple[Row, ...] = (
         "Supervised (behaviour cloning)",
         "vlg",
         "supervised.pt",
-        recipe=(),
+        recipe=("--method", "vlg"),
         trainer="cloning",
     ),
     Row("random", "Random valid grasp (beyond the paper)", "random"),
@@ -162,6 +169,25 @@ OURS_AT_LEAST = ("raw-image", "raw-image-grids")
 #: Rows on the UR5e arm and the floating-gripper row each must agree with.
 ARM_ROWS = {"ours-ur5e": "ours", "clip-grounding-ur5e": "clip-grounding"}
 BY_KEY = {row.key: row for row in ROWS}
+#: The row the shipped agent is, by the method it was trained with; it stands in for that row's file.
+SHIPPED_ROWS = {"vlg": "ours", "vlg-prior": "ours-prior"}
+
+
+def shipped_row() -> str:
+    """The key of the row the shipped agent belongs to (Ours, or Ours w/ CLIP-guided loss)."""
+    from vlgrasp_agents.agents import default_agent_info
+
+    method = str(default_agent_info()["config"]["method"])
+    if method not in SHIPPED_ROWS:
+        raise ValueError(
+            f"the shipped agent's method {method!r} has no Table I row ({', '.join(SHIPPED_ROWS)})"
+        )
+    return SHIPPED_ROWS[method]
+
+
+def is_shipped(row: Row, used: str | None) -> bool:
+    """Whether ``used`` (what :func:`row_policy` chose) is the shipped agent standing in for ``row``."""
+    return used is not None and used.startswith("shipped") and row.file == BY_KEY[shipped_row()].file
 
 
 def _load_average() -> float | None:
@@ -212,13 +238,23 @@ def policy_id(row: Row, used: str | None) -> str:
 
     if used is not None and Path(used).is_file():
         return f"policy-{sha256_of(Path(used))[:12]}-{acting_mode()}"
-    if row.file == "ours.pt" and used is not None and used.startswith("shipped"):
+    if is_shipped(row, used):  # named by its file's hash like any policy file: the same file, the same id
         from vlgrasp_agents.agents import default_agent_info
 
-        return f"shipped-{str(default_agent_info()['sha256'])[:12]}-{acting_mode()}"
+        return f"policy-{str(default_agent_info()['sha256'])[:12]}-{acting_mode()}"
     if row.policy == "random":
         return "no-encoder"  # the random policy reads no features: only the env decides its episodes
     return "encoder-" + DEFAULT_WEIGHTS_SHA256[:12]
+
+
+def same_policy(a: str | None, b: str | None) -> bool:
+    """Whether two policy ids name the same policy (older results files called the shipped
+    agent's ``shipped-<hash>-<mode>``; it is ``policy-<hash>-<mode>`` like any file)."""
+
+    def key(value: str | None) -> str | None:
+        return None if value is None else value.replace("shipped-", "policy-", 1)
+
+    return a is not None and key(a) == key(b)
 
 
 def seed_file(row: Row, seed: int = 0) -> str:
@@ -238,8 +274,8 @@ def run_name(row: Row, seed: int = 0) -> str:
 def row_policy(
     row: Row, checkpoints: Path | None, seed: int = 0
 ) -> tuple[PolicySpec | None, str | None, str]:
-    """(spec, file used, why missing) for a row's training ``seed``: the shipped agent stands in for a
-    missing ``ours.pt`` (seed 0; further seeds are always trained here).
+    """(spec, file used, why missing) for a row's training ``seed``: the shipped agent stands in for the
+    missing file of its own row (:func:`shipped_row`; seed 0, further seeds are always trained here).
 
     A policy file trained beside another encoder than the default one is reported as missing (its
     features would mean something else), with the command that retrains it.
@@ -278,7 +314,7 @@ def row_policy(
 
         options = (("checkpoint", str(path)), *sorted(ACTING_MODES[acting_mode()].items()))
         return PolicySpec(row.policy, options=options), str(path), ""
-    if row.file == "ours.pt" and seed == 0:
+    if row.file == BY_KEY[shipped_row()].file and seed == 0:
         return PolicySpec("vlg"), "shipped agent (vlgrasp_agents/agents/vlg_default.pt)", ""
     where = f"{checkpoints}/{file}" if checkpoints is not None else f"--checkpoints DIR with {file}"
     how = f"train it with `{command}`" if row.recipe is not None else row.note
@@ -431,7 +467,7 @@ def seed_spread(per_seed: Sequence[dict[str, Any]]) -> dict[str, Any]:
 
 def training_record(row: Row, used: str | None, train_dir: Path, seed: int = 0) -> dict[str, Any] | None:
     """How the row's policy was trained (wall time, episodes, load), from its run's summary."""
-    if row.file == "ours.pt" and used is not None and used.startswith("shipped"):
+    if is_shipped(row, used):
         from vlgrasp_agents.agents import default_agent_info
 
         info = default_agent_info()
@@ -508,11 +544,57 @@ def ratio(ours: float | None, theirs: float | None) -> float | None:
     return None if ours is None or not theirs else round(ours / theirs, 4)
 
 
+def ordered(rows: dict[str, Any]) -> list[str]:
+    """Row keys in the table's order (``ROWS``), whatever order a results file holds them in."""
+    return [key for key in BY_KEY if key in rows]
+
+
+def comparable(result: dict[str, Any], earlier: dict[str, Any]) -> bool:
+    """Whether an earlier results file counted episodes as this run does (same env, encoder, acting, runs)."""
+    keys = ("env_fingerprint", "encoder_sha256", "acting_mode", "runs")
+    return all(earlier.get(k) == result[k] for k in keys)
+
+
+def carry_earlier_rows(
+    result: dict[str, Any], earlier: dict[str, Any], checkpoints: Path | None
+) -> dict[str, Any]:
+    """``result['rows']`` in table order, with the rows of an earlier, comparable results file that this
+    run did not evaluate carried over (marked ``carried``), so that no measured row is lost.
+
+    A row is carried when its policy file is not here (the earlier figures stand for the file its
+    ``policy_id`` names), or when it was not asked for and its policy is the same as then. A row whose
+    policy changed since is listed as missing, with the command that re-evaluates it, never kept stale."""
+    rows = dict(result["rows"])
+    before = earlier.get("rows", {}) if comparable(result, earlier) else {}
+    for key, old in before.items():
+        if key not in BY_KEY or "splits" not in old or "splits" in rows.get(key, {}):
+            continue
+        spec, used, _ = row_policy(BY_KEY[key], checkpoints)
+        if spec is None:
+            rows[key] = {**old, "carried": "its policy file is not here"}
+        elif key not in rows and same_policy(policy_id(BY_KEY[key], used), old.get("policy_id")):
+            rows[key] = {**old, "carried": "not asked for; same policy"}
+        elif key not in rows:
+            rows[key] = {
+                "name": old["name"],
+                "policy_file": used,
+                "missing": (
+                    "its policy changed since it was evaluated; run "
+                    f"`python -m benchmarks.table1 --rows {key}`"
+                ),
+            }
+    return {key: rows[key] for key in ordered(rows)}
+
+
 def arm_agreement(rows: dict[str, Any]) -> dict[str, dict[str, bool]]:
     """Per UR5e row and split: is its success inside the 95% interval of the floating-gripper row?"""
     out: dict[str, dict[str, bool]] = {}
     for arm, floating in ARM_ROWS.items():
-        if "splits" in rows.get(arm, {}) and "splits" in rows.get(floating, {}):
+        pair = rows.get(arm, {}), rows.get(floating, {})
+        if all("splits" in row for row in pair) and (
+            pair[0].get("policy_id") == pair[1].get("policy_id")
+            or same_policy(pair[0].get("policy_id"), pair[1].get("policy_id"))
+        ):
             out[arm] = {}
             for split in SPLITS:
                 low, high = rows[floating]["splits"][split]["success_ci95"]
@@ -525,18 +607,47 @@ CURVE_ROWS = ("ours", "ours-prior", "no-pretrain", "raw-image", "raw-image-grids
 CURVES = ROOT / "docs" / "table1_curves.png"
 
 
-def curve_runs(rows: dict[str, Any]) -> list[tuple[str, Path]]:
-    """(row name, run folder) of each ``CURVE_ROWS`` row whose training run is on this machine.
+#: Where each curve row's episode log is kept (``<row>/episodes.csv``, ``validation.csv``, ``policy.json``),
+#: so that Fig. 4 can be redrawn on a machine without the run folders.
+CURVE_LOGS = RESULTS / "curves"
+CURVE_FILES = ("episodes.csv", "validation.csv")
 
-    The shipped agent's record names its run folder under ``runs/``; a trained row's names its path."""
+
+def keep_curve_log(key: str, folder: Path, identity: str, store: Path = CURVE_LOGS) -> Path:
+    """Copy a run's episode and validation logs to ``store/key`` (atomically), tagged with the policy."""
+    from vlgrasp_env.atomic import write_json_atomic
+
+    target = store / key
+    target.mkdir(parents=True, exist_ok=True)
+    for name in CURVE_FILES:
+        if (folder / name).is_file():
+            with atomic_path(target / name) as temp:
+                temp.write_bytes((folder / name).read_bytes())
+    write_json_atomic(target / "policy.json", {"policy_id": identity, "run": folder.name})
+    return target
+
+
+def curve_runs(rows: dict[str, Any], store: Path = CURVE_LOGS) -> list[tuple[str, Path]]:
+    """(row name, folder with its ``episodes.csv``) of each evaluated ``CURVE_ROWS`` row.
+
+    The row's training run folder when it is on this machine (its logs are then kept in ``store``),
+    else the logs kept in ``store`` by an earlier run for the same policy. The shipped agent's record
+    names its run folder under ``runs/``; a trained row's names its path."""
     out = []
     for key in CURVE_ROWS:
-        run = (rows.get(key, {}).get("training") or {}).get("run")
-        if not run:
-            continue
-        folder = Path(run) if Path(run).is_absolute() else ROOT / "runs" / run
-        if (folder / "episodes.csv").is_file():
-            out.append((rows[key]["name"], folder))
+        row = rows.get(key, {})
+        run = (row.get("training") or {}).get("run")
+        kept = store / key / "policy.json"
+        if run:
+            folder = Path(run) if Path(run).is_absolute() else ROOT / "runs" / run
+            if (folder / "episodes.csv").is_file():
+                out.append((row["name"], keep_curve_log(key, folder, row.get("policy_id", ""), store)))
+                continue
+        if "splits" in row and kept.is_file():
+            if same_policy(
+                json.loads(kept.read_text(encoding="utf-8")).get("policy_id"), row.get("policy_id")
+            ):
+                out.append((row["name"], kept.parent))
     return out
 
 
@@ -549,24 +660,40 @@ def write_curves(runs: Sequence[tuple[str, Path]], out: Path = CURVES) -> Path |
     return plot_runs([folder for _, folder in runs], out, labels=[name for name, _ in runs])
 
 
-HEAVY_ROWS = ("ours", "clip-grounding")
 ORACLE_HEAVY = RESULTS / "oracle_heavy.json"
 
 
+def heavy_keys() -> tuple[str, ...]:
+    """The rows played on the heavy-clutter arrangements: the shipped agent's and CLIP Grounding."""
+    return (shipped_row(), "clip-grounding")
+
+
 def heavy_rows(
-    result: dict[str, Any], args: argparse.Namespace, executor: Executor, earlier: dict[str, Any]
+    result: dict[str, Any],
+    args: argparse.Namespace,
+    executor: Executor,
+    earlier: dict[str, Any],
+    evaluated: set[str],
 ) -> dict[str, Any]:
-    """Ours and CLIP Grounding on the heavy-clutter arrangements, and the oracle from its own benchmark."""
+    """The shipped agent and CLIP Grounding on the heavy-clutter arrangements (when evaluated in this run),
+    earlier heavy rows of the same policies carried over, and the oracle from its own benchmark."""
     out: dict[str, Any] = {"runs": args.heavy_runs, "max_grasps": HEAVY_MAX_GRASPS, "rows": {}}
-    for key in HEAVY_ROWS:
-        if "splits" not in result["rows"].get(key, {}):
+    before = earlier.get("rows", {}) if earlier.get("runs") == args.heavy_runs else {}
+    for key in [k for k in BY_KEY if k in heavy_keys() or k in before]:
+        main_row = result["rows"].get(key, {})
+        if "splits" not in main_row:
             continue
-        row = BY_KEY[key]
-        spec, _, _ = row_policy(row, args.checkpoints)
-        assert spec is not None
-        identity = result["rows"][key]["policy_id"]
-        entry = evaluate_row(row, spec, args.heavy_runs, executor, args.cache, identity=identity, heavy=True)
-        out["rows"][key] = {"name": row.name, **keep_measured_wall(entry, earlier.get("rows", {}).get(key))}
+        if key in heavy_keys() and key in evaluated:
+            row = BY_KEY[key]
+            spec, _, _ = row_policy(row, args.checkpoints)
+            assert spec is not None
+            identity = main_row["policy_id"]
+            entry = evaluate_row(
+                row, spec, args.heavy_runs, executor, args.cache, identity=identity, heavy=True
+            )
+            out["rows"][key] = {"name": row.name, **keep_measured_wall(entry, before.get(key))}
+        elif key in before and same_policy(before[key].get("policy_id"), main_row["policy_id"]):
+            out["rows"][key] = before[key]
     if ORACLE_HEAVY.is_file():
         oracle = json.loads(ORACLE_HEAVY.read_text(encoding="utf-8"))
         out["oracle"] = {
@@ -606,7 +733,8 @@ def render_markdown(result: dict[str, Any]) -> str:
         "| trained (min) |",
         "|---|---|---|---|---|---|---|",
     ]
-    for key, row in result["rows"].items():
+    for key in ordered(result["rows"]):
+        row = result["rows"][key]
         paper = BY_KEY[key].paper or {}
         if row.get("missing"):
             continue
@@ -626,14 +754,23 @@ def render_markdown(result: dict[str, Any]) -> str:
         wall = f"{row['wall_s'] / 60:.1f}" if fresh else "cached"
         trained = (row.get("training") or {}).get("wall_s")
         trained_min = "-" if trained is None else f"{trained / 60:.1f}"
-        lines.append(f"| {row['name']} | " + " | ".join(cells) + f" | {wall} | {trained_min} |")
+        mark = " †" if row.get("carried") else ""
+        lines.append(f"| {row['name']}{mark} | " + " | ".join(cells) + f" | {wall} | {trained_min} |")
+    if any(row.get("carried") for row in result["rows"].values()):
+        lines += [
+            "",
+            "† carried over from an earlier run of this runner on the same env (fingerprint), encoder,",
+            "acting mode and run count: its policy file was not on the machine that wrote this table, or the",
+            "row was not asked for and its policy is unchanged. The JSON names each carried row's policy.",
+        ]
     novel = result.get("novel_templates")
     if novel:
         seen = novel["splits"]["seen"]
+        who = result["rows"].get(novel.get("row", "ours"), {}).get("name", "Ours")
         lines += [
             "",
-            f"Ours on the seen arrangements with templates training never used (the paper's Fig. 5): success "
-            f"{pct(seen['success_rate'])}%, motions {num(seen['motion_number'])}.",
+            f"{who} (the shipped agent) on the seen arrangements with templates training never used (the "
+            f"paper's Fig. 5): success {pct(seen['success_rate'])}%, motions {num(seen['motion_number'])}.",
         ]
     heavy = result.get("heavy")
     if heavy and (heavy.get("rows") or heavy.get("oracle")):
@@ -691,6 +828,11 @@ def render_markdown(result: dict[str, Any]) -> str:
             "",
             f"![training curves of {', '.join(curves['rows'])}]({Path(curves['figure']).name})",
         ]
+        if curves.get("without_log"):
+            lines += [
+                "",
+                f"Not drawn (their training logs were not kept): {', '.join(curves['without_log'])}.",
+            ]
     missing = [(r["name"], r["missing"]) for r in result["rows"].values() if r.get("missing")]
     if missing:
         lines += ["", "## Rows without a policy yet", ""]
@@ -712,6 +854,13 @@ def render_markdown(result: dict[str, Any]) -> str:
     lines += ["", "## Ratios and bars", ""]
     for split, value in result.get("ours_over_clip_grounding", {}).items():
         lines.append(f"- Ours / CLIP Grounding success, {split}: {value} (bar >= {RATIO_BAR})")
+    shipped = result.get("shipped_row")
+    if shipped and shipped != "ours":
+        for split, value in result.get("shipped_over_clip_grounding", {}).items():
+            name = result["rows"][shipped]["name"]
+            lines.append(
+                f"- {name} (shipped) / CLIP Grounding success, {split}: {value} (bar >= {RATIO_BAR})"
+            )
 
     def per_split(splits: dict[str, bool]) -> str:
         return ", ".join(f"{split} {'yes' if ok else 'no'}" for split, ok in splits.items())
@@ -804,7 +953,7 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
             for seed in range(args.seeds)
             if row.recipe is not None
             and row.file is not None
-            and not (row.key == "ours" and seed == 0)  # the shipped agent
+            and not (row.key == shipped_row() and seed == 0)  # the shipped agent
             and row_policy(row, checkpoints, seed)[0] is None  # no file, or one of another encoder
         ]
         train_rows(todo, checkpoints, args.train_dir, executor)
@@ -822,8 +971,10 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
         "workers": executor.slots,
         "executor": executor.name,
         "cpu_count": os.cpu_count(),
+        "shipped_row": shipped_row(),
         "rows": {},
     }
+    evaluated: set[str] = set()
     for key in keys:
         row = BY_KEY[key]
         spec, used, missing = row_policy(row, args.checkpoints)
@@ -838,12 +989,17 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
             entry = keep_measured_wall(entry, previous.get("rows", {}).get(key))
             if args.seeds > 1 and row.recipe is not None:
                 entry["seeds"] = seed_runs(row, entry, args, executor)
+            evaluated.add(key)
         result["rows"][key] = entry
-    ours, clip = result["rows"].get("ours", {}), result["rows"].get("clip-grounding", {})
-    if "splits" in ours and "splits" in clip:
-        result["ours_over_clip_grounding"] = {
-            s: ratio(ours["splits"][s]["success_rate"], clip["splits"][s]["success_rate"]) for s in SPLITS
-        }
+    result["rows"] = carry_earlier_rows(result, previous, args.checkpoints)
+    clip = result["rows"].get("clip-grounding", {})
+    for name, key in (("ours", "ours"), ("shipped", result["shipped_row"])):
+        mine = result["rows"].get(key, {})
+        if "splits" in mine and "splits" in clip:
+            result[f"{name}_over_clip_grounding"] = {
+                s: ratio(mine["splits"][s]["success_rate"], clip["splits"][s]["success_rate"]) for s in SPLITS
+            }
+    ours = result["rows"].get("ours", {})
     beaten = {
         key: {s: ours["splits"][s]["success_rate"] >= row["splits"][s]["success_rate"] for s in SPLITS}
         for key, row in result["rows"].items()
@@ -855,18 +1011,33 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
     arms = arm_agreement(result["rows"])
     if arms:
         result["ur5e_within_floating_ci95"] = arms
-    if "splits" in ours and not args.no_novel:
-        spec, _, _ = row_policy(BY_KEY["ours"], args.checkpoints)
+    shipped = result["shipped_row"]
+    earlier_novel = previous.get("novel_templates") if comparable(result, previous) else None
+    if shipped in evaluated and not args.no_novel:
+        spec, _, _ = row_policy(BY_KEY[shipped], args.checkpoints)
         assert spec is not None
-        identity = result["rows"]["ours"]["policy_id"]
-        novel = evaluate_row(BY_KEY["ours"], spec, args.runs, executor, args.cache, "novel", identity)
-        result["novel_templates"] = keep_measured_wall(novel, previous.get("novel_templates"))
+        identity = result["rows"][shipped]["policy_id"]
+        novel = evaluate_row(BY_KEY[shipped], spec, args.runs, executor, args.cache, "novel", identity)
+        result["novel_templates"] = {"row": shipped, **keep_measured_wall(novel, earlier_novel)}
+    elif earlier_novel and same_policy(
+        earlier_novel.get("policy_id"), result["rows"].get(shipped, {}).get("policy_id")
+    ):
+        result["novel_templates"] = {"row": shipped, **earlier_novel}
     if args.heavy_runs > 0:
-        result["heavy"] = heavy_rows(result, args, executor, previous.get("heavy", {}))
+        result["heavy"] = heavy_rows(result, args, executor, previous.get("heavy", {}), evaluated)
     runs = curve_runs(result["rows"])
     curves = write_curves(runs)
     if curves is not None:
-        result["curves"] = {"figure": str(curves.relative_to(ROOT)), "rows": [name for name, _ in runs]}
+        drawn = [name for name, _ in runs]
+        result["curves"] = {
+            "figure": str(curves.relative_to(ROOT)),
+            "rows": drawn,
+            "without_log": [
+                result["rows"][k]["name"]
+                for k in CURVE_ROWS
+                if "splits" in result["rows"].get(k, {}) and result["rows"][k]["name"] not in drawn
+            ],
+        }
     path = write_result("table1", result)
     write_text_atomic(DOC, render_markdown(result))
     if args.json:

@@ -27,26 +27,37 @@ def split(rate: float, motions: float | None) -> dict[str, Any]:
 
 
 def test_a_row_without_its_file_is_missing_and_says_how_to_make_it(tmp_path: Path) -> None:
-    spec, used, why = row_policy(BY_KEY["ours-prior"], tmp_path)
-    assert spec is None and used is None and "ours_prior.pt" in why and "--train" in why
+    spec, used, why = row_policy(BY_KEY["film"], tmp_path)
+    assert spec is None and used is None and "film.pt" in why and "--train" in why
     spec, _, why = row_policy(BY_KEY["raw-image"], None)
     assert spec is None and "--train --rows raw-image" in why
-    policy = tmp_path / "ours_prior.pt"
+    policy = tmp_path / "film.pt"
     policy.write_bytes(b"x")
-    spec, _, why = row_policy(BY_KEY["ours-prior"], tmp_path)
+    spec, _, why = row_policy(BY_KEY["film"], tmp_path)
     assert spec is None and "not a readable policy file" in why
     torch.save({"metadata": {"encoder_sha256": "0" * 64}}, policy)
-    spec, _, why = row_policy(BY_KEY["ours-prior"], tmp_path)
-    assert spec is None and "trained with encoder '000" in why and "--train --rows ours-prior" in why
+    spec, _, why = row_policy(BY_KEY["film"], tmp_path)
+    assert spec is None and "trained with encoder '000" in why and "--train --rows film" in why
     torch.save({"metadata": {"encoder_sha256": DEFAULT_WEIGHTS_SHA256}}, policy)
-    spec, used, why = row_policy(BY_KEY["ours-prior"], tmp_path)
+    spec, used, why = row_policy(BY_KEY["film"], tmp_path)
     assert spec is not None and dict(spec.options)["checkpoint"] == used and not why
     from benchmarks.table1 import acting_mode
     from vlgrasp_agents.sac.agent import ACTING_MODES
 
     assert ACTING_MODES[acting_mode()].items() <= dict(spec.options).items()  # acts as the shipped agent
-    spec, used, _ = row_policy(BY_KEY["ours"], tmp_path)  # no ours.pt: the shipped agent
+
+
+def test_the_shipped_agent_stands_in_for_the_row_of_its_own_method_only(tmp_path: Path) -> None:
+    from benchmarks.table1 import SHIPPED_ROWS, shipped_row
+    from vlgrasp_agents.agents import default_agent_info
+
+    mine = shipped_row()
+    assert mine == SHIPPED_ROWS[default_agent_info()["config"]["method"]]
+    spec, used, _ = row_policy(BY_KEY[mine], tmp_path)  # no file: the shipped agent
     assert spec is not None and spec.name == "vlg" and "shipped" in str(used)
+    other = next(key for key in SHIPPED_ROWS.values() if key != mine)
+    spec, used, why = row_policy(BY_KEY[other], tmp_path)  # the other method needs its own file
+    assert spec is None and used is None and f"--train --rows {other}" in why
 
 
 def test_the_table_lists_evaluated_rows_with_the_papers_numbers_and_the_missing_ones() -> None:
@@ -218,8 +229,44 @@ def test_the_arm_rows_are_checked_against_the_floating_grippers_interval() -> No
     arm = {"splits": {"seen": split(0.75, 3.0), "unseen": split(0.4, 3.0)}}
     rows = {"ours": floating, "ours-ur5e": arm}
     assert arm_agreement(rows) == {"ours-ur5e": {"seen": True, "unseen": False}}
-    spec, used, _ = row_policy(BY_KEY["ours-ur5e"], None)  # the shipped agent, on the arm's env
-    assert spec is not None and "shipped" in str(used) and BY_KEY["ours-ur5e"].env == {"robot": "ur5e"}
+    other = {"ours": {**floating, "policy_id": "policy-a"}, "ours-ur5e": {**arm, "policy_id": "policy-b"}}
+    assert arm_agreement(other) == {}  # two different policies are not compared
+
+
+def test_the_arm_row_plays_the_policy_of_the_floating_row(tmp_path: Path) -> None:
+    policy = tmp_path / "ours.pt"
+    torch.save({"metadata": {"encoder_sha256": DEFAULT_WEIGHTS_SHA256}}, policy)
+    spec, used, _ = row_policy(BY_KEY["ours-ur5e"], tmp_path)
+    assert spec is not None and used == str(policy) and BY_KEY["ours-ur5e"].env == {"robot": "ur5e"}
+
+
+def test_measured_rows_of_a_comparable_earlier_run_are_carried_never_stale(tmp_path: Path) -> None:
+    from benchmarks.table1 import carry_earlier_rows, policy_id
+
+    film = tmp_path / "film.pt"
+    torch.save({"metadata": {"encoder_sha256": DEFAULT_WEIGHTS_SHA256}}, film)
+    counting = {"env_fingerprint": "e", "encoder_sha256": "s", "acting_mode": "greedy", "runs": 15}
+    measured = {"splits": {"seen": split(0.5, 3.0), "unseen": split(0.4, 3.0)}, "wall_s": 60.0}
+    earlier = {
+        **counting,
+        "rows": {
+            "raw-image": {"name": "Raw Image", "policy_id": "policy-gone", **measured},
+            "film": {"name": "Ours, FiLM", "policy_id": "policy-old", **measured},
+            "clip-grounding": {"name": "CLIP Grounding", "policy_id": "x", **measured},
+        },
+    }
+    now = {**counting, "rows": {"clip-grounding": {"name": "CLIP Grounding", "policy_id": "y", **measured}}}
+    rows = carry_earlier_rows(now, earlier, tmp_path)
+    assert list(rows) == ["clip-grounding", "raw-image", "film"]  # the table's order
+    assert rows["clip-grounding"]["policy_id"] == "y"  # evaluated now: never replaced
+    assert rows["raw-image"]["carried"] and rows["raw-image"]["policy_id"] == "policy-gone"  # no file here
+    assert "missing" in rows["film"] and "--rows film" in rows["film"]["missing"]  # its file changed
+    same = {**earlier["rows"]["film"], "policy_id": policy_id(BY_KEY["film"], str(film))}
+    rows = carry_earlier_rows(now, {**earlier, "rows": {"film": same}}, tmp_path)
+    assert rows["film"]["carried"] == "not asked for; same policy"
+    assert carry_earlier_rows(now, {**earlier, "runs": 3}, tmp_path) == now["rows"]  # other counting
+    text = render_markdown({"runs": 15, "workers": 2, "rows": {"film": {**rows["film"], "episodes": 5}}})
+    assert "| Ours, FiLM † |" in text and "carried over from an earlier run" in text
 
 
 def test_the_episode_cache_is_kept_apart_per_env(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -231,7 +278,7 @@ def test_the_episode_cache_is_kept_apart_per_env(tmp_path: Path, monkeypatch: py
     assert before != after and after == tmp_path / "ours" / "shipped-abc" / ("env-" + "f" * 12) / "train"
 
 
-def test_fig4_draws_the_rows_whose_runs_are_here_and_keeps_the_figure_otherwise(tmp_path: Path) -> None:
+def test_fig4_draws_the_rows_whose_logs_are_here_and_keeps_the_figure_otherwise(tmp_path: Path) -> None:
     from benchmarks.table1 import curve_runs, write_curves
 
     run = tmp_path / "raw-image-8e00e776"
@@ -239,17 +286,29 @@ def test_fig4_draws_the_rows_whose_runs_are_here_and_keeps_the_figure_otherwise(
     episodes = [f"{i},{1 + i // 6},{i % 2},{i % 2},2" for i in range(12)]
     lines = ["episode,stage,reward,success,grasps", *episodes]
     (run / "episodes.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    measured = {"seen": split(0.5, 3.0), "unseen": split(0.4, 3.0)}
     rows = {
-        "raw-image": {"name": "Raw Image", "training": {"run": str(run)}},
+        "raw-image": {
+            "name": "Raw Image",
+            "training": {"run": str(run)},
+            "policy_id": "p1",
+            "splits": measured,
+        },
         "raw-image-grids": {"name": "Raw Image Grids", "training": {"run": str(tmp_path / "gone")}},
         "clip-grounding": {"name": "CLIP Grounding", "training": None},
     }
-    assert curve_runs(rows) == [("Raw Image", run)]
-    out = write_curves(curve_runs(rows), tmp_path / "fig4.png")
+    store = tmp_path / "store"
+    assert curve_runs(rows, store) == [("Raw Image", store / "raw-image")]  # its log is kept
+    out = write_curves(curve_runs(rows, store), tmp_path / "fig4.png")
     assert out is not None and out.stat().st_size > 5_000
-    assert (
-        write_curves(curve_runs({"raw-image-grids": rows["raw-image-grids"]}), tmp_path / "none.png") is None
-    )
+    import shutil
+
+    shutil.rmtree(run)  # the run folder is gone: the kept log of the same policy still draws it
+    assert curve_runs(rows, store) == [("Raw Image", store / "raw-image")]
+    retrained = {"raw-image": {**rows["raw-image"], "policy_id": "p2"}}
+    assert curve_runs(retrained, store) == []  # another policy's log is never drawn for it
+    lone = {"raw-image-grids": rows["raw-image-grids"]}
+    assert write_curves(curve_runs(lone, store), tmp_path / "none.png") is None
     assert not (tmp_path / "none.png").exists()
 
 

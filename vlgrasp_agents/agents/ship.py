@@ -44,7 +44,7 @@ def reproducing_command(config: dict[str, Any], run_name: str) -> str:
 def differences_from_paper(config: dict[str, Any]) -> list[dict[str, Any]]:
     """Config keys whose value differs from the ``paper`` preset."""
     paper = load_config("paper").to_dict()
-    skip = {"method", "checkpoint_every", "validation_every", "validation_scenes"}
+    skip = {"checkpoint_every", "validation_every", "validation_scenes"}
     return [
         {"key": key, "paper": paper[key], "shipped": value}
         for key, value in config.items()
@@ -79,9 +79,23 @@ def owner_attention_effect() -> dict[str, Any] | None:
     return {"files": OWNER_ATTENTION_RESULTS, "first_pick_success": curves}
 
 
-#: The paper's Table I, "Ours" (success, motions): for reference only; its objects, grasp network and CLIP
-#: encoder differ from this package's.
-PAPER_OURS = {"seen": ("74.3%", "4.11"), "unseen": ("78.7%", "3.98")}
+#: The paper's Table I row of each method (name, split -> (success, motions)): for reference only; its
+#: objects, grasp network and CLIP encoder differ from this package's.
+PAPER_ROWS = {
+    "vlg": ("Ours", {"seen": ("74.3%", "4.11"), "unseen": ("78.7%", "3.98")}),
+    "vlg-prior": ("Ours w/ CLIP-guided loss", {"seen": ("77.3%", "3.74"), "unseen": ("74.7%", "3.65")}),
+}
+
+
+def held_out_results(path: Path) -> list[dict[str, Any]]:
+    """Every policy of a ``benchmarks.random_scenes`` results file (label, success, motions, episodes)."""
+    data = json.loads(path.read_text(encoding="utf-8"))
+    keys = ("success_rate", "success_ci95", "motion_number", "episodes")
+    return [
+        {"label": label, **{k: entry.get(k) for k in keys}}
+        for label, entry in sorted(data.items())
+        if isinstance(entry, dict) and "success_rate" in entry
+    ]
 
 
 def successful_episodes(run: Path) -> int:
@@ -99,14 +113,14 @@ def ship(run: Path, evaluation: Path | None) -> dict[str, Any]:
         raise SystemExit(
             f"{best} is {best.stat().st_size / 2**20:.1f} MB, over the 20 MB limit of a shipped agent"
         )
-    with atomic_path(DEFAULT_AGENT, suffix=".pt") as temp:
-        shutil.copyfile(best, temp)
     summary = json.loads(summary_path.read_text(encoding="utf-8"))
     if summary.get("encoder_sha256") != DEFAULT_WEIGHTS_SHA256:
         raise SystemExit(
             f"{run} was trained with encoder {summary.get('encoder_sha256')!r}, not this package's default "
             f"encoder {DEFAULT_WEIGHTS_SHA256!r}: a shipped agent must match the shipped encoder; retrain it"
         )
+    with atomic_path(DEFAULT_AGENT, suffix=".pt") as temp:  # only once the run is known to fit
+        shutil.copyfile(best, temp)
     from vlgrasp_agents.training.curves import plot_runs
 
     plot_runs([run], CURVE)
@@ -148,11 +162,23 @@ def _evaluation(path: Path) -> dict[str, Any]:
 
 
 def _from_table1(path: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
-    """The card's evaluation and novel-template rows from ``benchmarks.table1``'s results file."""
+    """The card's evaluation and novel-template rows from ``benchmarks.table1``'s results file: the row the
+    shipped agent is (``shipped_row``; Ours in files that do not name it)."""
     data = json.loads(path.read_text(encoding="utf-8"))
-    ours = data["rows"].get("ours", {})
+    key = data.get("shipped_row", "ours")
+    ours = data["rows"].get(key, {})
     if "splits" not in ours:
-        raise SystemExit(f"{path} has no evaluated Ours row: run python -m benchmarks.table1 first")
+        raise SystemExit(f"{path} has no evaluated {key!r} row: run python -m benchmarks.table1 first")
+    sha = (
+        json.loads(DEFAULT_AGENT_INFO.read_text(encoding="utf-8"))["sha256"]
+        if DEFAULT_AGENT_INFO.is_file()
+        else ""
+    )
+    if str(ours.get("policy_id", "")).replace("shipped-", "policy-", 1)[:19] != f"policy-{sha[:12]}":
+        raise SystemExit(
+            f"{path}: its {key!r} row was played by {ours.get('policy_id')!r}, not the shipped agent "
+            f"({sha[:12]}); run python -m benchmarks.table1 --rows {key},clip-grounding first"
+        )
     keys = ("success_rate", "success_ci95", "motion_number", "episodes")
     evaluation: dict[str, Any] = {
         "file": path.name,
@@ -169,7 +195,9 @@ def _from_table1(path: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
                     split: {k: row[k] for k in ("success_rate", "motion_number")}
                     for split, row in clip["splits"].items()
                 },
-                "success_ratio": data.get("ours_over_clip_grounding", {}),
+                "success_ratio": data.get(
+                    "shipped_over_clip_grounding", data.get("ours_over_clip_grounding", {})
+                ),
             }
         }
     novel = data.get("novel_templates", {}).get("splits", {})
@@ -242,9 +270,30 @@ def render_card(record: dict[str, Any]) -> str:
         "Their measured effect on speed is in `benchmarks/results/train_speed.json`",
         "(`python -m benchmarks.train_speed`): the update at width 512 with 100 grasp queries is the cost",
         "that the smaller width, grasp count and episode count remove. Their effect on the final success",
-        "rate was not measured separately (one training run each would be needed).",
+        "rate was not measured separately (one training run each would be needed), except the method's:",
+        "see below.",
         "",
     ]
+    held_out = record.get("held_out")
+    if held_out:
+        source = (record.get("acting") or {}).get("chosen_from") or "benchmarks.random_scenes"
+        lines += [
+            f"## Held-out random scenes (`{source}`)",
+            "",
+            "Random stage-II scenes of seen objects that neither training, its validation nor the test",
+            "arrangements use. The method and the acting mode were chosen here, never on the test",
+            "arrangements; `vlg[...]` is the shipped file, other labels are the files run beside it.",
+            "",
+            "| policy [acting] | success (95% CI) | motions | episodes |",
+            "|---|---|---|---|",
+        ]
+        for entry in held_out:
+            low, high = entry["success_ci95"] or (None, None)
+            lines.append(
+                f"| {entry['label']} | {_pct(entry['success_rate'])} ({_pct(low)}-{_pct(high)}) | "
+                f"{_num(entry['motion_number'])} | {entry['episodes']} |"
+            )
+        lines.append("")
     effect = record.get("owner_attention_effect")
     if effect and record["config"].get("owner_attention"):
         pairs = zip(
@@ -279,8 +328,9 @@ def render_card(record: dict[str, Any]) -> str:
                 f"{_num(row['motion_number'])} | {_pct(other.get('success_rate'))} | "
                 f"{_num(other.get('motion_number'))} | {_num(ratio)} |"
             )
-        for split, (success, motions) in PAPER_OURS.items():
-            lines.append(f"| paper's Ours, {split} (Table I) | {success} | {motions} | | | |")
+        paper_name, paper_row = PAPER_ROWS.get(cfg["method"], PAPER_ROWS["vlg"])
+        for split, (success, motions) in paper_row.items():
+            lines.append(f"| paper's {paper_name}, {split} (Table I) | {success} | {motions} | | | |")
         for extra in record.get("evaluation_extra", []):
             lines.append(
                 f"| {extra['label']} | {_pct(extra['success_rate'])} | {_num(extra['motion_number'])} | | | |"
@@ -327,6 +377,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             "max_grasps": args.acting_max_grasps,
             "chosen_from": args.acting_source,
         }
+        source = ROOT / str(args.acting_source or "")
+        if args.acting_source and source.is_file():
+            record["held_out"] = held_out_results(source)
     if args.novel is not None:
         novel = _evaluation(args.novel)
         record["evaluation_extra"] = [
