@@ -423,8 +423,16 @@ def train_rows(
     job = functools.partial(_train_job, runs_dir=runs_dir)
     for index, (run_dir, policy) in trainer.run(job, list(jobs), cpus_per_job=TRAIN_CPUS):
         row, seed = jobs[index]
-        with atomic_path(checkpoints / seed_file(row, seed)) as temp:
+        target = checkpoints / seed_file(row, seed)
+        with atomic_path(target) as temp:
             temp.write_bytes(policy)
+        summary = Path(run_dir) / "summary.json"
+        if summary.is_file():  # the training travels with the file (another machine has no run folder)
+            from vlgrasp_agents.sac.agent import sha256_of
+
+            data = json.loads(summary.read_text(encoding="utf-8"))
+            record = {"run": run_dir, "sha256": sha256_of(target), **{k: data.get(k) for k in TRAINING_KEYS}}
+            write_text_atomic(record_path(target), json.dumps(record, indent=2) + "\n")
         run_dirs[index] = run_dir
     return run_dirs
 
@@ -466,18 +474,38 @@ def seed_spread(per_seed: Sequence[dict[str, Any]]) -> dict[str, Any]:
 
 
 def training_record(row: Row, used: str | None, train_dir: Path, seed: int = 0) -> dict[str, Any] | None:
-    """How the row's policy was trained (wall time, episodes, load), from its run's summary."""
+    """How the row's policy was trained (wall time, episodes, load): from the shipped agent's record, the
+    row's run summary, or the record beside the policy file (:func:`record_path`)."""
     if is_shipped(row, used):
         from vlgrasp_agents.agents import default_agent_info
 
-        info = default_agent_info()
-        training = info.get("training", {})
-        return {"run": info.get("source_run"), **{k: training.get(k) for k in TRAINING_KEYS}}
+        return _from_ship_record(default_agent_info())
     summary = train_dir / run_name(row, seed) / "summary.json"
-    if used is None or not summary.is_file():
+    if used is not None and summary.is_file():
+        data = json.loads(summary.read_text(encoding="utf-8"))
+        return {"run": str(summary.parent), **{k: data.get(k) for k in TRAINING_KEYS}}
+    beside = record_path(Path(used)) if used is not None else None
+    if beside is None or not beside.is_file():
         return None
-    data = json.loads(summary.read_text(encoding="utf-8"))
-    return {"run": str(summary.parent), **{k: data.get(k) for k in TRAINING_KEYS}}
+    data = json.loads(beside.read_text(encoding="utf-8"))
+    from vlgrasp_agents.sac.agent import sha256_of
+
+    if data.get("sha256") not in (None, sha256_of(Path(str(used)))):
+        return None  # a record of another file
+    return (
+        _from_ship_record(data) if "training" in data else {k: data.get(k) for k in ("run", *TRAINING_KEYS)}
+    )
+
+
+def record_path(policy: Path) -> Path:
+    """The training record kept beside a policy file (``ours.pt`` -> ``ours.json``): the run summary that
+    ``--train`` copies there, or a shipped agent's record (``vlg_default.json``) beside its file."""
+    return policy.with_suffix(".json")
+
+
+def _from_ship_record(info: dict[str, Any]) -> dict[str, Any]:
+    training = info.get("training", {})
+    return {"run": info.get("source_run"), **{k: training.get(k) for k in TRAINING_KEYS}}
 
 
 TRAINING_KEYS = ("wall_s", "episodes", "load_average_start", "load_average_end")
@@ -583,6 +611,12 @@ def carry_earlier_rows(
                     f"`python -m benchmarks.table1 --rows {key}`"
                 ),
             }
+    for key in [k for k in BY_KEY if k not in rows]:  # never measured: say why, never drop the row
+        spec, used, missing = row_policy(BY_KEY[key], checkpoints)
+        why = (
+            missing if spec is None else f"not evaluated yet; run `python -m benchmarks.table1 --rows {key}`"
+        )
+        rows[key] = {"name": BY_KEY[key].name, "policy_file": used, "missing": why}
     return {key: rows[key] for key in ordered(rows)}
 
 
@@ -660,6 +694,27 @@ def write_curves(runs: Sequence[tuple[str, Path]], out: Path = CURVES) -> Path |
     return plot_runs([folder for _, folder in runs], out, labels=[name for name, _ in runs])
 
 
+def fig4(rows: dict[str, Any], earlier: dict[str, Any] | None) -> dict[str, Any] | None:
+    """Draw Fig. 4 from the curve rows' logs and describe it; or keep the figure an earlier run drew (and
+    its description) when it shows rows whose logs are not here, rather than draw fewer curves."""
+    runs = curve_runs(rows)
+    drawn = [name for name, _ in runs]
+    if earlier and not set(earlier.get("rows", [])) <= set(drawn):
+        return earlier  # the committed figure is still the one it describes
+    curves = write_curves(runs)
+    if curves is None:
+        return earlier
+    return {
+        "figure": str(curves.relative_to(ROOT)),
+        "rows": drawn,
+        "without_log": [
+            rows[k]["name"]
+            for k in CURVE_ROWS
+            if "splits" in rows.get(k, {}) and rows[k]["name"] not in drawn
+        ],
+    }
+
+
 ORACLE_HEAVY = RESULTS / "oracle_heavy.json"
 
 
@@ -675,22 +730,22 @@ def heavy_rows(
     earlier: dict[str, Any],
     evaluated: set[str],
 ) -> dict[str, Any]:
-    """The shipped agent and CLIP Grounding on the heavy-clutter arrangements (when evaluated in this run),
-    earlier heavy rows of the same policies carried over, and the oracle from its own benchmark."""
-    out: dict[str, Any] = {"runs": args.heavy_runs, "max_grasps": HEAVY_MAX_GRASPS, "rows": {}}
-    before = earlier.get("rows", {}) if earlier.get("runs") == args.heavy_runs else {}
+    """The shipped agent and CLIP Grounding on the heavy-clutter arrangements (when evaluated in this run
+    and ``--heavy-runs`` is not 0), earlier heavy rows of the same policies carried over, and the oracle
+    from its own benchmark."""
+    runs = args.heavy_runs or int(earlier.get("runs", 0))
+    out: dict[str, Any] = {"runs": runs, "max_grasps": HEAVY_MAX_GRASPS, "rows": {}}
+    before = earlier.get("rows", {}) if earlier.get("runs") == runs else {}
     for key in [k for k in BY_KEY if k in heavy_keys() or k in before]:
         main_row = result["rows"].get(key, {})
         if "splits" not in main_row:
             continue
-        if key in heavy_keys() and key in evaluated:
+        if key in heavy_keys() and key in evaluated and args.heavy_runs > 0:
             row = BY_KEY[key]
             spec, _, _ = row_policy(row, args.checkpoints)
             assert spec is not None
             identity = main_row["policy_id"]
-            entry = evaluate_row(
-                row, spec, args.heavy_runs, executor, args.cache, identity=identity, heavy=True
-            )
+            entry = evaluate_row(row, spec, runs, executor, args.cache, identity=identity, heavy=True)
             out["rows"][key] = {"name": row.name, **keep_measured_wall(entry, before.get(key))}
         elif key in before and same_policy(before[key].get("policy_id"), main_row["policy_id"]):
             out["rows"][key] = before[key]
@@ -914,7 +969,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--heavy-runs",
         type=int,
         default=3,
-        help="runs per heavy-clutter arrangement for Ours and CLIP Grounding (0: skip; 50-grasp episodes)",
+        help=(
+            "runs per heavy-clutter arrangement for the shipped agent and CLIP Grounding (0: play none, "
+            "keep the earlier ones; 50-grasp episodes)"
+        ),
     )
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
     parser.add_argument("--render-only", action="store_true", help="rewrite docs/table1.md from the results")
@@ -985,6 +1043,9 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
         else:
             identity = policy_id(row, used)
             entry["training"] = training_record(row, used, args.train_dir)
+            earlier_row = previous.get("rows", {}).get(key, {})
+            if entry["training"] is None and same_policy(earlier_row.get("policy_id"), identity):
+                entry["training"] = earlier_row.get("training")  # the run that made this very file
             entry.update(evaluate_row(row, spec, args.runs, executor, args.cache, identity=identity))
             entry = keep_measured_wall(entry, previous.get("rows", {}).get(key))
             if args.seeds > 1 and row.recipe is not None:
@@ -1023,21 +1084,12 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
         earlier_novel.get("policy_id"), result["rows"].get(shipped, {}).get("policy_id")
     ):
         result["novel_templates"] = {"row": shipped, **earlier_novel}
-    if args.heavy_runs > 0:
-        result["heavy"] = heavy_rows(result, args, executor, previous.get("heavy", {}), evaluated)
-    runs = curve_runs(result["rows"])
-    curves = write_curves(runs)
-    if curves is not None:
-        drawn = [name for name, _ in runs]
-        result["curves"] = {
-            "figure": str(curves.relative_to(ROOT)),
-            "rows": drawn,
-            "without_log": [
-                result["rows"][k]["name"]
-                for k in CURVE_ROWS
-                if "splits" in result["rows"].get(k, {}) and result["rows"][k]["name"] not in drawn
-            ],
-        }
+    earlier_heavy = previous.get("heavy", {}) if comparable(result, previous) else {}
+    if args.heavy_runs > 0 or earlier_heavy:
+        result["heavy"] = heavy_rows(result, args, executor, earlier_heavy, evaluated)
+    result["curves"] = fig4(result["rows"], previous.get("curves"))
+    if result["curves"] is None:
+        del result["curves"]
     path = write_result("table1", result)
     write_text_atomic(DOC, render_markdown(result))
     if args.json:

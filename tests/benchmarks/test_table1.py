@@ -257,14 +257,18 @@ def test_measured_rows_of_a_comparable_earlier_run_are_carried_never_stale(tmp_p
     }
     now = {**counting, "rows": {"clip-grounding": {"name": "CLIP Grounding", "policy_id": "y", **measured}}}
     rows = carry_earlier_rows(now, earlier, tmp_path)
-    assert list(rows) == ["clip-grounding", "raw-image", "film"]  # the table's order
+    assert list(rows) == list(BY_KEY)  # every row, in the table's order
+    assert (
+        "missing" in rows["position-key"] and "--train --rows position-key" in rows["position-key"]["missing"]
+    )
     assert rows["clip-grounding"]["policy_id"] == "y"  # evaluated now: never replaced
     assert rows["raw-image"]["carried"] and rows["raw-image"]["policy_id"] == "policy-gone"  # no file here
     assert "missing" in rows["film"] and "--rows film" in rows["film"]["missing"]  # its file changed
     same = {**earlier["rows"]["film"], "policy_id": policy_id(BY_KEY["film"], str(film))}
     rows = carry_earlier_rows(now, {**earlier, "rows": {"film": same}}, tmp_path)
     assert rows["film"]["carried"] == "not asked for; same policy"
-    assert carry_earlier_rows(now, {**earlier, "runs": 3}, tmp_path) == now["rows"]  # other counting
+    other = carry_earlier_rows(now, {**earlier, "runs": 3}, tmp_path)  # other counting: nothing carried
+    assert not any(row.get("carried") for row in other.values()) and "missing" in other["raw-image"]
     text = render_markdown({"runs": 15, "workers": 2, "rows": {"film": {**rows["film"], "episodes": 5}}})
     assert "| Ours, FiLM † |" in text and "carried over from an earlier run" in text
 
@@ -387,3 +391,36 @@ def test_pairs_out_of_the_papers_order_are_listed_with_both_gaps() -> None:
     assert seen["paper_gap_points"] == 15.0 and seen["gap_here_points"] == -10.0
     text = render_markdown({"runs": 15, "workers": 2, "rows": {}, "ordering_differences": []})
     assert "in the paper's order on both splits" in text
+
+
+def test_a_policy_file_carries_its_training_record_beside_it(tmp_path: Path) -> None:
+    import json
+
+    from benchmarks.table1 import record_path, training_record
+    from vlgrasp_agents.sac.agent import sha256_of
+
+    policy = tmp_path / "film.pt"
+    policy.write_bytes(b"weights")
+    assert training_record(BY_KEY["film"], str(policy), tmp_path / "runs") is None
+    ship_record = {"sha256": sha256_of(policy), "source_run": "ship-v9", "training": {"wall_s": 60.0}}
+    record_path(policy).write_text(json.dumps(ship_record), encoding="utf-8")
+    record = training_record(BY_KEY["film"], str(policy), tmp_path / "runs")
+    assert record is not None and record["run"] == "ship-v9" and record["wall_s"] == 60.0
+    policy.write_bytes(b"retrained")  # the record is another file's now
+    assert training_record(BY_KEY["film"], str(policy), tmp_path / "runs") is None
+
+
+def test_fig4_is_kept_rather_than_redrawn_with_fewer_curves(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from benchmarks import table1
+
+    drawn: list[Any] = []
+    monkeypatch.setattr(table1, "curve_runs", lambda rows: [("Ours", tmp_path)])
+    monkeypatch.setattr(table1, "write_curves", lambda runs: drawn.append(runs) or table1.CURVES)
+    rows = {"ours": {"name": "Ours", "splits": {}}, "raw-image": {"name": "Raw Image", "splits": {}}}
+    earlier = {"figure": "docs/table1_curves.png", "rows": ["Ours", "Raw Image"]}
+    assert table1.fig4(rows, earlier) == earlier and not drawn  # Raw Image's log is not here
+    fresh = table1.fig4(rows, {"figure": "docs/table1_curves.png", "rows": ["Ours"]})
+    assert fresh is not None and fresh["rows"] == ["Ours"] and fresh["without_log"] == ["Raw Image"]
+    assert drawn

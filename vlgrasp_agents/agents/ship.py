@@ -244,7 +244,8 @@ def render_card(record: dict[str, Any]) -> str:
     if acting:
         lines.append(
             f"- acting: `{acting['mode']}` (deterministic={acting['deterministic']}, "
-            f"avoid_failed={acting['avoid_failed']}, grasp queries {acting.get('max_grasps') or 'all'}), "
+            f"avoid_failed={acting['avoid_failed']}, grasp queries "
+            f"{acting.get('max_grasps') or cfg.get('eval_grasps', 'all')}), "
             "chosen on held-out random scenes "
             f"(`{acting.get('chosen_from') or 'benchmarks.random_scenes'}`)"
         )
@@ -282,7 +283,8 @@ def render_card(record: dict[str, Any]) -> str:
             "",
             "Random stage-II scenes of seen objects that neither training, its validation nor the test",
             "arrangements use. The method and the acting mode were chosen here, never on the test",
-            "arrangements; `vlg[...]` is the shipped file, other labels are the files run beside it.",
+            "arrangements; `vlg[...]` is the shipped file, other labels are the files run beside it",
+            "(each one's file is in that results file's `options`).",
             "",
             "| policy [acting] | success (95% CI) | motions | episodes |",
             "|---|---|---|---|",

@@ -7,10 +7,12 @@ given by ``--config``, then the flags given on the command line. The resolved co
 
 Presets:
 - ``default``: what this project measured to train well on 2 CPU cores inside the time bar (see the model
-  card of the shipped agent for each difference from ``paper`` and its measured effect);
-- ``paper``: the paper's schedule and network (stage I 500 episodes, stage II 1,500; width 512, 8 heads, 1
-  layer; Adam 3e-4, gamma 0.99, alpha from 0.2) with the reference code's replay settings (a 512-transition
-  buffer, batch 1, one update per step, every proposed grasp a query);
+  card of the shipped agent for each difference from ``paper`` and its measured effect), with the
+  CLIP-guided loss (``vlg-prior``: the paper's "Ours w/ CLIP-guided loss"), which did better than ``vlg``
+  on random scenes that neither training nor the test arrangements use;
+- ``paper``: the paper's ``vlg`` method with its schedule and network (stage I 500 episodes, stage II
+  1,500; width 512, 8 heads, 1 layer; Adam 3e-4, gamma 0.99, alpha from 0.2) with the reference code's
+  replay settings (a 512-transition buffer, batch 1, one update per step, every proposed grasp a query);
 - ``smoke``: a few episodes with a tiny network, for tests and for checking an installation.
 """
 
@@ -46,7 +48,10 @@ class ConfigError(ValueError):
 class TrainConfig:
     """Everything a training run depends on (episode seeds included), so a run is reproducible."""
 
-    method: str = field(default="vlg", metadata={"help": f"one of {', '.join(METHODS)}"})
+    method: str = field(
+        default="vlg-prior",
+        metadata={"help": f"one of {', '.join(METHODS)} (vlg-prior: chosen on held-out random scenes)"},
+    )
     stage1_episodes: int = field(default=250, metadata={"help": "stage I: 8 scattered objects, <= 5 grasps"})
     stage2_episodes: int = field(
         default=750, metadata={"help": "stage II: 15 cluttered objects, <= 8 grasps"}
@@ -187,6 +192,7 @@ FIELDS_ADDED_LATER: dict[str, Any] = {
 PRESETS: dict[str, dict[str, Any]] = {
     "default": {},
     "paper": {
+        "method": "vlg",
         "stage1_episodes": 500,
         "stage2_episodes": 1500,
         "width": 512,
