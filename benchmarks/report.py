@@ -256,7 +256,7 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
         ],
     ),
     "Training speed (2 CPU cores, 1 torch thread)": (
-        "python -m benchmarks.train_speed --json --runs runs/ship-v2",
+        "python -m benchmarks.train_speed --json --runs runs/ship-v4",
         [
             ("median env step, stage II (s)", "train_speed", "env.stage2.step_s", num(".2f"), ""),
             ("median reset, stage II (s)", "train_speed", "env.stage2.reset_s", num(".2f"), ""),
