@@ -286,6 +286,51 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ),
         ],
     ),
+    "Floating gripper and UR5e arm on the test arrangements": (
+        "python -m benchmarks.robot_agreement --json --cases seen unseen; "
+        "python -m benchmarks.robot_agreement --json --cases seen --episodes 2",
+        [
+            ("single grasps from the same state: agreement", "robot_agreement_cases", "agreement", pct, ""),
+            ("single grasps: floating lifts", "robot_agreement_cases", "floating_success", pct, ""),
+            ("single grasps: UR5e lifts", "robot_agreement_cases", "ur5e_success", pct, ""),
+            (
+                "CLIP Grounding episodes, first attempt lifts: floating",
+                "robot_agreement_episodes",
+                "floating.first_attempt_lifts",
+                pct,
+                "",
+            ),
+            (
+                "CLIP Grounding episodes, first attempt lifts: UR5e",
+                "robot_agreement_episodes",
+                "ur5e.first_attempt_lifts",
+                pct,
+                "",
+            ),
+            (
+                "CLIP Grounding episodes, later attempts lift: floating",
+                "robot_agreement_episodes",
+                "floating.later_attempt_lifts",
+                pct,
+                "",
+            ),
+            (
+                "CLIP Grounding episodes, later attempts lift: UR5e",
+                "robot_agreement_episodes",
+                "ur5e.later_attempt_lifts",
+                pct,
+                "",
+            ),
+            (
+                "CLIP Grounding success: floating",
+                "robot_agreement_episodes",
+                "floating.success_rate",
+                pct,
+                "",
+            ),
+            ("CLIP Grounding success: UR5e", "robot_agreement_episodes", "ur5e.success_rate", pct, ""),
+        ],
+    ),
     "Scripted oracle and random policy on the test arrangements": (
         "python -m benchmarks.oracle --cases seen,unseen --runs 3 --json",
         [

@@ -1,11 +1,17 @@
 """Do the floating gripper and the UR5e arm agree on grasp outcomes?
 
     python -m benchmarks.robot_agreement --json [--grasps 100]
+    python -m benchmarks.robot_agreement --json --cases seen unseen   # on the test arrangements
+    python -m benchmarks.robot_agreement --json --cases seen --episodes 3   # whole episodes, each robot
 
-Scenes alternate between stage-I scatters (8 objects) and stage-II piles (15); in each, candidates from
-the default proposer (the best one and random others among the top 20) are executed once with each robot
-from the same saved simulator state (``pybullet.saveState`` / ``restoreState``). An outcome is the body
-lifted (or none); the robots agree when they lift the same body or both lift nothing.
+Scenes alternate between stage-I scatters (8 objects) and stage-II piles (15), or (``--cases``) are the
+shipped test arrangements, each placed as the env places it; in each, candidates from the default proposer
+(the best one and random others among the top 20) are executed once with each robot from the same saved
+simulator state (``pybullet.saveState`` / ``restoreState``). An outcome is the body lifted (or none); the
+robots agree when they lift the same body or both lift nothing. With ``--cases`` the grasps on a target
+are counted apart, since they decide the task. ``--episodes N`` instead plays N whole episodes of CLIP
+Grounding per arrangement with each robot (the same seeds) and reports how often the first attempt and
+the later ones lift something: single grasps from the same state can agree while episodes drift apart.
 """
 
 from __future__ import annotations
@@ -14,6 +20,7 @@ import argparse
 import sys
 import time
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
@@ -22,6 +29,7 @@ from benchmarks.common import publish
 from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping import AntipodalGraspProposer
 from vlgrasp_env.objects import ObjectCatalog
+from vlgrasp_env.scene import Pose
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
 from vlgrasp_env.world import STAGES, World
 
@@ -36,10 +44,35 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--grasps", type=int, default=100, help="grasps to compare (default 100)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--cases",
+        nargs="*",
+        default=None,
+        choices=("seen", "unseen", "heavy"),
+        help="compare on these test arrangements (GRASPS_PER_SCENE grasps each) instead of random scenes",
+    )
+    parser.add_argument("--out", default=None, help="results file name (default by mode)")
+    parser.add_argument(
+        "--episodes", type=int, default=0, help="with --cases: whole CLIP Grounding episodes per arrangement"
+    )
     args = parser.parse_args(argv)
     if args.grasps < 1:
         parser.error("--grasps must be >= 1")
+    arrangements: list[Any] = []
+    if args.cases is not None:
+        from vlgrasp_env.testcases import list_test_cases, load_test_case
 
+        arrangements = [load_test_case(path) for split in args.cases for path in list_test_cases(split)]
+        if not arrangements:
+            parser.error("--cases: give at least one of seen, unseen, heavy")
+        args.grasps = GRASPS_PER_SCENE * len(arrangements)
+
+    if args.episodes > 0:
+        if args.cases is None:
+            parser.error("--episodes plays the test arrangements: give --cases too")
+        result = episode_lifts(args.cases, args.episodes)
+        publish(args.out or "robot_agreement_episodes", result, args.json)
+        return 0
     catalog = ObjectCatalog.default()
     names = catalog.names("seen")
     world = World(catalog, DEFAULT_WORKSPACE)
@@ -56,11 +89,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     start = time.perf_counter()
     bar = tqdm(total=args.grasps, desc="grasps", unit="grasp", disable=args.json and not sys.stderr.isatty())
     scene_index = 0
-    while len(records) < args.grasps:
+    while len(records) < args.grasps and (not arrangements or scene_index < len(arrangements)):
         scene.clear()
-        clutter = scene_index % 2 == 1
-        chosen = list(rng.choice(names, size=STAGES[2 if clutter else 1].objects, replace=False))
-        (scene.drop_cluttered if clutter else scene.drop_scattered)(chosen, rng)
+        targets: set[int] = set()
+        if arrangements:
+            case = arrangements[scene_index]
+            clutter = True
+            placed = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
+            targets = {placed[i].body for i in case.targets}
+        else:
+            clutter = scene_index % 2 == 1
+            chosen = list(rng.choice(names, size=STAGES[2 if clutter else 1].objects, replace=False))
+            (scene.drop_cluttered if clutter else scene.drop_scattered)(chosen, rng)
         scene.remove_fallen()
         scene_index += 1
         images = [cam.render(c, sim, rgb=False) for c in cameras]
@@ -75,24 +115,39 @@ def main(argv: Sequence[str] | None = None) -> int:
             if len(records) >= args.grasps:
                 break
             outcome = {}
+            moved: dict[str, float] = {}
             for name, robot in (("floating", floating), ("ur5e", arm)):
                 sim.restore(state)
+                before = {b: np.array(Pose.from_body(b, sim).position) for b in scene.bodies}
                 t0 = time.perf_counter()
                 result = robot.execute_grasp(
                     grasps.positions[k], grasps.quaternions[k], float(grasps.widths[k]), scene.bodies
                 )
                 robot.reset()
                 outcome[name] = (result, time.perf_counter() - t0)
+                moved[name] = max(
+                    (
+                        float(np.linalg.norm(np.array(Pose.from_body(b, sim).position) - p))
+                        for b, p in before.items()
+                        if b != result.grasped_body
+                    ),
+                    default=0.0,
+                )
             (fa, ft), (ua, ut) = outcome["floating"], outcome["ur5e"]
             records.append(
                 {
                     "clutter": clutter,
+                    "case": arrangements[scene_index - 1].name if arrangements else None,
+                    "floating_target": fa.grasped_body in targets,
+                    "ur5e_target": ua.grasped_body in targets,
                     "floating": fa.grasped_body,
                     "ur5e": ua.grasped_body,
                     "floating_reason": fa.reason,
                     "ur5e_reason": ua.reason,
                     "floating_s": ft,
                     "ur5e_s": ut,
+                    "floating_moved_m": moved["floating"],
+                    "ur5e_moved_m": moved["ur5e"],
                     "floating_steps": fa.physics_steps,
                     "ur5e_steps": ua.physics_steps,
                 }
@@ -131,8 +186,90 @@ def main(argv: Sequence[str] | None = None) -> int:
         },
         "wall_s": round(time.perf_counter() - start, 1),
     }
-    publish("robot_agreement", result, args.json)
+    result["others_moved_m"] = others_moved(records)
+    if arrangements:
+        result["cases"] = args.cases
+        result["per_case"] = per_case_agreement(records)
+        on_target = [r for r in records if r["floating_target"] or r["ur5e_target"]]
+        result["target_lifts"] = {
+            "grasps_lifting_a_target": len(on_target),
+            "floating": sum(r["floating_target"] for r in records),
+            "ur5e": sum(r["ur5e_target"] for r in records),
+        }
+    publish(args.out or ("robot_agreement_cases" if arrangements else "robot_agreement"), result, args.json)
     return 0
+
+
+def episode_lifts(splits: Sequence[str], episodes: int) -> dict[str, Any]:
+    """Per robot: CLIP Grounding's success and the share of first and of later attempts that lifted
+    something, over ``episodes`` seeded episodes of every arrangement of ``splits``."""
+    import gymnasium as gym
+
+    import vlgrasp_env  # noqa: F401  (registers the env)
+    from vlgrasp_agents.registry import make_policy
+    from vlgrasp_env.testcases import list_test_cases
+
+    start = time.perf_counter()
+    out: dict[str, Any] = {
+        "benchmark": "robot_agreement_episodes",
+        "cases": list(splits),
+        "episodes": episodes,
+    }
+    for robot in ("floating", "ur5e"):
+        first: list[bool] = []
+        later: list[bool] = []
+        successes: list[bool] = []
+        for split in splits:
+            env = gym.make("VLGraspClutter-v0", split="unseen" if split == "unseen" else "seen", robot=robot)
+            for case in list_test_cases(split):
+                for seed in range(episodes):
+                    policy = make_policy("clip-grounding", seed=seed)
+                    obs, _ = env.reset(seed=seed, options={"test_case": case})
+                    attempt = 0
+                    while True:
+                        action = policy.act(obs, env.unwrapped.action_masks())  # type: ignore[attr-defined]
+                        obs, _, terminated, truncated, info = env.step(int(action))
+                        (first if attempt == 0 else later).append(info["grasped"] is not None)
+                        attempt += 1
+                        if terminated or truncated:
+                            successes.append(bool(info["is_success"]))
+                            break
+            env.close()
+        out[robot] = {
+            "success_rate": float(np.mean(successes)),
+            "first_attempt_lifts": float(np.mean(first)),
+            "later_attempt_lifts": float(np.mean(later)) if later else None,
+            "first_attempts": len(first),
+            "later_attempts": len(later),
+        }
+    out["wall_s"] = round(time.perf_counter() - start, 1)
+    return out
+
+
+def others_moved(records: Sequence[dict[str, Any]]) -> dict[str, dict[str, float | None]]:
+    """Per robot, the median and mean of the largest displacement of an object it did not lift, over the
+    attempts that lifted nothing and over those that lifted something: how much a grasp stirs the pile."""
+    out: dict[str, dict[str, float | None]] = {}
+    for robot in ("floating", "ur5e"):
+        for kind, lifted in (("failed", False), ("lifted", True)):
+            values = [r[f"{robot}_moved_m"] for r in records if (r[robot] is not None) == lifted]
+            out.setdefault(robot, {})[f"{kind}_median"] = float(np.median(values)) if values else None
+            out[robot][f"{kind}_mean"] = float(np.mean(values)) if values else None
+    return out
+
+
+def per_case_agreement(records: Sequence[dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Per arrangement: grasps compared, agreement, and how often each robot lifted something."""
+    out: dict[str, dict[str, Any]] = {}
+    for name in dict.fromkeys(r["case"] for r in records):
+        mine = [r for r in records if r["case"] == name]
+        out[str(name)] = {
+            "grasps": len(mine),
+            "agreement": float(np.mean([r["floating"] == r["ur5e"] for r in mine])),
+            "floating_lifts": sum(r["floating"] is not None for r in mine),
+            "ur5e_lifts": sum(r["ur5e"] is not None for r in mine),
+        }
+    return out
 
 
 if __name__ == "__main__":

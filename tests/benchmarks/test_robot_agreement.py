@@ -1,0 +1,28 @@
+"""Robot agreement: the per-arrangement and disturbance summaries, and the episode mode's arguments."""
+
+from __future__ import annotations
+
+import pytest
+
+from benchmarks.robot_agreement import main, others_moved, per_case_agreement
+
+
+def record(case: str, floating: int | None, ur5e: int | None, moved: float) -> dict[str, object]:
+    return {"case": case, "floating": floating, "ur5e": ur5e, "floating_moved_m": moved, "ur5e_moved_m": 0.0}
+
+
+def test_agreement_is_summarised_per_arrangement_and_disturbance_per_outcome() -> None:
+    records = [record("a", 5, 5, 0.01), record("a", None, 7, 0.03), record("b", None, None, 0.05)]
+    cases = per_case_agreement(records)
+    assert cases["a"] == {"grasps": 2, "agreement": 0.5, "floating_lifts": 1, "ur5e_lifts": 2}
+    assert cases["b"]["agreement"] == 1.0 and cases["b"]["ur5e_lifts"] == 0
+    moved = others_moved(records)
+    assert moved["floating"]["failed_median"] == pytest.approx(0.04)  # the two attempts that lifted nothing
+    assert moved["floating"]["lifted_mean"] == pytest.approx(0.01)
+    assert moved["ur5e"]["failed_mean"] == 0.0
+
+
+def test_the_episode_mode_needs_the_arrangements(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        main(["--episodes", "2"])
+    assert "give --cases too" in capsys.readouterr().err
