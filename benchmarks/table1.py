@@ -132,10 +132,23 @@ ROWS: tuple[Row, ...] = (
         {"seen": (77.3, 3.74), "unseen": (74.7, 3.65)},
         recipe=("--method", "vlg-prior"),
     ),
+    # the paper's ablations of the fusion (its appendix table of architecture ablations)
     Row(
-        "position-key", "Ours, position as key", "vlg", "position_key.pt", recipe=("--method", "position-key")
+        "position-key",
+        "Ours, position as key",
+        "vlg",
+        "position_key.pt",
+        {"seen": (57.3, 4.65), "unseen": (48.0, 4.23)},
+        recipe=("--method", "position-key"),
     ),
-    Row("film", "Ours, FiLM", "vlg", "film.pt", recipe=("--method", "film")),
+    Row(
+        "film",
+        "Ours, FiLM",
+        "vlg",
+        "film.pt",
+        {"seen": (58.7, 4.28), "unseen": (38.7, 4.67)},
+        recipe=("--method", "film"),
+    ),
     Row(
         "no-pretrain",
         "Ours w/o encoder pretraining",
