@@ -186,6 +186,22 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                 "<= Ours (paper 70.7%)",
             ),
             (
+                "Ours, position as key, seen",
+                "table1",
+                "rows.position-key.splits.seen.success_rate",
+                pct,
+                "paper 57.3%",
+            ),
+            (
+                "Ours, position as key, unseen",
+                "table1",
+                "rows.position-key.splits.unseen.success_rate",
+                pct,
+                "paper 48.0%",
+            ),
+            ("Ours, FiLM, seen", "table1", "rows.film.splits.seen.success_rate", pct, "paper 58.7%"),
+            ("Ours, FiLM, unseen", "table1", "rows.film.splits.unseen.success_rate", pct, "paper 38.7%"),
+            (
                 "behaviour cloning of the oracle, seen",
                 "table1",
                 "rows.supervised.splits.seen.success_rate",
