@@ -49,7 +49,7 @@ from vlgrasp_agents.common.executors import (
     make_executor,
 )
 from vlgrasp_agents.evaluation import EvaluationReport, PolicySpec, evaluate, make_eval_env
-from vlgrasp_env.atomic import atomic_path, write_text_atomic
+from vlgrasp_env.atomic import atomic_path, write_json_atomic, write_text_atomic
 from vlgrasp_env.fingerprint import env_fingerprint
 from vlgrasp_env.testcases import HEAVY_MAX_GRASPS, list_test_cases
 
@@ -443,9 +443,8 @@ def train_rows(
         if summary.is_file():  # the training travels with the file (another machine has no run folder)
             from vlgrasp_agents.sac.agent import sha256_of
 
-            data = json.loads(summary.read_text(encoding="utf-8"))
-            record = {"run": run_dir, "sha256": sha256_of(target), **{k: data.get(k) for k in TRAINING_KEYS}}
-            write_text_atomic(record_path(target), json.dumps(record, indent=2) + "\n")
+            record = {"sha256": sha256_of(target), **_from_summary(summary)}
+            write_json_atomic(record_path(target), record, indent=2)
         run_dirs[index] = run_dir
     return run_dirs
 
@@ -495,8 +494,7 @@ def training_record(row: Row, used: str | None, train_dir: Path, seed: int = 0) 
         return _from_ship_record(default_agent_info())
     summary = train_dir / run_name(row, seed) / "summary.json"
     if used is not None and summary.is_file():
-        data = json.loads(summary.read_text(encoding="utf-8"))
-        return {"run": str(summary.parent), **{k: data.get(k) for k in TRAINING_KEYS}}
+        return _from_summary(summary)
     beside = record_path(Path(used)) if used is not None else None
     if beside is None or not beside.is_file():
         return None
@@ -514,6 +512,11 @@ def record_path(policy: Path) -> Path:
     """The training record kept beside a policy file (``ours.pt`` -> ``ours.json``): the run summary that
     ``--train`` copies there, or a shipped agent's record (``vlg_default.json``) beside its file."""
     return policy.with_suffix(".json")
+
+
+def _from_summary(summary: Path) -> dict[str, Any]:
+    data = json.loads(summary.read_text(encoding="utf-8"))
+    return {"run": str(summary.parent), **{k: data.get(k) for k in TRAINING_KEYS}}
 
 
 def _from_ship_record(info: dict[str, Any]) -> dict[str, Any]:
@@ -662,8 +665,6 @@ CURVE_FILES = ("episodes.csv", "validation.csv")
 
 def keep_curve_log(key: str, folder: Path, identity: str, store: Path = CURVE_LOGS) -> Path:
     """Copy a run's episode and validation logs to ``store/key`` (atomically), tagged with the policy."""
-    from vlgrasp_env.atomic import write_json_atomic
-
     target = store / key
     target.mkdir(parents=True, exist_ok=True)
     for name in CURVE_FILES:
@@ -749,11 +750,12 @@ def heavy_rows(
     runs = args.heavy_runs or int(earlier.get("runs", 0))
     out: dict[str, Any] = {"runs": runs, "max_grasps": HEAVY_MAX_GRASPS, "rows": {}}
     before = earlier.get("rows", {}) if earlier.get("runs") == runs else {}
-    for key in [k for k in BY_KEY if k in heavy_keys() or k in before]:
+    played = heavy_keys()
+    for key in [k for k in BY_KEY if k in played or k in before]:
         main_row = result["rows"].get(key, {})
         if "splits" not in main_row:
             continue
-        if key in heavy_keys() and key in evaluated and args.heavy_runs > 0:
+        if key in played and key in evaluated and args.heavy_runs > 0:
             row = BY_KEY[key]
             spec, _, _ = row_policy(row, args.checkpoints)
             assert spec is not None

@@ -174,7 +174,8 @@ def _from_table1(path: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
         if DEFAULT_AGENT_INFO.is_file()
         else ""
     )
-    if str(ours.get("policy_id", "")).replace("shipped-", "policy-", 1)[:19] != f"policy-{sha[:12]}":
+    played_by = str(ours.get("policy_id", "")).replace("shipped-", "policy-", 1)  # older files: shipped-
+    if not played_by.startswith(f"policy-{sha[:12]}-"):
         raise SystemExit(
             f"{path}: its {key!r} row was played by {ours.get('policy_id')!r}, not the shipped agent "
             f"({sha[:12]}); run python -m benchmarks.table1 --rows {key},clip-grounding first"
