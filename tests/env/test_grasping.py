@@ -264,12 +264,33 @@ def _owners(cloud: PointCloud, grasps: GraspSet) -> set[int]:
     return set(np.asarray(cloud.object_ids)[idx].tolist())
 
 
+def _without_segments(cloud: PointCloud) -> PointCloud:
+    return PointCloud(cloud.points, cloud.normals, None, cloud.viewpoints)
+
+
 def test_the_second_round_covers_places_the_first_left_bare(world: World) -> None:
-    """With too few first-round samples some objects get nothing; the second round samples only there."""
-    first = AntipodalGraspProposer(num_samples=2, extra_samples=0, seed=1).propose(world.cloud)
-    both = AntipodalGraspProposer(num_samples=2, extra_samples=60, seed=1).propose(world.cloud)
+    """With too few first-round samples some objects get nothing; the second round samples only there
+    (on a cloud without segments, so the third round cannot step in)."""
+    blind = _without_segments(world.cloud)
+    first = AntipodalGraspProposer(num_samples=2, extra_samples=0, seed=1).propose(blind)
+    both = AntipodalGraspProposer(num_samples=2, extra_samples=60, seed=1).propose(blind)
     assert len(_owners(world.cloud, first)) < len(world.bodies)
     assert _owners(world.cloud, both) == set(world.bodies)
+
+
+def test_with_segments_an_object_still_bare_gets_contacts_of_its_own(world: World) -> None:
+    """The third round: a cloud that carries segments leaves no object without a grasp the first two
+    rounds missed; without segments it cannot know which object is bare."""
+    few = {"num_samples": 2, "extra_samples": 0, "seed": 1}
+    without = AntipodalGraspProposer(**few).propose(_without_segments(world.cloud))
+    with_segments = AntipodalGraspProposer(**few).propose(world.cloud)
+    assert len(_owners(world.cloud, without)) < len(world.bodies)
+    assert _owners(world.cloud, with_segments) == set(world.bodies)
+
+
+def test_with_segments_every_object_comes_before_any_second_grasp(world: World) -> None:
+    grasps = AntipodalGraspProposer(max_grasps=len(world.bodies), seed=0).propose(world.cloud)
+    assert _owners(world.cloud, grasps) == set(world.bodies)
 
 
 def _tilted_frames(n: int, rng: np.random.Generator) -> np.ndarray:

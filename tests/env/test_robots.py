@@ -66,6 +66,20 @@ def test_floating_gripper_lifts_simple_shapes(sim: Sim, gripper: FloatingGripper
     assert 0 < outcome.physics_steps <= max_grasp_steps()
 
 
+def test_a_light_ball_held_above_its_equator_is_not_squeezed_out(sim: Sim, gripper: FloatingGripper) -> None:
+    # where the proposer puts a ball's grasp (pads 16 mm below its top): a squeeze that keeps growing
+    # through the lift rolls the ball out between the pads before the lift ends
+    shape = p.createCollisionShape(p.GEOM_SPHERE, radius=0.029, physicsClientId=sim.client)
+    body = p.createMultiBody(0.04, shape, -1, (0.5, 0.0, 0.03), physicsClientId=sim.client)
+    p.changeDynamics(body, -1, lateralFriction=0.9, physicsClientId=sim.client)
+    for _ in range(30):
+        p.stepSimulation(physicsClientId=sim.client)
+    start = _position(sim, body)
+    outcome = gripper.execute_grasp(start + np.array([0.0, 0.0, 0.013]), TOP_DOWN, 0.06, [body])
+    assert outcome.grasped_body == body, outcome
+    assert _position(sim, body)[2] > start[2] + 0.08
+
+
 def test_the_lift_carries_a_heavy_object_and_reports_what_the_pads_held(
     sim: Sim, gripper: FloatingGripper
 ) -> None:

@@ -5,8 +5,11 @@ oriented outwards -> sample contact points spread over space -> for each, the ne
 object whose normal lies in the friction cone -> frames whose approach is as close to straight down as the
 closing axis allows (then tilted alternatives, scored lower: the paper's angle-to-gravity preference) ->
 reject frames where the gripper's hulls hit the cloud (at the grasp and along the approach) or the table
--> score -> non-maximum suppression and a round-robin over connected clusters so every visible object is
-represented before any gets a second helping.
+-> score -> non-maximum suppression and a round-robin over objects so every visible object is
+represented before any gets a second helping. Objects are the cloud's segments when it carries them
+(``PointCloud.object_ids``), else its connected clusters; with segments, an object that is still without a
+grasp after the two sampling rounds gets a third round of contacts sampled on it alone (in a pile, most
+contacts on a packed object collide, so a scene-wide sample often misses every free one).
 
 Size: the pipeline's stages sit next to the numpy reference versions of the loops that
 :mod:`vlgrasp_env.grasping.kernels` compiles, so each stage and its reference are read together.
@@ -57,6 +60,10 @@ EXTRA_AXIS_TURNS_DEG = (0.0, 60.0, -60.0)
 #: and tries these closing directions (footprint's narrow axis turned by, degrees) at each.
 GUARANTEE_RADIUS = 0.025
 GUARANTEE_AXIS_TURNS_DEG = (0.0, 45.0, 90.0, -45.0)
+#: The third round (clouds with segments): contacts sampled on each object still without a grasp, and the
+#: fewest downsampled points an object needs to get them (a sliver at the image edge is not worth it).
+COVERAGE_SAMPLES = 32
+COVERAGE_MIN_POINTS = 8
 #: Retries (shallower, tilted) are only spent on contacts in cells of this size (m) without a grasp yet.
 RETRY_REGION = 0.02
 #: Voxel size (m) of the cloud the collision check uses: fingers and palm are at least 14 mm thick (with the
@@ -130,9 +137,12 @@ class AntipodalGraspProposer:
         if cloud.normals is None:
             normals = orient_outwards(points, normals, clean.viewpoints)
         tree = cKDTree(points)
+        segments = None
+        if clean.object_ids is not None:
+            segments = np.asarray(clean.object_ids)[cKDTree(clean.points).query(points)[1]]
         table_z = workspace.z[0]
         coarse = _voxel_centres(points, COLLISION_VOXEL) if COLLISION_VOXEL > self.voxel_size else points
-        cands = self._candidates(points, normals, tree, rng, table_z, coarse)
+        cands = self._candidates(points, normals, tree, rng, table_z, coarse, segments)
         if not cands:
             return GraspSet()
         pos = np.array([c[0] for c in cands])
@@ -143,7 +153,7 @@ class AntipodalGraspProposer:
         pos, rot, width, score = pos[inside], rot[inside], width[inside], score[inside]
         if len(pos) == 0:
             return GraspSet()
-        order = self._diverse_order(pos, rot, score, points, tree)
+        order = self._diverse_order(pos, rot, score, points, tree, segments)
         order = order[: self.max_grasps]
         quats = Rotation.from_matrix(rot[order]).as_quat()  # (x, y, z, w)
         return GraspSet(pos[order], quats, width[order], score[order])
@@ -210,23 +220,36 @@ class AntipodalGraspProposer:
         rng: np.random.Generator,
         table_z: float,
         coarse: NDArray[np.float64],
+        segments: NDArray[np.int64] | None = None,
     ) -> list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]]:
         order = self._sample_order(points, rng)
         out = self._evaluate(points, normals, tree, order[: self.num_samples], table_z, coarse)
-        if self.extra_samples <= 0:
+        sampled = np.zeros(len(points), dtype=bool)
+        sampled[order[: self.num_samples]] = True
+        if self.extra_samples > 0:
+            # second round on what is still bare: contacts sampled only where no grasp centre lies within
+            # GUARANTEE_RADIUS (seen from above), with more closing directions per contact
+            bare = ~sampled
+            if out:
+                dist, _ = cKDTree(np.array([c[0][:2] for c in out])).query(
+                    points[:, :2], distance_upper_bound=GUARANTEE_RADIUS
+                )
+                bare &= ~np.isfinite(dist)
+            extra = order[bare[order]][: self.extra_samples]
+            sampled[extra] = True
+            if extra.size:
+                out += self._evaluate(points, normals, tree, extra, table_z, coarse, GUARANTEE_AXIS_TURNS_DEG)
+        if segments is None:
             return out
-        # second round on what is still bare: contacts sampled only where no grasp centre lies within
-        # GUARANTEE_RADIUS (seen from above), with more closing directions per contact
-        bare = np.ones(len(points), dtype=bool)
-        if out:
-            dist, _ = cKDTree(np.array([c[0][:2] for c in out])).query(
-                points[:, :2], distance_upper_bound=GUARANTEE_RADIUS
-            )
-            bare = ~np.isfinite(dist)
-        bare[order[: self.num_samples]] = False
-        extra = order[bare[order]][: self.extra_samples]
-        if extra.size:
-            out += self._evaluate(points, normals, tree, extra, table_z, coarse, GUARANTEE_AXIS_TURNS_DEG)
+        # third round: objects still without a grasp get contacts of their own
+        owned = segments[tree.query(np.array([c[0] for c in out]))[1]] if out else np.zeros(0, np.int64)
+        ids, counts = np.unique(segments, return_counts=True)
+        bare_ids = ids[(counts >= COVERAGE_MIN_POINTS) & ~np.isin(ids, owned)]
+        fresh = order[~sampled[order]]
+        picks = [fresh[segments[fresh] == i][:COVERAGE_SAMPLES] for i in bare_ids]
+        if picks:
+            more = np.concatenate(picks)
+            out += self._evaluate(points, normals, tree, more, table_z, coarse, GUARANTEE_AXIS_TURNS_DEG)
         return out
 
     def _evaluate(
@@ -471,8 +494,10 @@ class AntipodalGraspProposer:
         score: NDArray[np.float64],
         points: NDArray[np.float64],
         tree: cKDTree,
+        segments: NDArray[np.int64] | None = None,
     ) -> NDArray[np.intp]:
-        """Best first after suppressing near-duplicates, interleaving the clusters of the cloud."""
+        """Best first after suppressing near-duplicates, interleaving the objects (segments, else the
+        connected clusters of the cloud)."""
         by_score = np.argsort(-score, kind="stable")
         p, x = pos[by_score], rot[by_score][:, :, 0]
         close = np.linalg.norm(p[:, None] - p[None], axis=2) < self.suppression_radius
@@ -484,7 +509,7 @@ class AntipodalGraspProposer:
                 kept.append(int(by_score[n]))
                 suppressed |= close[n]
         kept_arr = np.array(kept, dtype=np.intp)
-        cluster = _clusters(points, tree, 2.0 * self.voxel_size)
+        cluster = _clusters(points, tree, 2.0 * self.voxel_size) if segments is None else segments
         _, nearest = tree.query(pos[kept_arr])
         labels = cluster[nearest]
         rank = np.zeros(len(kept_arr), dtype=np.int64)

@@ -29,8 +29,9 @@ from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 class PointCloud:
     """A scene point cloud in the world frame.
 
-    ``object_ids`` (optional) carries the segmentation id each point came from; proposers must not need it
-    (a real sensor has no segmentation), but the benchmarks use it to check coverage.
+    ``object_ids`` (optional) carries the segmentation id each point came from. Proposers must work without
+    it (a bare depth sensor has none); the antipodal proposer uses it, where present, to give every object
+    samples and a place in the ranking, and the benchmarks use it to check coverage.
     """
 
     points: NDArray[np.float64]

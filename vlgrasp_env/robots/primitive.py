@@ -44,6 +44,13 @@ LIFT_HEIGHT = 0.16
 #: oracle's attempts in random stage-II piles lifted nothing; at 2 m/s^2, 13% (benchmarks.clutter_grasps).
 LIFT_SPEED = 0.3
 LIFT_ACCEL = 2.0
+#: Grip force (N, on the weaker pad) held during the lift: below it the driver keeps closing at the hold
+#: speed, above it the driver holds its angle. An unbounded squeeze (the driver closing until the lift
+#: ends) rolls round objects out between the pads; with the bound the top-10 grasps of single objects lift
+#: 89% instead of 80%, and the racquetball (27%) and the pear (40%) leave the ten weakest objects
+#: (benchmarks.grasp_quality). Holding the angle from the start of the lift instead lets the grip go slack
+#: in a pile, where the object drags against its neighbours.
+GRIP_FORCE = 20.0
 #: Step bounds of the phases that end on a condition rather than a schedule.
 MAX_CLOSE_STEPS = 60
 HOLD_STEPS = 4
@@ -195,15 +202,23 @@ class GripperPrimitive(ABC):
         held_pos = self._base_position()
         for s in trapezoid_profile(LIFT_HEIGHT, LIFT_SPEED, LIFT_ACCEL, TIME_STEP):
             self._command(held_pos + np.array([0.0, 0.0, s]), quat)
+            self._regulate_grip()
             self._step()
             steps += 1
         for _ in range(SETTLE_STEPS):
+            self._regulate_grip()
             self._step()
             steps += 1
         self._phase("lifted")
         held = self._held_body(object_bodies, start_z)
         reason = "grasped" if held is not None else "empty"
         return GraspOutcome(held, steps, reason, blocked, touching_after_close)
+
+    def _regulate_grip(self) -> None:
+        """Squeeze while the weaker pad presses less than GRIP_FORCE, else hold the driver where it is."""
+        g = self.gripper
+        force = min(g.pad_contact_force(link) for link in g.pad_links)
+        g.drive(g.driver_angle() if force > GRIP_FORCE else DRIVER_CLOSED, HOLD_VELOCITY)
 
     def _phase(self, name: str) -> None:
         if self.on_phase is not None:
