@@ -508,6 +508,13 @@ def training_record(row: Row, used: str | None, train_dir: Path, seed: int = 0) 
     )
 
 
+def trained_on_this_env(training: dict[str, Any] | None) -> bool | None:
+    """Whether the policy learnt on the env as it is now (its training record's env fingerprint); None
+    when the record does not say (runs made before records carried it)."""
+    recorded = (training or {}).get("env_fingerprint")
+    return None if recorded is None else recorded == env_fingerprint()
+
+
 def record_path(policy: Path) -> Path:
     """The training record kept beside a policy file (``ours.pt`` -> ``ours.json``): the run summary that
     ``--train`` copies there, or a shipped agent's record (``vlg_default.json``) beside its file."""
@@ -524,7 +531,7 @@ def _from_ship_record(info: dict[str, Any]) -> dict[str, Any]:
     return {"run": info.get("source_run"), **{k: training.get(k) for k in TRAINING_KEYS}}
 
 
-TRAINING_KEYS = ("wall_s", "episodes", "load_average_start", "load_average_end")
+TRAINING_KEYS = ("wall_s", "episodes", "load_average_start", "load_average_end", "env_fingerprint")
 
 
 def row_encoder(row: Row, runs_dir: Path) -> Path:
@@ -824,7 +831,9 @@ def render_markdown(result: dict[str, Any]) -> str:
         wall = f"{row['wall_s'] / 60:.1f}" if fresh else "cached"
         trained = (row.get("training") or {}).get("wall_s")
         trained_min = "-" if trained is None else f"{trained / 60:.1f}"
-        mark = " †" if row.get("carried") else ""
+        mark = (" †" if row.get("carried") else "") + (
+            " ‡" if row.get("trained_on_this_env", True) is not True else ""
+        )
         lines.append(f"| {row['name']}{mark} | " + " | ".join(cells) + f" | {wall} | {trained_min} |")
     if any(row.get("carried") for row in result["rows"].values()):
         lines += [
@@ -832,6 +841,13 @@ def render_markdown(result: dict[str, Any]) -> str:
             "† carried over from an earlier run of this runner on the same env (fingerprint), encoder,",
             "acting mode and run count: its policy file was not on the machine that wrote this table, or the",
             "row was not asked for and its policy is unchanged. The JSON names each carried row's policy.",
+        ]
+    if any(row.get("trained_on_this_env", True) is not True for row in result["rows"].values()):
+        lines += [
+            "",
+            "‡ the policy was trained on an earlier version of the env (the env fingerprint of its training",
+            "record differs, or predates the record keeping it) and evaluated on this one; `--train --rows",
+            "KEY` retrains it here.",
         ]
     novel = result.get("novel_templates")
     if novel:
@@ -1061,6 +1077,8 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
             earlier_row = previous.get("rows", {}).get(key, {})
             if entry["training"] is None and same_policy(earlier_row.get("policy_id"), identity):
                 entry["training"] = earlier_row.get("training")  # the run that made this very file
+            if row.recipe is not None or is_shipped(row, used):
+                entry["trained_on_this_env"] = trained_on_this_env(entry["training"])
             entry.update(evaluate_row(row, spec, args.runs, executor, args.cache, identity=identity))
             entry = keep_measured_wall(entry, previous.get("rows", {}).get(key))
             if args.seeds > 1 and row.recipe is not None:

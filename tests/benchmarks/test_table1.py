@@ -424,3 +424,23 @@ def test_fig4_is_kept_rather_than_redrawn_with_fewer_curves(
     fresh = table1.fig4(rows, {"figure": "docs/table1_curves.png", "rows": ["Ours"]})
     assert fresh is not None and fresh["rows"] == ["Ours"] and fresh["without_log"] == ["Raw Image"]
     assert drawn
+
+
+def test_a_policy_trained_on_another_env_version_is_marked() -> None:
+    from benchmarks.table1 import trained_on_this_env
+    from vlgrasp_env.fingerprint import env_fingerprint
+
+    assert trained_on_this_env({"env_fingerprint": env_fingerprint()}) is True
+    assert trained_on_this_env({"env_fingerprint": "0" * 64}) is False
+    assert trained_on_this_env({"wall_s": 60.0}) is None and trained_on_this_env(None) is None
+    measured = {"splits": {"seen": split(0.5, 3.0), "unseen": split(0.4, 3.0)}, "wall_s": 60.0, "episodes": 5}
+    rows = {
+        "film": {"name": "Ours, FiLM", **measured, "trained_on_this_env": None},
+        "ours": {"name": "Ours", **measured, "trained_on_this_env": True},
+        "clip-grounding": {"name": "CLIP Grounding", **measured},
+    }
+    text = render_markdown({"runs": 15, "workers": 2, "rows": rows})
+    assert "| Ours, FiLM ‡ |" in text and "| Ours |" in text and "| CLIP Grounding |" in text
+    assert "trained on an earlier version of the env" in text
+    clean = render_markdown({"runs": 15, "workers": 2, "rows": {"ours": rows["ours"]}})
+    assert "‡" not in clean

@@ -143,6 +143,7 @@ def ship(run: Path, evaluation: Path | None) -> dict[str, Any]:
             "load_average_end": summary.get("load_average_end"),
             "cpu_count": summary.get("cpu_count"),
             "torch_threads": summary.get("torch_threads"),
+            "env_fingerprint": summary.get("env_fingerprint"),
             "machine": platform.machine(),
             "python": platform.python_version(),
         },

@@ -51,6 +51,7 @@ from vlgrasp_agents.training.trainer import (
     validation_seeds,
 )
 from vlgrasp_env.atomic import write_json_atomic
+from vlgrasp_env.fingerprint import env_fingerprint
 from vlgrasp_env.wrappers import pad_observation
 
 
@@ -257,6 +258,7 @@ def clone(
             "load_average_end": _load_average(),
             "cpu_count": os.cpu_count(),
             "encoder_sha256": metadata["encoder_sha256"],
+            "env_fingerprint": env_fingerprint(),
         },
     )
     return run

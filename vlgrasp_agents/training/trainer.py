@@ -68,6 +68,7 @@ from vlgrasp_agents.training.checkpoint import (
 )
 from vlgrasp_agents.training.config import FIELDS_ADDED_LATER, METHODS, TrainConfig, load_config
 from vlgrasp_env.atomic import atomic_path, write_json_atomic
+from vlgrasp_env.fingerprint import env_fingerprint
 from vlgrasp_env.wrappers import FixedSizeObservation
 
 #: Validation scenes are seeded from here; training episodes use seed * EPISODE_STRIDE + episode.
@@ -674,6 +675,8 @@ class Trainer:
             "torch_threads": th.get_num_threads(),
             # the policy is only valid beside the encoder it was trained with
             "encoder_sha256": None if self._encoder_given else training_encoder_sha256(self.config),
+            # ... and it learnt the grasps and physics of this env version
+            "env_fingerprint": env_fingerprint(),
         }
         write_json_atomic(self.run_dir / "summary.json", summary)
         if self._validation_env is not None:
