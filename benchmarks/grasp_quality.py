@@ -61,6 +61,8 @@ class Tally:
     proposal_cpu_ms: list[float] = field(default_factory=list)
     no_candidates: list[str] = field(default_factory=list)
     per_object: dict[str, list[bool]] = field(default_factory=dict)
+    #: per object, the lift rate of the top TOP_K of each pose
+    per_object_top10: dict[str, list[float]] = field(default_factory=dict)
     missed: list[str] = field(default_factory=list)
     clutter_by_score: list[tuple[float, bool]] = field(default_factory=list)
     identical_to_numpy: list[bool] = field(default_factory=list)
@@ -118,6 +120,7 @@ def run_singles(bench: Bench, names: Sequence[str], poses: int, tally: Tally, pr
             tally.top10.append(0.0)
             tally.no_candidates.append(name)
             tally.per_object.setdefault(name, []).append(False)
+            tally.per_object_top10.setdefault(name, []).append(0.0)
             continue
         state = bench.sim.save()
         hits = [bench.attempt(grasps, k, state) == obj.body for k in range(min(TOP_K, len(grasps)))]
@@ -126,6 +129,17 @@ def run_singles(bench: Bench, names: Sequence[str], poses: int, tally: Tally, pr
         tally.top1.append(hits[0])
         tally.top10.append(float(np.mean(hits + [False] * (TOP_K - len(hits)))))
         tally.per_object.setdefault(name, []).append(hits[0])
+        tally.per_object_top10.setdefault(name, []).append(tally.top10[-1])
+
+
+#: How many of the objects whose top-10 grasps lift least the results list.
+WEAKEST = 10
+
+
+def weakest_objects(rates: dict[str, list[float]]) -> dict[str, float]:
+    """The WEAKEST objects by mean top-10 lift rate over their poses, lowest first (ties by name)."""
+    means = sorted((float(np.mean(r)), name) for name, r in rates.items() if r)
+    return {name: round(mean, 3) for mean, name in means[:WEAKEST]}
 
 
 SCORE_BUCKETS = (0.0, 0.3, 0.5, 0.7, 0.9, 1.0001)
@@ -417,6 +431,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "no_candidate_objects": sorted(set(tally.no_candidates)),
         "clutter_missed_objects": dict(sorted(Counter(tally.missed).items())),
         "failed_top1_objects": sorted(n for n, hits in tally.per_object.items() if not all(hits)),
+        "weakest_top10_objects": weakest_objects(tally.per_object_top10),
         "max_grasps": bench.proposer.max_grasps,
         "extra_samples": bench.proposer.extra_samples,
         "targets": TARGETS,

@@ -41,7 +41,8 @@ ARRIVED_LAG = 0.002
 LIFT_HEIGHT = 0.16
 #: The lift's top speed (m/s) and acceleration (m/s^2), about what a UR5e's tool does. The pads must hold
 #: m (g + a): at 50 m/s^2 (the first profile) held objects slipped out, and 54% of the
-#: oracle's attempts in random stage-II piles lifted nothing; at 2 m/s^2, 13% (benchmarks.clutter_grasps).
+#: oracle's attempts in random stage-II piles lifted nothing; at 2 m/s^2, 13% (benchmarks.clutter_grasps
+#: at commit 6c55895, before the grip force below and the proposer's third round).
 LIFT_SPEED = 0.3
 LIFT_ACCEL = 2.0
 #: Grip force (N, on the weaker pad) held during the lift: below it the driver keeps closing at the hold
