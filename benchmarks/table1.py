@@ -717,17 +717,23 @@ def write_curves(runs: Sequence[tuple[str, Path]], out: Path = CURVES) -> Path |
 
 def fig4(rows: dict[str, Any], earlier: dict[str, Any] | None) -> dict[str, Any] | None:
     """Draw Fig. 4 from the curve rows' logs and describe it; or keep the figure an earlier run drew (and
-    its description) when it shows rows whose logs are not here, rather than draw fewer curves."""
+    its description) when it shows rows whose logs are not here, rather than draw fewer curves, but only
+    while every curve it drew is still its row's policy (a retrained row's old curve is never kept)."""
     runs = curve_runs(rows)
     drawn = [name for name, _ in runs]
-    if earlier and not set(earlier.get("rows", [])) <= set(drawn):
+    policies = {row["name"]: row.get("policy_id") for row in rows.values() if row.get("name") in drawn}
+    same = earlier is not None and all(
+        same_policy((earlier.get("policies") or {}).get(name), policy) for name, policy in policies.items()
+    )
+    if earlier and same and not set(earlier.get("rows", [])) <= set(drawn):
         return earlier  # the committed figure is still the one it describes
     curves = write_curves(runs)
     if curves is None:
-        return earlier
+        return earlier if same else None
     return {
         "figure": str(curves.relative_to(ROOT)),
         "rows": drawn,
+        "policies": policies,
         "without_log": [
             rows[k]["name"]
             for k in CURVE_ROWS
@@ -1077,7 +1083,7 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
             earlier_row = previous.get("rows", {}).get(key, {})
             if entry["training"] is None and same_policy(earlier_row.get("policy_id"), identity):
                 entry["training"] = earlier_row.get("training")  # the run that made this very file
-            if row.recipe is not None or is_shipped(row, used):
+            if entry["training"] is not None or row.recipe is not None or is_shipped(row, used):
                 entry["trained_on_this_env"] = trained_on_this_env(entry["training"])
             entry.update(evaluate_row(row, spec, args.runs, executor, args.cache, identity=identity))
             entry = keep_measured_wall(entry, previous.get("rows", {}).get(key))

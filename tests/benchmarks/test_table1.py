@@ -418,12 +418,22 @@ def test_fig4_is_kept_rather_than_redrawn_with_fewer_curves(
     drawn: list[Any] = []
     monkeypatch.setattr(table1, "curve_runs", lambda rows: [("Ours", tmp_path)])
     monkeypatch.setattr(table1, "write_curves", lambda runs: drawn.append(runs) or table1.CURVES)
-    rows = {"ours": {"name": "Ours", "splits": {}}, "raw-image": {"name": "Raw Image", "splits": {}}}
-    earlier = {"figure": "docs/table1_curves.png", "rows": ["Ours", "Raw Image"]}
+    rows = {
+        "ours": {"name": "Ours", "splits": {}, "policy_id": "policy-a"},
+        "raw-image": {"name": "Raw Image", "splits": {}, "policy_id": "policy-b"},
+    }
+    earlier = {
+        "figure": "docs/table1_curves.png",
+        "rows": ["Ours", "Raw Image"],
+        "policies": {"Ours": "policy-a", "Raw Image": "policy-b"},
+    }
     assert table1.fig4(rows, earlier) == earlier and not drawn  # Raw Image's log is not here
-    fresh = table1.fig4(rows, {"figure": "docs/table1_curves.png", "rows": ["Ours"]})
+    fresh = table1.fig4(rows, {**earlier, "rows": ["Ours"]})
     assert fresh is not None and fresh["rows"] == ["Ours"] and fresh["without_log"] == ["Raw Image"]
-    assert drawn
+    assert fresh["policies"] == {"Ours": "policy-a"} and len(drawn) == 1
+    retrained = {**rows, "ours": {**rows["ours"], "policy_id": "policy-c"}}
+    redrawn = table1.fig4(retrained, earlier)  # Ours was retrained: its old curve is not kept
+    assert redrawn is not None and redrawn["rows"] == ["Ours"] and len(drawn) == 2
 
 
 def test_a_policy_trained_on_another_env_version_is_marked() -> None:
