@@ -52,6 +52,23 @@ def ms(value: Any) -> str:
 # (measure, results file, dotted key, formatter, bar as written in the issue)
 Row = tuple[str, str, str, Callable[[Any], str], str]
 
+
+def held_out_rows(results: str, label: str, name: str) -> list[Row]:
+    """A vlg policy's rows in a ``benchmarks.random_scenes`` file: greedy passing over failed grasps
+    (success, motions), then greedy."""
+    return [
+        (
+            f"{name}, greedy passing over failed grasps",
+            results,
+            f"{label}[greedy-avoid].success_rate",
+            pct,
+            "",
+        ),
+        (f"{name}, motions", results, f"{label}[greedy-avoid].motion_number", num(".2f"), ""),
+        (f"{name}, greedy", results, f"{label}[greedy].success_rate", pct, ""),
+    ]
+
+
 SECTIONS: dict[str, tuple[str, list[Row]]] = {
     "Environment speed": (
         "python -m benchmarks.env_speed --json",
@@ -231,7 +248,7 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ),
         ],
     ),
-    "Policies on 30 held-out random stage-II scenes (seen objects; the shipped method and acting chosen)": (
+    "Policies on 30 held-out random stage-II scenes, before the grasp changes (the shipped method chosen)": (
         "python -m benchmarks.random_scenes --json --scenes 30 --policies clip-grounding random "
         "--vlg-modes greedy greedy-avoid --checkpoint vlg=runs/ship-v4/best_policy.pt "
         "--vlg-file ship-v3=runs/table1-train/policies/ours.pt",
@@ -239,40 +256,25 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ("CLIP Grounding success", "random_scenes", "clip-grounding.success_rate", pct, ""),
             ("CLIP Grounding motions", "random_scenes", "clip-grounding.motion_number", num(".2f"), ""),
             ("random valid grasp success", "random_scenes", "random.success_rate", pct, ""),
-            (
-                "shipped agent (vlg-prior), greedy passing over failed grasps",
-                "random_scenes",
-                "vlg[greedy-avoid].success_rate",
-                pct,
-                "",
-            ),
-            (
-                "shipped agent, motions",
-                "random_scenes",
-                "vlg[greedy-avoid].motion_number",
-                num(".2f"),
-                "",
-            ),
-            ("shipped agent, greedy", "random_scenes", "vlg[greedy].success_rate", pct, ""),
-            (
-                "Ours (vlg, the earlier shipped agent), greedy passing over failed grasps",
-                "random_scenes",
-                "ship-v3[greedy-avoid].success_rate",
-                pct,
-                "",
-            ),
-            ("Ours (vlg), greedy", "random_scenes", "ship-v3[greedy].success_rate", pct, ""),
-            (
-                "Ours (vlg), motions",
-                "random_scenes",
-                "ship-v3[greedy-avoid].motion_number",
-                num(".2f"),
-                "",
+            *held_out_rows("random_scenes", "vlg", "vlg-prior (ship-v4)"),
+            *held_out_rows("random_scenes", "ship-v3", "Ours (vlg, shipped before ship-v4)"),
+        ],
+    ),
+    "The shipped agent retrained after the grasp changes, on 30 held-out random stage-II scenes": (
+        "python -m benchmarks.random_scenes --json --scenes 30 --policies clip-grounding random "
+        "--vlg-modes greedy greedy-avoid --checkpoint vlg=runs/ship-v5/best_policy.pt "
+        "--vlg-file ship-v4=runs/ship-v4/best_policy.pt --out random_scenes_reship",
+        [
+            ("CLIP Grounding success", "random_scenes_reship", "clip-grounding.success_rate", pct, ""),
+            ("random valid grasp success", "random_scenes_reship", "random.success_rate", pct, ""),
+            *held_out_rows("random_scenes_reship", "vlg", "vlg-prior trained on this env (ship-v5)"),
+            *held_out_rows(
+                "random_scenes_reship", "ship-v4", "vlg-prior trained before the grasp changes (ship-v4)"
             ),
         ],
     ),
     "Training speed (2 CPU cores, 1 torch thread)": (
-        "python -m benchmarks.train_speed --json --runs runs/ship-v4",
+        "python -m benchmarks.train_speed --json --runs runs/ship-v5",
         [
             ("median env step, stage II (s)", "train_speed", "env.stage2.step_s", num(".2f"), ""),
             ("median reset, stage II (s)", "train_speed", "env.stage2.reset_s", num(".2f"), ""),
