@@ -17,7 +17,9 @@ cloud point nearest the grasp centre):
 - ``lifted the wrong object``: a grasp on a target lifted another object.
 
 Observations are counted too: a target hidden from the top camera, a visible target without any proposed
-grasp on it, and a visible target whose box owns none of the grasps (the box-grasp map a policy sees).
+grasp on it, and a visible target whose box owns none of the grasps (the box-grasp map a policy sees),
+with the cause (``NO_GRASP_CAUSES``: the proposer's ``diagnose`` tries every contact on the target and names
+the stage at which all of them fail).
 The random scenes (stage II, seeds from ``SCENE_SEED_BASE``, disjoint from training and validation) are
 where the grasping is developed; the test arrangements only measure it. ``--figure`` draws a few failures
 of each class (top-down view, the grasp's closing line and centre).
@@ -58,6 +60,17 @@ FAILURE_CLASSES = (
     "lifted the wrong object",
 )
 FIGURE_PER_CLASS = 3
+#: Why a visible target's box owns no grasp, latest stage first (an observation with several visible
+#: targets counts under the latest stage any of them reached): ``AntipodalGraspProposer.diagnose``'s
+#: answers, and the proposer's grasps on the target that the box-grasp map gave to no box.
+NO_GRASP_CAUSES = (
+    "box owns none of its grasps",
+    "missed by sampling",
+    "every fit on it collides",
+    "no antipodal fit on it",
+    "too few points",
+    "not in the cloud",
+)
 
 
 def classify(attempt: dict[str, Any]) -> str | None:
@@ -96,6 +109,7 @@ class DiagnosedOracle(ScriptedPolicy):
         owner = int(env.grasp_owners()[action])
         bodies = env.box_bodies.tolist()
         self._extra = {"owner": owner, "on_target": owner in env.target_bodies}
+        self._extra["no_grasp_cause"] = no_grasp_cause(env, observation)
         if self.keep_pictures:
             g = env.grasp_set
             self._extra["picture"] = (
@@ -117,6 +131,21 @@ class DiagnosedOracle(ScriptedPolicy):
             blocked=report.blocked,
             touching_after_close=[list(pair) for pair in report.touching_after_close],
         )
+
+
+def no_grasp_cause(env: VLGraspClutterEnv, observation: dict[str, Any]) -> str | None:
+    """Why no visible target's box owns a grasp (None: one does, or no target is visible)."""
+    bodies = env.box_bodies.tolist()
+    rows = [i for i, b in enumerate(bodies) if b in env.target_bodies]
+    if not rows or np.asarray(observation["box_grasp_map"])[rows].any():
+        return None
+    if np.isin(env.grasp_owners(), [bodies[i] for i in rows]).any():
+        return NO_GRASP_CAUSES[0]
+    diagnose = getattr(env.proposer, "diagnose", None)
+    if diagnose is None:
+        return None
+    causes = [diagnose(env.point_cloud, bodies[i], env.workspace) for i in rows]
+    return min(causes, key=NO_GRASP_CAUSES.index)
 
 
 def run(env: VLGraspClutterEnv, seed: int, options: dict[str, Any], pictures: bool) -> dict[str, Any]:
@@ -157,6 +186,9 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "target_hidden": sum(not a["target_visible"] for a in attempts),
         "visible_target_without_grasp": sum(a["grasps_on_target"] == 0 for a in visible),
         "visible_target_box_without_grasp": sum(a["grasps_assigned_to_target"] == 0 for a in visible),
+        "visible_target_box_without_grasp_causes": {
+            name: sum(a.get("no_grasp_cause") == name for a in visible) for name in NO_GRASP_CAUSES
+        },
         "visible_target_box_with_grasp_rate": (
             sum(a["grasps_assigned_to_target"] > 0 for a in visible) / len(visible) if visible else None
         ),

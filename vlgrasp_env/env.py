@@ -45,7 +45,7 @@ from numpy.typing import NDArray
 
 from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping.assignment import grasp_owners
-from vlgrasp_env.grasping.base import GraspProposer, GraspSet
+from vlgrasp_env.grasping.base import GraspProposer, GraspSet, PointCloud
 from vlgrasp_env.perception import CROP_SOURCES, Detections, box_grasp_map, detect
 from vlgrasp_env.robots.base import GraspOutcome
 from vlgrasp_env.scene import ObjectLoadError, Pose, Scene, SceneObject
@@ -606,6 +606,12 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     def target_bodies(self) -> set[int]:
         self._require_open("target_bodies")
         return set(self._episode.target_bodies) if self._episode is not None else set()
+
+    @property
+    def point_cloud(self) -> PointCloud:
+        """The fused, segmented cloud of the last observation: what the grasp proposer was given."""
+        self._require_open("point_cloud")
+        return self._cloud
 
     def grasp_owners(self) -> NDArray[np.int64]:
         """Body each grasp lies on (-1: none within 2 cm of its centre), the rule of the box-grasp map."""

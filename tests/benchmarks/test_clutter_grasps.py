@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 import pytest
 
-from benchmarks.clutter_grasps import FAILURE_CLASSES, classify, summarise
+from benchmarks.clutter_grasps import FAILURE_CLASSES, NO_GRASP_CAUSES, classify, no_grasp_cause, summarise
 
 
 def attempt(**fields: Any) -> dict[str, Any]:
@@ -58,3 +59,44 @@ def test_summary_counts_failures_lift_rate_and_target_coverage() -> None:
     assert summary["target_lift_rate"] == pytest.approx(1 / 2)
     assert summary["failures"]["slip during lift"] == 1 and sum(summary["failures"].values()) == 1
     assert summary["visible_target_box_with_grasp_rate"] == pytest.approx(2 / 3)
+
+
+class _Proposer:
+    def __init__(self, causes: dict[int, str]) -> None:
+        self.causes = causes
+
+    def diagnose(self, cloud: object, body: int, workspace: object) -> str:
+        return self.causes[body]
+
+
+class _Env:
+    """What ``no_grasp_cause`` reads of the env: boxes, targets, owners and the proposer."""
+
+    def __init__(
+        self, boxes: list[int], targets: set[int], owners: list[int], causes: dict[int, str]
+    ) -> None:
+        self.box_bodies = np.array(boxes)
+        self.target_bodies = targets
+        self._owners = np.array(owners)
+        self.proposer = _Proposer(causes)
+        self.point_cloud = None
+        self.workspace = None
+
+    def grasp_owners(self) -> np.ndarray:
+        return self._owners
+
+
+def test_a_visible_target_without_a_grasp_gets_the_latest_stage_any_target_reached() -> None:
+    causes = {5: "every fit on it collides", 6: "missed by sampling", 7: "too few points"}
+    grasp_map = np.array([[1, 0], [0, 0], [0, 0]], dtype=np.int8)  # box 4 owns grasp 0
+    observation = {"box_grasp_map": grasp_map}
+    env = _Env([4, 5, 6], {5, 6}, [4, 8], causes)
+    assert no_grasp_cause(env, observation) == "missed by sampling"  # type: ignore[arg-type]
+    env = _Env([4, 5, 7], {5, 7}, [4, 8], causes)
+    assert no_grasp_cause(env, observation) == "every fit on it collides"  # type: ignore[arg-type]
+    env = _Env([4, 5, 6], {5}, [4, 5], causes)  # a grasp lies on the target, but its box owns none
+    assert no_grasp_cause(env, observation) == NO_GRASP_CAUSES[0]  # type: ignore[arg-type]
+    env = _Env([4, 5, 6], {4}, [4, 8], causes)  # the target's box owns a grasp
+    assert no_grasp_cause(env, observation) is None  # type: ignore[arg-type]
+    env = _Env([4, 5, 6], {9}, [4, 8], causes)  # no target visible
+    assert no_grasp_cause(env, observation) is None  # type: ignore[arg-type]

@@ -366,3 +366,17 @@ def test_the_compiled_proposer_gives_the_numpy_reference_candidates(world: World
     np.testing.assert_array_equal(compiled.quaternions, reference.quaternions)
     np.testing.assert_array_equal(compiled.widths, reference.widths)
     np.testing.assert_array_equal(compiled.scores, reference.scores)
+
+
+def test_diagnose_names_the_stage_at_which_an_object_has_no_grasp(world: World) -> None:
+    proposer = AntipodalGraspProposer(seed=0)
+    for body in world.bodies:  # every object here has grasps: none is missing for a reason
+        assert proposer.diagnose(world.cloud, body) == "missed by sampling"
+    assert proposer.diagnose(world.cloud, 999) == "not in the cloud"
+    ids = np.asarray(world.cloud.object_ids)
+    sliver = np.flatnonzero(ids == world.bodies[0])[:3]
+    keep = np.r_[np.flatnonzero(ids != world.bodies[0]), sliver]
+    cut = PointCloud(world.cloud.points[keep], None, ids[keep], world.cloud.viewpoints)
+    assert proposer.diagnose(cut, world.bodies[0]) == "too few points"
+    with pytest.raises(ValueError, match="segmented"):
+        proposer.diagnose(_without_segments(world.cloud), world.bodies[0])

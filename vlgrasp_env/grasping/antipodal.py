@@ -40,6 +40,12 @@ from vlgrasp_env.grasping.gripper_geometry import (
 from vlgrasp_env.robots.primitive import OPEN_MARGIN, PREGRASP_DISTANCE
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
+#: What :meth:`AntipodalGraspProposer._prepare` hands the stages: downsampled points, normals, their tree,
+#: each point's segment (None for a bare cloud), the table height and the coarse collision cloud.
+_Prepared = tuple[
+    NDArray[np.float64], NDArray[np.float64], cKDTree, "NDArray[np.int64] | None", float, NDArray[np.float64]
+]
+
 #: Tries per candidate, in order, until one is collision-free: (tilt of the approach away from the most
 #: downward direction the closing axis allows, degrees; depth of the pad centres below the local top, m).
 #: A shallower grasp leaves the palm more room above a pile; a tilted one reaches past a neighbour.
@@ -130,18 +136,10 @@ class AntipodalGraspProposer:
     ) -> GraspSet:
         """At most ``max_grasps`` candidates, best first; empty (not an error) when nothing is graspable."""
         rng = np.random.default_rng(self.seed) if rng is None else rng
-        clean = clean_points(cloud, workspace, table_clearance=0.0005)
-        if len(clean) < 10 or self.max_grasps == 0:
+        prepared = self._prepare(cloud, workspace) if self.max_grasps > 0 else None
+        if prepared is None:
             return GraspSet()
-        points, normals = downsample_with_normals(clean, self.voxel_size, self.normal_radius)
-        if cloud.normals is None:
-            normals = orient_outwards(points, normals, clean.viewpoints)
-        tree = cKDTree(points)
-        segments = None
-        if clean.object_ids is not None:
-            segments = np.asarray(clean.object_ids)[cKDTree(clean.points).query(points)[1]]
-        table_z = workspace.z[0]
-        coarse = _voxel_centres(points, COLLISION_VOXEL) if COLLISION_VOXEL > self.voxel_size else points
+        points, normals, tree, segments, table_z, coarse = prepared
         cands = self._candidates(points, normals, tree, rng, table_z, coarse, segments)
         if not cands:
             return GraspSet()
@@ -157,6 +155,62 @@ class AntipodalGraspProposer:
         order = order[: self.max_grasps]
         quats = Rotation.from_matrix(rot[order]).as_quat()  # (x, y, z, w)
         return GraspSet(pos[order], quats, width[order], score[order])
+
+    def _prepare(self, cloud: PointCloud, workspace: Workspace) -> _Prepared | None:
+        """Downsampled points, outward normals, their tree, segments, table height and the collision
+        cloud; None when too little of the cloud is left to grasp."""
+        clean = clean_points(cloud, workspace, table_clearance=0.0005)
+        if len(clean) < 10:
+            return None
+        points, normals = downsample_with_normals(clean, self.voxel_size, self.normal_radius)
+        if cloud.normals is None:
+            normals = orient_outwards(points, normals, clean.viewpoints)
+        tree = cKDTree(points)
+        segments = None
+        if clean.object_ids is not None:
+            segments = np.asarray(clean.object_ids)[cKDTree(clean.points).query(points)[1]]
+        coarse = _voxel_centres(points, COLLISION_VOXEL) if COLLISION_VOXEL > self.voxel_size else points
+        return points, normals, tree, segments, workspace.z[0], coarse
+
+    def diagnose(self, cloud: PointCloud, object_id: int, workspace: Workspace = DEFAULT_WORKSPACE) -> str:
+        """Why an object of a segmented cloud may have no grasp: every contact on it is tried (not the
+        sampled few), and the first stage at which all of them fail is named.
+
+        One of ``"not in the cloud"``, ``"too few points"`` (fewer than ``COVERAGE_MIN_POINTS`` after
+        downsampling: the third round skips it), ``"no antipodal fit on it"`` (no frame the pads fit whose
+        centre lies on it: its contacts only pair up across a neighbour, as when one lies on top of it),
+        ``"every fit on it collides"``, or ``"missed by sampling"`` (a collision-free grasp of its own
+        exists that the sampled contacts did not find). Owners follow the env's rule
+        (:func:`~vlgrasp_env.grasping.assignment.grasp_owners`). For benchmarks; not used when proposing.
+        """
+        from vlgrasp_env.grasping.assignment import grasp_owners
+
+        if cloud.object_ids is None:
+            raise ValueError("diagnose needs a segmented cloud (PointCloud.object_ids)")
+        ids = np.asarray(cloud.object_ids)
+        prepared = self._prepare(cloud, workspace)
+        if prepared is None:
+            return "not in the cloud"
+        points, normals, tree, segments, table_z, coarse = prepared
+        assert segments is not None
+        on = np.flatnonzero(segments == object_id)
+        if on.size == 0:
+            return "not in the cloud"
+        if on.size < COVERAGE_MIN_POINTS:
+            return "too few points"
+        fitted: list[NDArray[np.float64]] = []
+        found = self._evaluate(points, normals, tree, on, table_z, coarse, GUARANTEE_AXIS_TURNS_DEG, fitted)
+
+        def on_it(centres: NDArray[np.float64]) -> bool:
+            centres = centres.reshape(-1, 3)
+            centres = centres[workspace.contains(centres)] if len(centres) else centres
+            return bool((grasp_owners(cloud.points, ids, centres) == object_id).any())
+
+        if not fitted or not on_it(np.concatenate(fitted)):
+            return "no antipodal fit on it"
+        if not found or not on_it(np.array([c[0] for c in found])):
+            return "every fit on it collides"
+        return "missed by sampling"
 
     # ------------------------------------------------------------------------------------------------
     def _sample_order(self, points: NDArray[np.float64], rng: np.random.Generator) -> NDArray[np.intp]:
@@ -261,9 +315,13 @@ class AntipodalGraspProposer:
         table_z: float,
         coarse: NDArray[np.float64],
         turns: tuple[float, ...] | None = None,
+        fitted: list[NDArray[np.float64]] | None = None,
         passes: tuple[tuple[float, float], ...] | None = None,
     ) -> list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]]:
-        """Collision-free grasps at the sampled contacts: every pass of PASSES, retries only where needed."""
+        """Collision-free grasps at the sampled contacts: every pass of PASSES, retries only where needed.
+
+        ``fitted``, when given, collects the centres of the frames whose pads fit (before collisions).
+        """
         coarse32 = coarse.astype(np.float32)
         contacts, axes = self._contact_axes(points, normals, tree, samples, turns)
         pts32, nrm32 = points.astype(np.float32), normals.astype(np.float32)
@@ -310,6 +368,8 @@ class AntipodalGraspProposer:
                     )
                 centre, width, quality, ok = self._fit(at, frames, local, lane_nrm, lane, table_z, below_top)
                 ok &= _first_of_duplicates(centre, frames[:, :, 0], quality, ok)
+                if fitted is not None:
+                    fitted.append(centre[ok])
                 free = np.zeros(len(chunk), dtype=bool)
                 if ok.any():
                     # collisions are checked on a coarser cloud: a finger cannot pass between its samples
