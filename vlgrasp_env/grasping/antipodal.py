@@ -68,7 +68,9 @@ GUARANTEE_RADIUS = 0.025
 GUARANTEE_AXIS_TURNS_DEG = (0.0, 45.0, 90.0, -45.0)
 #: The third round (clouds with segments): contacts sampled on each object still without a grasp, and the
 #: fewest downsampled points an object needs to get them (a sliver at the image edge is not worth it).
-COVERAGE_SAMPLES = 32
+#: 96 rather than 32: on 100 random piles (``benchmarks.clutter_grasps --runs 0 --scenes 100``) it found a
+#: grasp on 3 of the 5 visible targets whose own grasp the sampling had missed; 256 found no more.
+COVERAGE_SAMPLES = 96
 COVERAGE_MIN_POINTS = 8
 #: Retries (shallower, tilted) are only spent on contacts in cells of this size (m) without a grasp yet.
 RETRY_REGION = 0.02
