@@ -39,8 +39,15 @@ from vlgrasp_agents.encoders.pretrain import (
     train,
 )
 from vlgrasp_agents.encoders.text_tower import MINILM_WEIGHTS, default_model_dir
-from vlgrasp_agents.encoders.texts import build_text_bank
-from vlgrasp_env.language import NOVEL_TEMPLATES, TRAIN_TEMPLATES, satisfies
+from vlgrasp_agents.encoders.texts import (
+    PRETRAIN_PHRASINGS,
+    build_text_bank,
+    novel_only_words,
+    phrase,
+    template_words,
+    text_bank,
+)
+from vlgrasp_env.language import KEYWORD_TYPES, NOVEL_TEMPLATES, TRAIN_TEMPLATES, satisfies
 from vlgrasp_env.objects import ObjectCatalog
 
 SMALL = EmbeddedEncoderConfig(
@@ -428,6 +435,29 @@ def test_text_variants_are_aligned_with_the_bank() -> None:
     assert len(variants) == 4 and variants[0] == bank.texts
     assert all(len(v) == len(bank) for v in variants)
     assert variants == text_variants(bank, 3, 0.3, seed=0)
+
+
+def test_pretraining_phrasings_avoid_the_novel_templates_words() -> None:
+    assert novel_only_words()  # the novel templates do bring words of their own
+    assert not template_words(PRETRAIN_PHRASINGS) & novel_only_words()
+    for kind in KEYWORD_TYPES:
+        assert any(kind in t.keyword_types for t in PRETRAIN_PHRASINGS), kind
+
+
+def test_phrasing_variants_keep_keyword_and_targets_and_leave_captions() -> None:
+    catalog = ObjectCatalog.default()
+    bank = text_bank(catalog.specs("seen"), "train", {"banana": ("a long yellow fruit",)})
+    variants = text_variants(bank, 1, 0.3, seed=0, phrasings=3)
+    assert len(variants) == 5
+    keyword = {p.text: p.keyword for p in bank.prompts}
+    caption = bank.texts.index("a long yellow fruit")
+    for variant in variants[2:]:
+        assert variant[caption] == "a long yellow fruit"
+        for text, rephrased in zip(bank.texts, variant, strict=True):
+            if text in keyword:
+                assert keyword[text] in rephrased
+    assert any(v != bank.texts for v in variants[2:])
+    assert phrase(PRETRAIN_PHRASINGS[1], "apple") == "an apple"
 
 
 def test_augment_keeps_shape_range_and_is_seeded() -> None:

@@ -35,7 +35,7 @@ DEFAULT_WEIGHTS = Path(__file__).with_name("embedded_default.pt")
 #: SHA-256 of the shipped weights, as published in MODEL_CARD.md; :meth:`EmbeddedEncoder.default` refuses a
 #: file that differs (a flipped byte would otherwise load and shift the features). After retraining, rerun
 #: ``python -m vlgrasp_agents.encoders.model_card``, which prints the new value to put here.
-DEFAULT_WEIGHTS_SHA256 = "8e00e776be59ef40b73dd15998ebef8872675c89795391e0e2b48eb6fa9d97db"
+DEFAULT_WEIGHTS_SHA256 = "44d5045cd68fbdd39c163532c2c8eb15c72d2696e2081fbe259f57ea127d0bb1"
 
 #: A frozen text model: texts -> (T, in_dim) float32. MiniLM by default; tests may pass a stand-in.
 TextBackbone = Callable[[Sequence[str]], torch.Tensor]

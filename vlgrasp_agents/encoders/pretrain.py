@@ -31,8 +31,8 @@ from vlgrasp_agents.encoders.data import CropDataset, SceneCrops, SceneRenderer,
 from vlgrasp_agents.encoders.embedded import EmbeddedEncoder, EmbeddedEncoderConfig, shared_text_tower
 from vlgrasp_agents.encoders.grounding import grounding_trials, summarise
 from vlgrasp_agents.encoders.image_tower import ImageTowerConfig
-from vlgrasp_agents.encoders.texts import TextBank, prompts_for, text_bank
-from vlgrasp_env.language import TRAIN_TEMPLATES
+from vlgrasp_agents.encoders.texts import PRETRAIN_PHRASINGS, TextBank, phrase, prompts_for, text_bank
+from vlgrasp_env.language import KEYWORD_TYPES, TRAIN_TEMPLATES
 
 #: Seed ranges: training scenes, validation scenes, and (in the benchmark) evaluation scenes never overlap.
 TRAIN_SEED_START = 0
@@ -68,6 +68,10 @@ class Recipe:
     text_variants: int = 6
     word_dropout: float = 0.3
     text_noise: float = 0.0
+    #: Variants per training text that ask for its keyword in another pretraining phrasing
+    #: (``texts.PRETRAIN_PHRASINGS``; never the novel templates' words): the sentence around a keyword
+    #: varies as it does on the web, so the keyword carries the match.
+    phrasings: int = 8
     #: Side of the image tower's input (the 64 px crops are resized to it).
     input_size: int = 48
     #: "contrastive" (crops and texts aligned: the shipped encoder) or "classifier": the image tower learns
@@ -149,17 +153,32 @@ def drop_template_words(text: str, keyword: str, p: float, rng: np.random.Genera
     return " ".join([*kept_before, keyword, *kept_after])
 
 
-def text_variants(bank: TextBank, n: int, p: float, seed: int) -> list[tuple[str, ...]]:
-    """The bank's texts (first) and ``n`` word-dropout variants of each, aligned by index."""
+def text_variants(bank: TextBank, n: int, p: float, seed: int, phrasings: int = 0) -> list[tuple[str, ...]]:
+    """The bank's texts (first), ``n`` word-dropout variants of each, then ``phrasings`` variants that ask
+    for the same keyword in another pretraining phrasing (:data:`PRETRAIN_PHRASINGS`), aligned by index.
+
+    Captions (texts made from no template) stay as they are in every variant.
+    """
     rng = np.random.default_rng([seed, 11])
-    keyword: dict[str, str] = {}
+    made_from: dict[str, tuple[str, str]] = {}
     for prompt in bank.prompts:
-        keyword.setdefault(prompt.text, prompt.keyword)
+        made_from.setdefault(prompt.text, (prompt.keyword, prompt.keyword_type))
     out = [bank.texts]
     for _ in range(n):
         out.append(
-            tuple(drop_template_words(t, keyword[t], p, rng) if t in keyword else t for t in bank.texts)
+            tuple(
+                drop_template_words(t, made_from[t][0], p, rng) if t in made_from else t for t in bank.texts
+            )
         )
+    choices = {kind: [t for t in PRETRAIN_PHRASINGS if kind in t.keyword_types] for kind in KEYWORD_TYPES}
+    for _ in range(phrasings):
+        variant = []
+        for text in bank.texts:
+            if text in made_from:
+                keyword, kind = made_from[text]
+                text = phrase(choices[kind][int(rng.integers(len(choices[kind])))], keyword)
+            variant.append(text)
+        out.append(tuple(variant))
     return out
 
 
@@ -250,7 +269,9 @@ def _train(
     )
     classifier = recipe.objective == "classifier"
     variants = (
-        [] if classifier else text_variants(bank, recipe.text_variants, recipe.word_dropout, recipe.seed)
+        []
+        if classifier
+        else text_variants(bank, recipe.text_variants, recipe.word_dropout, recipe.seed, recipe.phrasings)
     )
     tower = shared_text_tower()
     embeddings = torch.stack([tower(list(texts)) for texts in variants]) if variants else None  # (V, T, 384)

@@ -10,8 +10,74 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from vlgrasp_env.language import KEYWORD_TYPES, TEMPLATE_SETS, Template, attributes, keyword_table
+from vlgrasp_env.language import (
+    KEYWORD_TYPES,
+    NOVEL_TEMPLATES,
+    TEMPLATE_SETS,
+    TRAIN_TEMPLATES,
+    Template,
+    attributes,
+    keyword_table,
+)
 from vlgrasp_env.objects import ObjectCatalog, ObjectSpec
+
+_NOUN = ("label", "general_label")
+#: Further ways to ask for a keyword, used only to vary the pretraining texts (never by the env, the RL
+#: training or the benchmark). They play the part of the many phrasings a web-trained text side has met,
+#: so that the projection learns that the keyword, not the sentence around it, names the object. They share
+#: no word with the novel templates that the training templates lack (:func:`novel_only_words`, tested),
+#: so the novel-template benchmark still measures phrasings made of words pretraining never paired.
+PRETRAIN_PHRASINGS: tuple[Template, ...] = (
+    Template("the {keyword}", _NOUN),
+    Template("a {keyword}", _NOUN),
+    Template("{keyword}", _NOUN),
+    Template("get me the {keyword}", _NOUN),
+    Template("grab the {keyword}", _NOUN),
+    Template("fetch the {keyword}", _NOUN),
+    Template("take the {keyword}", _NOUN),
+    Template("I would like the {keyword}", _NOUN),
+    Template("where is the {keyword}", _NOUN),
+    Template("give the {keyword} to me", _NOUN),
+    Template("I want the {keyword}", _NOUN),
+    Template("lift the {keyword}", _NOUN),
+    Template("show me a {keyword}", _NOUN),
+    Template("a {keyword} object", ("color_shape",)),
+    Template("the {keyword} one", ("color_shape",)),
+    Template("something {keyword}", ("color_shape",)),
+    Template("get me a {keyword} object", ("color_shape",)),
+    Template("grab the {keyword} object", ("color_shape",)),
+    Template("give me the {keyword} one", ("color_shape",)),
+    Template("I would like a {keyword} object", ("color_shape",)),
+    Template("take the {keyword} object", ("color_shape",)),
+    Template("the object that is {keyword}", ("color_shape",)),
+    Template("fetch something {keyword}", ("color_shape",)),
+    Template("something to {keyword}", ("function",)),
+    Template("get me something to {keyword}", ("function",)),
+    Template("I need something to {keyword}", ("function",)),
+    Template("give me something to {keyword}", ("function",)),
+    Template("fetch something to {keyword}", ("function",)),
+    Template("I want to {keyword}", ("function",)),
+    Template("an object to {keyword}", ("function",)),
+    Template("grab something to {keyword}", ("function",)),
+    Template("what do I {keyword} with", ("function",)),
+    Template("help me {keyword}", ("function",)),
+    Template("I would like something to {keyword}", ("function",)),
+)
+
+
+def template_words(templates: Sequence[Template]) -> set[str]:
+    """The lower-case words of the templates' patterns, the keyword slot left out."""
+    return {w.lower() for t in templates for w in t.pattern.replace("{keyword}", " ").split()}
+
+
+def phrase(template: Template, keyword: str) -> str:
+    """``template`` filled with ``keyword``; "a" becomes "an" before a vowel at the start of a text too."""
+    return Template(" " + template.pattern, template.keyword_types).format(keyword).strip()
+
+
+def novel_only_words() -> set[str]:
+    """Words of the novel templates that no training template has: pretraining phrasings must avoid them."""
+    return template_words(NOVEL_TEMPLATES) - template_words(TRAIN_TEMPLATES)
 
 
 @dataclass(frozen=True)
