@@ -260,17 +260,15 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             *held_out_rows("random_scenes", "ship-v3", "Ours (vlg, shipped before ship-v4)"),
         ],
     ),
-    "The shipped agent retrained after the grasp changes, on 30 held-out random stage-II scenes": (
+    "The shipped agent retrained beside the current encoder, on 30 held-out random stage-II scenes": (
         "python -m benchmarks.random_scenes --json --scenes 30 --policies clip-grounding random "
-        "--vlg-modes greedy greedy-avoid --checkpoint vlg=runs/ship-v5/best_policy.pt "
-        "--vlg-file ship-v4=runs/ship-v4/best_policy.pt --out random_scenes_reship",
+        "--vlg-modes greedy greedy-avoid --checkpoint vlg=runs/ship-v6/best_policy.pt "
+        "--vlg-file ours-v6=runs/table1-train/policies/ours.pt --out random_scenes_reship",
         [
             ("CLIP Grounding success", "random_scenes_reship", "clip-grounding.success_rate", pct, ""),
             ("random valid grasp success", "random_scenes_reship", "random.success_rate", pct, ""),
-            *held_out_rows("random_scenes_reship", "vlg", "vlg-prior trained on this env (ship-v5)"),
-            *held_out_rows(
-                "random_scenes_reship", "ship-v4", "vlg-prior trained before the grasp changes (ship-v4)"
-            ),
+            *held_out_rows("random_scenes_reship", "vlg", "vlg-prior (ship-v6, shipped)"),
+            *held_out_rows("random_scenes_reship", "ours-v6", "Ours (vlg, trained beside it)"),
         ],
     ),
     "Training speed (2 CPU cores, 1 torch thread)": (
