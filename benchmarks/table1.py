@@ -154,7 +154,7 @@ ROWS: tuple[Row, ...] = (
         "Ours w/o encoder pretraining",
         "vlg",
         "no_pretrain.pt",
-        note="needs an encoder trained with the policy from random weights; not offered yet",
+        recipe=("--method", "vlg", "--train-encoder"),
     ),
     Row(
         "single-modal",
@@ -312,7 +312,11 @@ def row_policy(
                 f"{error}; retrain it with `{command}`",
             )
         expected = DEFAULT_WEIGHTS_SHA256
-        if row.encoder_recipe is not None:  # its own encoder: the one the file names, unchanged
+        if recipe_overrides(row).get("train_encoder"):  # its encoder trained inside it
+            from vlgrasp_agents.encoders.in_policy import IN_POLICY_ENCODER
+
+            expected = IN_POLICY_ENCODER
+        elif row.encoder_recipe is not None:  # its own encoder: the one the file names, unchanged
             expected = sha256_of(Path(weights)) if weights and Path(weights).is_file() else "its encoder file"
         if encoder != expected:
             return (
@@ -386,6 +390,16 @@ def evaluate_row(
     }
 
 
+def recipe_overrides(row: Row) -> dict[str, Any]:
+    """The config values a row's recipe sets, read by the ``vlgrasp train`` flag parser itself."""
+    from vlgrasp_agents.common.dataclass_cli import given_arguments
+    from vlgrasp_agents.training.config import TrainConfig, add_config_arguments
+
+    parser = argparse.ArgumentParser(prog=f"recipe of {row.key}", add_help=False)
+    add_config_arguments(parser)
+    return given_arguments(parser.parse_args(list(row.recipe or ())), TrainConfig)
+
+
 def train_row(row: Row, runs_dir: Path, seed: int = 0) -> tuple[str, bytes]:
     """Train one row with its recipe and ``seed`` (resumable): its run folder and its chosen policy's bytes.
 
@@ -397,9 +411,7 @@ def train_row(row: Row, runs_dir: Path, seed: int = 0) -> tuple[str, bytes]:
     from vlgrasp_agents.training.config import load_config
 
     assert row.recipe is not None and row.file is not None
-    overrides: dict[str, Any] = {
-        k.lstrip("-").replace("-", "_"): v for k, v in zip(row.recipe[::2], row.recipe[1::2], strict=True)
-    }
+    overrides = recipe_overrides(row)
     if row.encoder_recipe is not None:
         overrides["encoder"] = str(row_encoder(row, runs_dir))
     if seed:

@@ -122,6 +122,20 @@ def test_a_row_with_its_own_encoder_accepts_the_policy_of_that_encoder_only(tmp_
     assert spec is None and "--train --rows single-modal" in why
 
 
+def test_the_row_without_pretraining_trains_its_encoder_and_wants_no_shipped_one(tmp_path: Path) -> None:
+    from benchmarks.table1 import recipe_overrides
+    from vlgrasp_agents.encoders.in_policy import IN_POLICY_ENCODER
+
+    assert recipe_overrides(BY_KEY["no-pretrain"]) == {"method": "vlg", "train_encoder": True}
+    policy = tmp_path / "no_pretrain.pt"
+    torch.save({"metadata": {"encoder_sha256": DEFAULT_WEIGHTS_SHA256}}, policy)
+    spec, _, why = row_policy(BY_KEY["no-pretrain"], tmp_path)  # trained beside the frozen encoder
+    assert spec is None and "--train --rows no-pretrain" in why
+    torch.save({"metadata": {"encoder_sha256": IN_POLICY_ENCODER}}, policy)
+    spec, used, why = row_policy(BY_KEY["no-pretrain"], tmp_path)
+    assert spec is not None and used == str(policy) and not why
+
+
 def test_the_ray_executor_without_ray_fails_before_any_job_naming_the_extra(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
@@ -25,8 +25,8 @@ ENCODED_KEYS = ("box_features", "text_feature")
 _REPLACED = ("crops", "instruction")
 
 
-def encoded_space(space: spaces.Space[Any], dim: int) -> spaces.Dict:
-    """The observation space after encoding; raises ValueError if ``space`` is not the padded layout."""
+def check_padded_space(space: spaces.Space[Any]) -> None:
+    """ValueError naming the problem unless ``space`` is the ``FixedSizeObservation`` layout."""
     if not isinstance(space, spaces.Dict):
         raise ValueError(f"EncodeObservation needs a Dict observation space, got {type(space).__name__}")
     missing = [key for key in _REPLACED if key not in space.spaces]
@@ -45,6 +45,14 @@ def encoded_space(space: spaces.Space[Any], dim: int) -> spaces.Dict:
             "'instruction' must be a 1-D uint8 Box of UTF-8 bytes (the FixedSizeObservation layout), "
             f"got {instruction}"
         )
+
+
+def encoded_space(space: spaces.Space[Any], dim: int) -> spaces.Dict:
+    """The observation space after encoding; raises ValueError if ``space`` is not the padded layout."""
+    check_padded_space(space)
+    assert isinstance(space, spaces.Dict)
+    crops = space.spaces["crops"]
+    assert crops.shape is not None
     n_max = crops.shape[0]
     out: dict[str, spaces.Space[Any]] = {
         key: value for key, value in space.spaces.items() if key not in _REPLACED
@@ -69,6 +77,10 @@ class ObservationEncoder:
     @property
     def dim(self) -> int:
         return int(self.encoder.dim)
+
+    def space(self, space: spaces.Space[Any]) -> spaces.Dict:
+        """The encoded form of the padded ``space``."""
+        return encoded_space(space, self.dim)
 
     def text_feature(self, instruction: str) -> NDArray[np.float32]:
         """Cached (D,) feature of one instruction."""
@@ -113,18 +125,47 @@ class ObservationEncoder:
         return results
 
 
+class ObservationTransform(Protocol):
+    """What turns padded observations into the policy's input: :class:`ObservationEncoder` (frozen
+    encoder features) or :class:`~vlgrasp_agents.encoders.in_policy.PixelObservationEncoder` (crops and
+    text embeddings for an encoder that trains with the policy)."""
+
+    def space(self, space: spaces.Space[Any]) -> spaces.Dict: ...
+
+    def encode_batch(self, observations: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]: ...
+
+
+def as_transform(
+    encoder: VisionLanguageEncoder | ObservationTransform, cache_size: int = 4096
+) -> ObservationTransform:
+    """A transform as it is, an encoder wrapped in :class:`ObservationEncoder`."""
+    if isinstance(encoder, VisionLanguageEncoder):
+        return ObservationEncoder(encoder, cache_size=cache_size)
+    if callable(getattr(encoder, "encode_batch", None)) and callable(getattr(encoder, "space", None)):
+        return encoder
+    raise TypeError(
+        f"{type(encoder).__name__} is neither a VisionLanguageEncoder nor an observation transform "
+        "(encode_batch and space)"
+    )
+
+
 class EncodeObservation(gym.ObservationWrapper):
-    """Replaces crops and instruction of a ``FixedSizeObservation`` env by encoder features.
+    """Replaces crops and instruction of a ``FixedSizeObservation`` env by encoder features (or, given a
+    :class:`~vlgrasp_agents.encoders.in_policy.PixelObservationEncoder`, by what an encoder trained with
+    the policy reads).
 
     >>> env = EncodeObservation(FixedSizeObservation(gym.make("VLGraspClutter-v0")), load_default_encoder())
     """
 
     def __init__(
-        self, env: gym.Env[Any, Any], encoder: VisionLanguageEncoder, cache_size: int = 4096
+        self,
+        env: gym.Env[Any, Any],
+        encoder: VisionLanguageEncoder | ObservationTransform,
+        cache_size: int = 4096,
     ) -> None:
         super().__init__(env)
-        self.encoder = ObservationEncoder(encoder, cache_size=cache_size)
-        self.observation_space = encoded_space(env.observation_space, self.encoder.dim)
+        self.encoder = as_transform(encoder, cache_size=cache_size)
+        self.observation_space = self.encoder.space(env.observation_space)
 
     def observation(self, observation: Mapping[str, Any]) -> dict[str, Any]:
         return self.encoder.encode_batch([observation])[0]

@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from vlgrasp_agents.common.masks import masked_argmax, masked_categorical
 from vlgrasp_agents.encoders.base import VisionLanguageEncoder
-from vlgrasp_agents.encoders.observation import ObservationEncoder
+from vlgrasp_agents.encoders.observation import ObservationTransform, as_transform
 from vlgrasp_agents.sac.policies import DiscreteSACPolicy
 from vlgrasp_env.atomic import atomic_path
 from vlgrasp_env.grasping.base import unlike_failed
@@ -59,8 +59,13 @@ def policy_to_tensors(obs: dict[str, Any], device: th.device | str = "cpu") -> d
     return {k: th.as_tensor(np.asarray(v)).unsqueeze(0).to(device) for k, v in obs.items()}
 
 
-def _recorded_encoder(file: Path, metadata: dict[str, Any]) -> VisionLanguageEncoder:
-    """The encoder a policy file was trained with: the weights its config names, else the shipped one."""
+def _recorded_encoder(file: Path, metadata: dict[str, Any]) -> VisionLanguageEncoder | None:
+    """The encoder a policy file was trained with: the weights its config names, else the shipped one;
+    None for a policy whose encoder trained inside it (it needs none)."""
+    from vlgrasp_agents.encoders.in_policy import IN_POLICY_ENCODER
+
+    if metadata.get("encoder_sha256") == IN_POLICY_ENCODER:
+        return None
     path = str(metadata.get("config", {}).get("encoder") or "")
     if not path:
         from vlgrasp_agents.encoders import load_default_encoder
@@ -80,6 +85,28 @@ def _recorded_encoder(file: Path, metadata: dict[str, Any]) -> VisionLanguageEnc
     return EmbeddedEncoder.load(weights)
 
 
+def _transform_for(
+    policy: DiscreteSACPolicy, encoder: VisionLanguageEncoder | ObservationTransform | None
+) -> ObservationTransform:
+    """What turns padded observations into the policy's input: crops for a policy that reads pixels,
+    encoder features otherwise."""
+    from vlgrasp_agents.encoders.in_policy import PixelObservationEncoder
+
+    if policy.reads_pixels:
+        if isinstance(encoder, PixelObservationEncoder):
+            return encoder
+        if isinstance(encoder, VisionLanguageEncoder):
+            raise ValueError(
+                "this policy trained its own encoder and reads crops; pass encoder=None, not a "
+                f"{type(encoder).__name__}"
+            )
+        size = int(policy.observation_space["box_crops"].shape[1])  # type: ignore[index]
+        return PixelObservationEncoder(image_size=size)
+    if encoder is None:
+        raise ValueError("this policy reads the features of a frozen encoder; pass the one it trained with")
+    return as_transform(encoder)
+
+
 def _is_sb3_zip(path: Path) -> bool:
     """SB3's ``model.save`` archives hold a top-level ``data`` member; torch.save archives do not."""
     if not zipfile.is_zipfile(path):
@@ -95,7 +122,8 @@ class SACGraspAgent:
     """Greedy (or sampling) grasp choice of a trained :class:`DiscreteSACPolicy` on native observations.
 
     :param policy: the trained policy (its fusion, actor and critics).
-    :param encoder: the frozen encoder the policy was trained with.
+    :param encoder: the frozen encoder the policy was trained with (or the observation transform of its
+        training env); None for a policy whose encoder trained inside it, which reads crops.
     :param max_boxes: N of the padded layout (20 in training).
     :param max_grasps: K at evaluation; every proposed grasp is a query when it is the proposer's maximum.
     :param deterministic: argmax of the logits (evaluation) instead of sampling.
@@ -108,7 +136,7 @@ class SACGraspAgent:
     def __init__(
         self,
         policy: DiscreteSACPolicy,
-        encoder: VisionLanguageEncoder,
+        encoder: VisionLanguageEncoder | ObservationTransform | None,
         max_boxes: int = 20,
         max_grasps: int = 100,
         crop_size: int = 64,
@@ -121,7 +149,7 @@ class SACGraspAgent:
             raise ValueError(f"max_boxes and max_grasps must be >= 1, got {max_boxes}, {max_grasps}")
         self.policy = policy
         self.policy.set_training_mode(False)
-        self.encoder = ObservationEncoder(encoder)
+        self.encoder = _transform_for(policy, encoder)
         self.max_boxes = int(max_boxes)
         self.max_grasps = int(max_grasps)
         self.crop_shape = (int(crop_size), int(crop_size), 3)
@@ -232,10 +260,6 @@ class SACGraspAgent:
                     "reinstall the package or retrain it"
                 )
         if _is_sb3_zip(file):
-            if encoder is None:
-                from vlgrasp_agents.encoders import load_default_encoder
-
-                encoder = load_default_encoder()
             agent = cls._from_sb3_zip(file, encoder, max_grasps, deterministic, seed)
             agent.avoid_failed = bool(avoid_failed)
             return agent
@@ -276,7 +300,7 @@ class SACGraspAgent:
     def _from_sb3_zip(
         cls,
         file: Path,
-        encoder: VisionLanguageEncoder,
+        encoder: VisionLanguageEncoder | None,
         max_grasps: int | None,
         deterministic: bool,
         seed: int,
@@ -284,7 +308,11 @@ class SACGraspAgent:
         from vlgrasp_agents.sac.sac import DiscreteSAC
 
         model = DiscreteSAC.load(file, device="cpu")
-        n_max = int(model.observation_space["box_features"].shape[0])  # type: ignore[index]
+        if encoder is None and not model.policy.reads_pixels:
+            from vlgrasp_agents.encoders import load_default_encoder
+
+            encoder = load_default_encoder()
+        n_max = int(model.observation_space["box_mask"].shape[0])  # type: ignore[index]
         k_max = int(model.observation_space["grasps"].shape[0])  # type: ignore[index]
         return cls(
             model.policy,

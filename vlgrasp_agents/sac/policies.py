@@ -29,29 +29,42 @@ REQUIRED_KEYS: dict[str, int] = {
     "grasps": 2,
     "grasp_mask": 1,
 }
+#: The layout of a policy whose fusion trains its own encoder (``fusion_class.reads_pixels``): crops and
+#: instruction embeddings in place of the two feature keys (:mod:`vlgrasp_agents.encoders.in_policy`).
+PIXEL_KEYS: dict[str, int] = {
+    "box_crops": 4,
+    "text_embedding": 1,
+    **{k: v for k, v in REQUIRED_KEYS.items() if k not in ("box_features", "text_feature")},
+}
 
 
 def check_observation_space(
-    observation_space: spaces.Space, action_space: spaces.Space
+    observation_space: spaces.Space, action_space: spaces.Space, pixels: bool = False
 ) -> tuple[int, int, int]:
-    """Validate the encoded layout and return (N_max, K_max, D); errors name the offending key."""
+    """Validate the encoded layout (``pixels``: the in-policy encoder's) and return (N_max, K_max, D),
+    D being the feature length (``pixels``: the text embedding's); errors name the offending key."""
     if not isinstance(observation_space, spaces.Dict):
         raise ValueError(f"DiscreteSAC needs a Dict observation space, got {observation_space}")
     if not isinstance(action_space, spaces.Discrete):
         raise ValueError(f"DiscreteSAC needs a Discrete action space, got {action_space}")
-    for key, rank in REQUIRED_KEYS.items():
+    wrapper = "PixelObservationEncoder" if pixels else "EncodeObservation"
+    for key, rank in (PIXEL_KEYS if pixels else REQUIRED_KEYS).items():
         if key not in observation_space.spaces:
             raise ValueError(
                 f"observation space lacks key {key!r} (has {sorted(observation_space.spaces)}); "
-                "wrap the env with FixedSizeObservation and EncodeObservation"
+                f"wrap the env with FixedSizeObservation and {wrapper}"
             )
         shape = observation_space.spaces[key].shape
         if shape is None or len(shape) != rank:
             raise ValueError(f"observation key {key!r} must have rank {rank}, got shape {shape}")
-    n_max, dim = observation_space["box_features"].shape  # type: ignore[misc]
+    if pixels:
+        n_max = observation_space["box_crops"].shape[0]  # type: ignore[index]
+        (dim,) = observation_space["text_embedding"].shape  # type: ignore[misc]
+    else:
+        n_max, dim = observation_space["box_features"].shape  # type: ignore[misc]
     k_max, grasp_dim = observation_space["grasps"].shape  # type: ignore[misc]
     expected = {
-        "text_feature": (dim,),
+        **({} if pixels else {"text_feature": (dim,)}),
         "box_positions": (n_max, 3),
         "box_mask": (n_max,),
         "grasp_mask": (k_max,),
@@ -113,6 +126,8 @@ class DiscreteSACPolicy(BasePolicy):
         return a :class:`~vlgrasp_agents.fusion.FusionOutput` from the same arguments as ``VLGFusion``, so
         baselines plug in other fusions without a new algorithm class.
     :param fusion_kwargs: passed to ``fusion_class`` (for ``VLGFusion``: width, heads, layers, mode...).
+        A ``fusion_class`` with ``reads_pixels = True`` (:class:`~vlgrasp_agents.encoders.in_policy.
+        InPolicyEncoderFusion`) is given ``box_crops`` and ``text_embedding`` in place of the features.
     :param n_critics: number of Q heads (2 = clipped double Q).
     """
 
@@ -145,7 +160,7 @@ class DiscreteSACPolicy(BasePolicy):
             optimizer_kwargs=optimizer_kwargs,
         )
         self.n_boxes, self.n_grasps, self.feature_dim = check_observation_space(
-            observation_space, action_space
+            observation_space, action_space, pixels=bool(getattr(fusion_class, "reads_pixels", False))
         )
         self.grasp_dim = int(observation_space["grasps"].shape[-1])  # type: ignore[index]
         self.net_arch = [256] if net_arch is None else list(net_arch)
@@ -203,6 +218,11 @@ class DiscreteSACPolicy(BasePolicy):
 
     # -- forward pieces -------------------------------------------------------------------------------
 
+    @property
+    def reads_pixels(self) -> bool:
+        """Whether the fusion trains its own encoder on crops (the pixel layout)."""
+        return bool(getattr(self.fusion, "reads_pixels", False))
+
     @staticmethod
     def grasp_mask(obs: PyTorchObs) -> th.Tensor:
         """Boolean (B, K) mask of real grasps from the observation batch."""
@@ -218,9 +238,14 @@ class DiscreteSACPolicy(BasePolicy):
             if getattr(fusion, "owner_attention", False)
             else {}
         )
+        boxes, text = (
+            (obs["box_crops"], obs["text_embedding"].float())
+            if self.reads_pixels
+            else (obs["box_features"].float(), obs["text_feature"].float())
+        )
         return fusion(
-            obs["box_features"].float(),
-            obs["text_feature"].float(),
+            boxes,
+            text,
             obs["box_positions"].float(),
             obs["box_mask"] > 0.5,
             obs["grasps"].float(),

@@ -36,7 +36,7 @@ from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
-from stable_baselines3.common.utils import polyak_update
+from stable_baselines3.common.utils import get_parameters_by_name, polyak_update
 from torch.nn import functional as F
 
 from vlgrasp_agents.common.masks import masked_categorical, sample_valid_indices
@@ -242,6 +242,10 @@ class DiscreteSAC(OffPolicyAlgorithm):
         self.actor = self.policy.actor
         self.critic = self.policy.critic
         self.critic_target = self.policy.critic_target
+        # Batch-norm statistics (an encoder trained inside the fusion has them) are buffers, which Polyak
+        # averaging of parameters would leave at their initial values in the target: copied instead.
+        self.fusion_stats = get_parameters_by_name(self.policy.fusion, ["running_"])
+        self.fusion_target_stats = get_parameters_by_name(self.policy.fusion_target, ["running_"])
 
     # -- acting ---------------------------------------------------------------------------------------
 
@@ -383,6 +387,7 @@ class DiscreteSAC(OffPolicyAlgorithm):
                 polyak_update(
                     self.policy.fusion.parameters(), self.policy.fusion_target.parameters(), self.tau
                 )
+                polyak_update(self.fusion_stats, self.fusion_target_stats, 1.0)
 
         self._n_updates += gradient_steps
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
@@ -461,7 +466,10 @@ class DiscreteSAC(OffPolicyAlgorithm):
         )
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "actor", "critic", "critic_target", "_np_random"]
+        return [
+            *super()._excluded_save_params(),
+            *("actor", "critic", "critic_target", "_np_random", "fusion_stats", "fusion_target_stats"),
+        ]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         state_dicts = ["policy", "actor.optimizer", "critic.optimizer", "policy.fusion_optimizer"]

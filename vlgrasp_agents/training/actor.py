@@ -36,7 +36,11 @@ import torch as th
 from vlgrasp_agents.common.masks import sample_valid_indices
 from vlgrasp_agents.common.processes import single_threaded_children, spawn_context
 from vlgrasp_agents.encoders.base import VisionLanguageEncoder
+from vlgrasp_agents.encoders.observation import ObservationTransform
 from vlgrasp_agents.training.config import TrainConfig
+
+#: a frozen encoder, or the transform of a training env (the in-policy encoder's crops)
+AnyEncoder = VisionLanguageEncoder | ObservationTransform
 
 #: Seconds the learner waits for one message from a child before it calls the child stuck.
 WAIT_TIMEOUT_S = 900.0
@@ -196,7 +200,7 @@ def _child_entry(target: Callable[..., None], conn: Connection, *args: Any) -> N
         raise SystemExit(1) from None
 
 
-def _child_model(config: TrainConfig, encoder: VisionLanguageEncoder | None) -> tuple[Any, Any]:
+def _child_model(config: TrainConfig, encoder: AnyEncoder | None) -> tuple[Any, Any]:
     """The child's training env and a policy-only model (a minimal replay buffer: it never learns)."""
     from vlgrasp_agents.training.trainer import build_model, load_training_encoder, make_training_env
 
@@ -211,7 +215,7 @@ def _child_model(config: TrainConfig, encoder: VisionLanguageEncoder | None) -> 
 def actor_main(
     channel: Channel,
     config: TrainConfig,
-    encoder: VisionLanguageEncoder | None,
+    encoder: AnyEncoder | None,
     start_episode: int,
     start_timesteps: int,
 ) -> None:
@@ -294,7 +298,7 @@ def _sample_policy(policy: Any, obs: dict[str, np.ndarray], rng: np.random.Gener
     return int(rng.choice(p.size, p=p / total))
 
 
-def validator_main(channel: Channel, config: TrainConfig, encoder: VisionLanguageEncoder | None) -> None:
+def validator_main(channel: Channel, config: TrainConfig, encoder: AnyEncoder | None) -> None:
     """Run the validation scenes for each weight snapshot sent; answer with success and motions.
 
     Messages in: ``("validate", episode, Weights)``, ``("stop",)``. Out: ``("ready",)``, then per request
@@ -307,7 +311,7 @@ def validator_main(channel: Channel, config: TrainConfig, encoder: VisionLanguag
     env, model = _child_model(config, encoder)
     native = env.env.env  # the native env under the padding and encoding wrappers
     agent = SACGraspAgent(
-        model.policy, env.encoder.encoder, max_boxes=config.max_boxes, max_grasps=config.eval_grasps
+        model.policy, env.encoder, max_boxes=config.max_boxes, max_grasps=config.eval_grasps
     )
     channel.send(("ready",))
     try:

@@ -38,7 +38,7 @@ from vlgrasp_agents.encoders.base import VisionLanguageEncoder
 from vlgrasp_agents.encoders.observation import ObservationEncoder
 from vlgrasp_agents.evaluation import EvaluationReport, finite_or_none, run_episode
 from vlgrasp_agents.sac.agent import SACGraspAgent
-from vlgrasp_agents.training.config import TrainConfig, load_config
+from vlgrasp_agents.training.config import ConfigError, TrainConfig, load_config
 from vlgrasp_agents.training.trainer import (
     VALIDATION_COLUMNS,
     _load_average,
@@ -177,13 +177,20 @@ def clone(
     """Collect the oracle's sequences, fit the VLG policy to them, keep the best on validation."""
     start, load_start = time.perf_counter(), _load_average()
     config = config or load_config("default")
+    if config.train_encoder:
+        raise ConfigError(
+            "behaviour cloning fits the policy to features of the frozen encoder; train_encoder is "
+            "for reinforcement learning (vlgrasp train)"
+        )
     cloning = cloning or CloningConfig()
     run = Path(run_dir)
     run.mkdir(parents=True, exist_ok=True)
     write_json_atomic(run / "config.json", {**config.to_dict(), "cloning": asdict(cloning)})
     encoder_given = encoder is not None
     if encoder is None:
-        encoder = load_training_encoder(config)
+        loaded = load_training_encoder(config)
+        assert isinstance(loaded, VisionLanguageEncoder)  # train_encoder is refused above
+        encoder = loaded
     th.manual_seed(cloning.seed)
     th.set_num_threads(config.torch_threads)
     rng = np.random.default_rng(cloning.seed)

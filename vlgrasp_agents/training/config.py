@@ -67,6 +67,13 @@ class TrainConfig:
             "single-modal ablation passes a classifier-trained one)"
         },
     )
+    train_encoder: bool = field(
+        default=False,
+        metadata={
+            "help": "start the encoder from random weights and train it with the policy (the "
+            "w/o-pretraining ablation; crops enter the replay buffer); off: the frozen pretrained one"
+        },
+    )
     crop_source: str = field(
         default="boxes",
         metadata={
@@ -133,6 +140,16 @@ class TrainConfig:
 
         if self.crop_source not in CROP_SOURCES:
             raise ConfigError(f"crop_source {self.crop_source!r} is not one of {', '.join(CROP_SOURCES)}")
+        if self.train_encoder and METHODS[self.method]["prior"]:
+            raise ConfigError(
+                f"method {self.method!r} guides the policy with the pretrained encoder's grounding, which "
+                "train_encoder replaces by random weights; use method 'vlg' (or another without the prior)"
+            )
+        if self.train_encoder and self.encoder:
+            raise ConfigError(
+                f"train_encoder starts from random weights, so encoder={self.encoder!r} would be ignored; "
+                "give one of the two"
+            )
         positive = (
             "width heads layers grasp_hidden position_hidden buffer_size batch_size train_freq "
             "gradient_steps max_boxes train_grasps eval_grasps checkpoint_every validation_scenes "
@@ -187,6 +204,7 @@ FIELDS_ADDED_LATER: dict[str, Any] = {
     "owner_attention": False,
     "crop_source": "boxes",
     "encoder": "",
+    "train_encoder": False,
 }
 
 PRESETS: dict[str, dict[str, Any]] = {

@@ -47,8 +47,8 @@ from tqdm.auto import tqdm
 
 from vlgrasp_agents.common.masks import sample_valid_indices
 from vlgrasp_agents.encoders.base import VisionLanguageEncoder
-from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
-from vlgrasp_agents.encoders.observation import EncodeObservation
+from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256, EmbeddedEncoderConfig
+from vlgrasp_agents.encoders.observation import EncodeObservation, ObservationTransform
 from vlgrasp_agents.evaluation import EvaluationReport, finite_or_none, run_episode
 from vlgrasp_agents.sac.agent import SACGraspAgent
 from vlgrasp_agents.sac.prior import BoxSimilarityPrior, EpisodeWindow
@@ -97,8 +97,13 @@ def validation_seeds(config: TrainConfig) -> list[int]:
     return [VALIDATION_SEED_BASE + i for i in range(config.validation_scenes)]
 
 
-def load_training_encoder(config: TrainConfig) -> VisionLanguageEncoder:
-    """The frozen encoder a run trains with: ``config.encoder`` when set, else the shipped one."""
+def load_training_encoder(config: TrainConfig) -> VisionLanguageEncoder | ObservationTransform:
+    """The frozen encoder a run trains with: ``config.encoder`` when set, else the shipped one; with
+    ``train_encoder``, the weightless transform that stores crops for the encoder inside the policy."""
+    if config.train_encoder:
+        from vlgrasp_agents.encoders.in_policy import PixelObservationEncoder
+
+        return PixelObservationEncoder(image_size=EmbeddedEncoderConfig().image.input_size)
     if config.encoder:
         from vlgrasp_agents.encoders.embedded import EmbeddedEncoder
 
@@ -110,6 +115,10 @@ def load_training_encoder(config: TrainConfig) -> VisionLanguageEncoder:
 
 def training_encoder_sha256(config: TrainConfig) -> str:
     """SHA-256 of the weights ``load_training_encoder`` reads (recorded in every policy file)."""
+    if config.train_encoder:
+        from vlgrasp_agents.encoders.in_policy import IN_POLICY_ENCODER
+
+        return IN_POLICY_ENCODER
     if config.encoder:
         from vlgrasp_agents.encoders.text_tower import sha256_of
 
@@ -131,7 +140,9 @@ def make_native_env(config: TrainConfig, **kwargs: Any) -> gym.Env[Any, Any]:
     )
 
 
-def make_training_env(config: TrainConfig, encoder: VisionLanguageEncoder) -> EncodeObservation:
+def make_training_env(
+    config: TrainConfig, encoder: VisionLanguageEncoder | ObservationTransform
+) -> EncodeObservation:
     """Padded (``max_boxes`` x ``train_grasps``) and encoded: what the replay buffer stores."""
     padded = FixedSizeObservation(make_native_env(config), config.max_boxes, config.train_grasps)
     return EncodeObservation(padded, encoder)
@@ -145,6 +156,11 @@ def build_model(config: TrainConfig, env: gym.Env[Any, Any], tensorboard: bool =
             "prior": BoxSimilarityPrior(config.prior_scale),
             "prior_weight": EpisodeWindow(config.prior_weight, config.prior_episodes),
         }
+    fusion_class: dict[str, Any] = {}
+    if config.train_encoder:
+        from vlgrasp_agents.encoders.in_policy import InPolicyEncoderFusion
+
+        fusion_class = {"fusion_class": InPolicyEncoderFusion}
     return DiscreteSAC(
         "VLGPolicy",
         env,
@@ -169,6 +185,7 @@ def build_model(config: TrainConfig, env: gym.Env[Any, Any], tensorboard: bool =
                 "mode": method["mode"],
                 "owner_attention": config.owner_attention,
             },
+            **fusion_class,
         },
         seed=config.seed,
         device="cpu",
@@ -219,7 +236,7 @@ class Trainer:
         self,
         config: TrainConfig,
         run_dir: str | os.PathLike[str],
-        encoder: VisionLanguageEncoder | None = None,
+        encoder: VisionLanguageEncoder | ObservationTransform | None = None,
         progress: bool = True,
         on_episode: Callable[[int], None] | None = None,
     ) -> None:
@@ -688,7 +705,7 @@ def train(
     config: TrainConfig | str | None = None,
     run_dir: str | os.PathLike[str] | None = None,
     resume: bool = False,
-    encoder: VisionLanguageEncoder | None = None,
+    encoder: VisionLanguageEncoder | ObservationTransform | None = None,
     progress: bool = True,
 ) -> Path:
     """Train (or, with ``resume``, continue) a run; returns its folder.
