@@ -34,6 +34,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 import torch as th
 
@@ -96,13 +97,41 @@ def measure_env(config: TrainConfig, episodes: int) -> dict[str, Any]:
     return out
 
 
+class _PixelStates(gym.ObservationWrapper):
+    """The synthetic task in the in-policy encoder's layout: random crops of real boxes, a random
+    instruction embedding (the update's cost depends on shapes, not on what the pixels show)."""
+
+    def __init__(self, env: gym.Env[Any, Any], image_size: int, text_dim: int) -> None:
+        super().__init__(env)
+        space = dict(env.observation_space.spaces)  # type: ignore[attr-defined]
+        n_max = space.pop("box_features").shape[0]
+        space.pop("text_feature")
+        space["box_crops"] = gym.spaces.Box(0, 255, (n_max, image_size, image_size, 3), np.uint8)
+        space["text_embedding"] = gym.spaces.Box(-1.0, 1.0, (text_dim,), np.float32)
+        self.observation_space = gym.spaces.Dict(space)
+        self._rng = np.random.default_rng(0)
+        self._shape = (n_max, image_size, image_size, 3)
+        self._text_dim = text_dim
+
+    def observation(self, observation: dict[str, Any]) -> dict[str, Any]:
+        out = {k: v for k, v in observation.items() if k not in ("box_features", "text_feature")}
+        crops = self._rng.integers(0, 256, self._shape, dtype=np.uint8)
+        crops[np.asarray(observation["box_mask"]) <= 0] = 0
+        out["box_crops"] = crops
+        out["text_embedding"] = self._rng.standard_normal(self._text_dim).astype(np.float32) / 20
+        return out
+
+
 def measure_update(config: TrainConfig, repeats: int) -> float:
-    """Median seconds of one SAC update (``gradient_steps`` = 1) at the config's sizes."""
+    """Median seconds of one SAC update (``gradient_steps`` = 1) at the config's sizes (with
+    ``train_encoder``: crops through the encoder inside the policy)."""
     from stable_baselines3.common.logger import configure
 
     from vlgrasp_agents.common.synthetic import SyntheticGroundingEnv
+    from vlgrasp_agents.encoders.embedded import EmbeddedEncoderConfig
+    from vlgrasp_agents.encoders.text_tower import MINILM_DIM
 
-    env = SyntheticGroundingEnv(
+    env: gym.Env[Any, Any] = SyntheticGroundingEnv(
         max_boxes=config.max_boxes,
         max_grasps=config.train_grasps,
         n_objects=(STAGES[1].objects, min(STAGES[2].objects, config.max_boxes)),
@@ -110,6 +139,8 @@ def measure_update(config: TrainConfig, repeats: int) -> float:
         stray_grasps=(0, 0),
         feature_dim=512,
     )
+    if config.train_encoder:
+        env = _PixelStates(env, EmbeddedEncoderConfig().image.input_size, MINILM_DIM)
     model = build_model(config.replace(learning_starts=0), env)
     model.set_logger(configure(None, []))
     obs, _ = env.reset(seed=0)
@@ -248,6 +279,18 @@ def main(argv: Sequence[str] | None = None) -> int:
             **extrapolate(config, env, update_s, grasps, validation_s),
             "bar_min": BARS_MIN.get(name),
         }
+    # the w/o-pretraining row: the default schedule with the encoder trained inside the policy
+    in_policy = load_config("default", method="vlg", train_encoder=True)
+    in_policy_update_s = measure_update(in_policy, args.repeats)
+    frozen_update_s = measure_update(load_config("default", method="vlg"), args.repeats)
+    presets["default, --train-encoder"] = {
+        "width": in_policy.width,
+        "batch_size": in_policy.batch_size,
+        "train_grasps": in_policy.train_grasps,
+        "episodes": in_policy.total_episodes,
+        **extrapolate(in_policy, env, in_policy_update_s, grasps, validation_s),
+        "update_over_frozen_encoder": round(in_policy_update_s / frozen_update_s, 2),
+    }
     result = {
         "benchmark": "train_speed",
         "env": env,
