@@ -202,7 +202,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def episode_lifts(splits: Sequence[str], episodes: int) -> dict[str, Any]:
     """Per robot: CLIP Grounding's success and the share of first and of later attempts that lifted
-    something, over ``episodes`` seeded episodes of every arrangement of ``splits``."""
+    something, over ``episodes`` seeded episodes of every arrangement of ``splits``; and the first attempts
+    of both robots side by side (``first_attempt_pairs``): the same arrangement and seed give both the same
+    observation and choice, so where the pads touch the same bodies after closing and only one robot
+    lifts, the difference lies in its lift."""
     import gymnasium as gym
 
     import vlgrasp_env  # noqa: F401  (registers the env)
@@ -215,10 +218,12 @@ def episode_lifts(splits: Sequence[str], episodes: int) -> dict[str, Any]:
         "cases": list(splits),
         "episodes": episodes,
     }
+    firsts: dict[str, dict[tuple[str, int], tuple[int, bool, tuple[Any, ...]]]] = {}
     for robot in ("floating", "ur5e"):
         first: list[bool] = []
         later: list[bool] = []
         successes: list[bool] = []
+        firsts[robot] = {}
         for split in splits:
             env = gym.make("VLGraspClutter-v0", split="unseen" if split == "unseen" else "seen", robot=robot)
             for case in list_test_cases(split):
@@ -229,7 +234,11 @@ def episode_lifts(splits: Sequence[str], episodes: int) -> dict[str, Any]:
                     while True:
                         action = policy.act(obs, env.unwrapped.action_masks())  # type: ignore[attr-defined]
                         obs, _, terminated, truncated, info = env.step(int(action))
-                        (first if attempt == 0 else later).append(info["grasped"] is not None)
+                        lifted = info["grasped"] is not None
+                        (first if attempt == 0 else later).append(lifted)
+                        if attempt == 0:
+                            contacts = env.unwrapped.last_grasp_outcome.touching_after_close  # type: ignore[attr-defined]
+                            firsts[robot][(f"{split}/{case.stem}", seed)] = (int(action), lifted, contacts)
                         attempt += 1
                         if terminated or truncated:
                             successes.append(bool(info["is_success"]))
@@ -242,8 +251,32 @@ def episode_lifts(splits: Sequence[str], episodes: int) -> dict[str, Any]:
             "first_attempts": len(first),
             "later_attempts": len(later),
         }
+    out["first_attempt_pairs"] = first_attempt_pairs(firsts["floating"], firsts["ur5e"])
     out["wall_s"] = round(time.perf_counter() - start, 1)
     return out
+
+
+def first_attempt_pairs(
+    floating: dict[Any, tuple[int, bool, tuple[Any, ...]]], arm: dict[Any, tuple[int, bool, tuple[Any, ...]]]
+) -> dict[str, Any]:
+    """The two robots' first attempts of the same episodes compared: same choice, same contacts after
+    closing, and, among those, which robot alone lifted."""
+    keys = sorted(set(floating) & set(arm))
+    same_choice = [k for k in keys if floating[k][0] == arm[k][0]]
+    same_contacts = [k for k in same_choice if floating[k][2] == arm[k][2]]
+    counts = {"both": 0, "floating only": 0, "ur5e only": 0, "neither": 0}
+    for k in same_contacts:
+        f, a = floating[k][1], arm[k][1]
+        counts["both" if f and a else "floating only" if f else "ur5e only" if a else "neither"] += 1
+    return {
+        "episodes": len(keys),
+        "same_choice": len(same_choice),
+        "same_contacts_after_close": len(same_contacts),
+        "lifted_with_same_contacts": counts,
+        "floating_only_cases": [
+            f"{k[0]} seed {k[1]}" for k in same_contacts if floating[k][1] and not arm[k][1]
+        ],
+    }
 
 
 def others_moved(records: Sequence[dict[str, Any]]) -> dict[str, dict[str, float | None]]:
