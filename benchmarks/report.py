@@ -324,6 +324,27 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                 "",
             ),
             (
+                "first attempts, same choice and same contacts after closing",
+                "robot_agreement_episodes",
+                "first_attempt_pairs.same_contacts_after_close",
+                num(".0f"),
+                "",
+            ),
+            (
+                "first attempts, same contacts: lifted by floating only",
+                "robot_agreement_episodes",
+                "first_attempt_pairs.lifted_with_same_contacts.floating only",
+                num(".0f"),
+                "",
+            ),
+            (
+                "first attempts, same contacts: lifted by UR5e only",
+                "robot_agreement_episodes",
+                "first_attempt_pairs.lifted_with_same_contacts.ur5e only",
+                num(".0f"),
+                "",
+            ),
+            (
                 "CLIP Grounding episodes, later attempts lift: floating",
                 "robot_agreement_episodes",
                 "floating.later_attempt_lifts",
