@@ -26,3 +26,24 @@ def test_the_episode_mode_needs_the_arrangements(capsys: pytest.CaptureFixture[s
     with pytest.raises(SystemExit):
         main(["--episodes", "2"])
     assert "give --cases too" in capsys.readouterr().err
+
+
+def test_first_attempts_are_compared_only_where_choice_and_contacts_match() -> None:
+    from benchmarks.robot_agreement import first_attempt_pairs
+
+    floating = {
+        ("a", 0): (3, True, ((7, 2),)),
+        ("a", 1): (3, True, ((7, 2),)),
+        ("b", 0): (1, False, ((4, 1),)),
+        ("c", 0): (2, True, ((5, 2),)),
+    }
+    arm = {
+        ("a", 0): (3, False, ((7, 2),)),  # same grasp, same contacts, dropped in the lift
+        ("a", 1): (3, True, ((7, 1),)),  # other contacts: not compared
+        ("b", 0): (1, True, ((4, 1),)),
+        ("c", 0): (0, True, ((5, 2),)),  # another choice: not compared
+    }
+    pairs = first_attempt_pairs(floating, arm)
+    assert (pairs["episodes"], pairs["same_choice"], pairs["same_contacts_after_close"]) == (4, 3, 2)
+    assert pairs["lifted_with_same_contacts"] == {"both": 0, "floating only": 1, "ur5e only": 1, "neither": 0}
+    assert pairs["floating_only_cases"] == ["a seed 0"]
