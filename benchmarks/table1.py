@@ -40,6 +40,7 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.common import RESULTS, write_result
+from vlgrasp_agents.cliport import TopDownGraspGrid
 from vlgrasp_agents.common.executors import (
     EXECUTORS,
     ConnectError,
@@ -49,6 +50,7 @@ from vlgrasp_agents.common.executors import (
     make_executor,
 )
 from vlgrasp_agents.evaluation import EvaluationReport, PolicySpec, evaluate, make_eval_env
+from vlgrasp_agents.training.config import GRID_METHOD
 from vlgrasp_env.atomic import atomic_path, write_json_atomic, write_text_atomic
 from vlgrasp_env.fingerprint import env_fingerprint
 from vlgrasp_env.testcases import HEAVY_MAX_GRASPS, list_test_cases
@@ -89,7 +91,9 @@ ROWS: tuple[Row, ...] = (
         "vlg",
         "cliport_grasp.pt",
         {"seen": (0.0, None), "unseen": (0.0, None)},
-        note="pixel-wise top-down affordance learned from scratch; no implementation here yet",
+        recipe=("--config", "cliport-grasp"),
+        env={"crop_source": "image", "proposer": TopDownGraspGrid()},
+        note="pixel-wise top-down affordance learned from scratch (vlgrasp_agents.cliport)",
     ),
     Row(
         "clip-grounding",
@@ -312,7 +316,8 @@ def row_policy(
                 f"{error}; retrain it with `{command}`",
             )
         expected = DEFAULT_WEIGHTS_SHA256
-        if recipe_overrides(row).get("train_encoder"):  # its encoder trained inside it
+        overrides = recipe_overrides(row)
+        if overrides.get("train_encoder") or overrides.get("method") == GRID_METHOD:  # no frozen encoder
             from vlgrasp_agents.encoders.in_policy import IN_POLICY_ENCODER
 
             expected = IN_POLICY_ENCODER
@@ -391,13 +396,16 @@ def evaluate_row(
 
 
 def recipe_overrides(row: Row) -> dict[str, Any]:
-    """The config values a row's recipe sets, read by the ``vlgrasp train`` flag parser itself."""
+    """The config values a row's recipe sets, read by the ``vlgrasp train`` flag parser itself: a preset's
+    (``--config NAME``), then the flags'."""
     from vlgrasp_agents.common.dataclass_cli import given_arguments
-    from vlgrasp_agents.training.config import TrainConfig, add_config_arguments
+    from vlgrasp_agents.training.config import PRESETS, TrainConfig, add_config_arguments
 
     parser = argparse.ArgumentParser(prog=f"recipe of {row.key}", add_help=False)
+    parser.add_argument("--config", choices=sorted(PRESETS), default="default")
     add_config_arguments(parser)
-    return given_arguments(parser.parse_args(list(row.recipe or ())), TrainConfig)
+    args = parser.parse_args(list(row.recipe or ()))
+    return {**PRESETS[args.config], **given_arguments(args, TrainConfig)}
 
 
 def train_row(row: Row, runs_dir: Path, seed: int = 0) -> tuple[str, bytes]:

@@ -90,7 +90,13 @@ def evaluate_policy(
         if not split_cases:
             continue
         objects = "unseen" if split == "unseen" else "seen"  # heavy clutter uses seen objects
-        factory = functools.partial(make_eval_env, split=objects, robot=robot, templates=templates)
+        factory = functools.partial(
+            make_eval_env,
+            split=objects,
+            robot=robot,
+            templates=templates,
+            **getattr(policy, "env_kwargs", {}),  # a trained policy's crop source and action grid
+        )
         part = evaluate(
             factory,
             spec if workers > 1 else policy,

@@ -136,6 +136,21 @@ def test_the_row_without_pretraining_trains_its_encoder_and_wants_no_shipped_one
     assert spec is not None and used == str(policy) and not why
 
 
+def test_the_cliport_row_trains_from_its_preset_and_plays_on_its_own_action_grid(tmp_path: Path) -> None:
+    from benchmarks.table1 import recipe_overrides
+    from vlgrasp_agents.encoders.in_policy import IN_POLICY_ENCODER
+    from vlgrasp_agents.training.config import env_options, load_config
+
+    row = BY_KEY["cliport-grasp"]
+    overrides = recipe_overrides(row)
+    config = load_config("default", **overrides)  # what train_row builds: a valid config
+    assert config.method == "cliport-grasp" and config.crop_source == "image"
+    assert env_options(config.to_dict()) == row.env  # evaluated in the env it trained in
+    torch.save({"metadata": {"encoder_sha256": IN_POLICY_ENCODER}}, tmp_path / "cliport_grasp.pt")
+    spec, used, why = row_policy(row, tmp_path)
+    assert spec is not None and used == str(tmp_path / "cliport_grasp.pt") and not why
+
+
 def test_the_ray_executor_without_ray_fails_before_any_job_naming_the_extra(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:

@@ -10,7 +10,10 @@ Two pieces, one per side of the replay buffer:
 - :class:`PixelObservationEncoder` turns the padded env observation into what the buffer stores: the box
   crops resized to the tower's input (``"box_crops"``, (N_max, S, S, 3) uint8, zeros on padded boxes) and
   the frozen MiniLM embedding of the instruction (``"text_embedding"``, (T,)). Nothing learned is applied
-  here, so stored states stay valid while the encoder trains.
+  here, so stored states stay valid while the encoder trains. With ``grasp_poses=False`` it also drops
+  the grasp poses (``"grasps"`` becomes (K_max, 1) zeros: SB3 cannot batch an empty axis) and the
+  box-grasp map, for policies whose action index alone says where to grasp (CLIPORT-Grasp's grid,
+  :mod:`vlgrasp_agents.cliport`): their thousands of poses would otherwise fill the buffer.
 - :class:`InPolicyEncoderFusion` is a ``fusion_class`` for :class:`~vlgrasp_agents.sac.policies.
   DiscreteSACPolicy` (SB3's ``features_extractor_class`` hook): it encodes those crops and that embedding
   with its own :class:`~vlgrasp_agents.encoders.embedded.EmbeddedEncoder` (L2-normalised, as the frozen
@@ -45,7 +48,9 @@ PIXEL_KEYS = ("box_crops", "text_embedding")
 IN_POLICY_ENCODER = "trained-in-policy"
 
 
-def pixel_space(space: spaces.Space[Any], image_size: int, text_dim: int = MINILM_DIM) -> spaces.Dict:
+def pixel_space(
+    space: spaces.Space[Any], image_size: int, text_dim: int = MINILM_DIM, grasp_poses: bool = True
+) -> spaces.Dict:
     """The observation space after :class:`PixelObservationEncoder`; ValueError if ``space`` is not the
     padded layout."""
     from vlgrasp_agents.encoders.observation import check_padded_space
@@ -54,11 +59,19 @@ def pixel_space(space: spaces.Space[Any], image_size: int, text_dim: int = MINIL
     assert isinstance(space, spaces.Dict)
     n_max = space.spaces["crops"].shape[0]  # type: ignore[index]
     out: dict[str, spaces.Space[Any]] = {
-        key: value for key, value in space.spaces.items() if key not in ("crops", "instruction")
+        key: value for key, value in space.spaces.items() if key not in _dropped(grasp_poses)
     }
     out["box_crops"] = spaces.Box(0, 255, shape=(n_max, image_size, image_size, 3), dtype=np.uint8)
     out["text_embedding"] = spaces.Box(-1.0, 1.0, shape=(text_dim,), dtype=np.float32)
+    if not grasp_poses:
+        k_max = space.spaces["grasps"].shape[0]  # type: ignore[index]
+        out["grasps"] = spaces.Box(-np.inf, np.inf, shape=(k_max, 1), dtype=np.float32)
     return spaces.Dict(out)
+
+
+def _dropped(grasp_poses: bool) -> tuple[str, ...]:
+    """Keys of the padded layout that the pixel layout does not keep as they are."""
+    return ("crops", "instruction") if grasp_poses else ("crops", "instruction", "grasps", "box_grasp_map")
 
 
 class PixelObservationEncoder:
@@ -66,6 +79,7 @@ class PixelObservationEncoder:
 
     :param text_backbone: the frozen sentence model (MiniLM, shared per process, by default).
     :param image_size: side the crops are resized to: the in-policy tower's input size.
+    :param grasp_poses: keep the grasp poses and the box-grasp map (off: (K_max, 1) zeros, no map).
     """
 
     def __init__(
@@ -74,11 +88,13 @@ class PixelObservationEncoder:
         image_size: int = 32,
         text_dim: int = MINILM_DIM,
         cache_size: int = 4096,
+        grasp_poses: bool = True,
     ) -> None:
         if image_size < 8:
             raise ValueError(f"image_size must be >= 8 pixels, got {image_size}")
         self._backbone = text_backbone
         self.image_size = int(image_size)
+        self.grasp_poses = bool(grasp_poses)
         self.text_dim = int(text_dim)
         self.cache_size = cache_size
         self._cache: OrderedDict[str, NDArray[np.float32]] = OrderedDict()
@@ -92,7 +108,7 @@ class PixelObservationEncoder:
         return self._backbone
 
     def space(self, space: spaces.Space[Any]) -> spaces.Dict:
-        return pixel_space(space, self.image_size, self.text_dim)
+        return pixel_space(space, self.image_size, self.text_dim, self.grasp_poses)
 
     def text_embedding(self, instruction: str) -> NDArray[np.float32]:
         cached = self._cache.get(instruction)
@@ -123,7 +139,9 @@ class PixelObservationEncoder:
                 box_crops[index] = (
                     (pixels.permute(0, 2, 3, 1) * 255.0).round().clamp(0, 255).to(torch.uint8).numpy()
                 )
-            out = {key: value for key, value in obs.items() if key not in ("crops", "instruction")}
+            out = {key: value for key, value in obs.items() if key not in _dropped(self.grasp_poses)}
+            if not self.grasp_poses:
+                out["grasps"] = np.zeros((len(obs["grasps"]), 1), dtype=np.float32)
             out["box_crops"] = box_crops
             out["text_embedding"] = self.text_embedding(decode_instruction(obs["instruction"])).copy()
             results.append(out)

@@ -101,7 +101,8 @@ def _transform_for(
                 f"{type(encoder).__name__}"
             )
         size = int(policy.observation_space["box_crops"].shape[1])  # type: ignore[index]
-        return PixelObservationEncoder(image_size=size)
+        poses = int(policy.observation_space["grasps"].shape[1]) > 1  # type: ignore[index]
+        return PixelObservationEncoder(image_size=size, grasp_poses=poses)
     if encoder is None:
         raise ValueError("this policy reads the features of a frozen encoder; pass the one it trained with")
     return as_transform(encoder)
@@ -181,8 +182,30 @@ class SACGraspAgent:
         fresh[:k] = unlike_failed(grasps[:k, :3], grasps[:k, 3:], self._failed)
         return mask & fresh if (mask & fresh).any() else mask
 
+    @property
+    def env_kwargs(self) -> dict[str, Any]:
+        """Env options the policy was trained in and must act in (crop source; the action grid of
+        CLIPORT-Grasp as the proposer); ``vlgrasp evaluate`` builds its env with them."""
+        config = self.metadata.get("config")
+        if not isinstance(config, dict):
+            return {}
+        from vlgrasp_agents.training.config import env_options
+
+        return env_options(config)
+
+    @property
+    def acts_on_grid(self) -> bool:
+        """Whether the action index is a cell x rotation of a fixed grid (the policy stores no poses)."""
+        return self.policy.reads_pixels and int(self.policy.observation_space["grasps"].shape[1]) == 1  # type: ignore[index]
+
     def encode(self, observation: dict[str, Any]) -> dict[str, Any]:
         """The padded, encoded form of a native observation (what the policy reads)."""
+        if self.acts_on_grid and len(observation["grasps"]) != self.max_grasps:
+            raise ValueError(
+                f"this policy acts on the {self.max_grasps} grasps of a TopDownGraspGrid, the observation "
+                f"has {len(observation['grasps'])}: build the env with the policy's env_kwargs "
+                f"({sorted(self.env_kwargs)})"
+            )
         padded = pad_observation(observation, self.max_boxes, self.max_grasps, self.crop_shape)
         return self.encoder.encode_batch([padded])[0]
 

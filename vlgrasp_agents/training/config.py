@@ -13,7 +13,9 @@ Presets:
 - ``paper``: the paper's ``vlg`` method with its schedule and network (stage I 500 episodes, stage II
   1,500; width 512, 8 heads, 1 layer; Adam 3e-4, gamma 0.99, alpha from 0.2) with the reference code's
   replay settings (a 512-transition buffer, batch 1, one update per step, every proposed grasp a query);
-- ``smoke``: a few episodes with a tiny network, for tests and for checking an installation.
+- ``smoke``: a few episodes with a tiny network, for tests and for checking an installation;
+- ``cliport-grasp``: the CLIPORT-Grasp baseline (:mod:`vlgrasp_agents.cliport`) with the schedule of
+  ``default``: the whole top view as pixels, every cell x rotation of a 32 x 32 x 8 grid an action.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import dataclasses
 import json
 import os
 import typing
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
@@ -37,7 +40,24 @@ METHODS: dict[str, dict[str, Any]] = {
     "vlg-prior": {"mode": "vlg", "prior": True},
     "position-key": {"mode": "position_key", "prior": False},
     "film": {"mode": "film", "prior": False},
+    # not a fusion of proposed grasps: a pixel-wise map over its own action grid (vlgrasp_agents.cliport)
+    "cliport-grasp": {"mode": "cliport", "prior": False},
 }
+#: The method whose actions are the cells x rotations of a top-down grid rather than proposed grasps.
+GRID_METHOD = "cliport-grasp"
+
+
+def env_options(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The env options a run's policy was trained in and must act in: its crop source and, for the grid
+    method, its action grid as the proposer (``config`` as saved in run folders and policy files)."""
+    options: dict[str, Any] = {"crop_source": str(config.get("crop_source", "boxes"))}
+    if config.get("method") == GRID_METHOD:
+        from vlgrasp_agents.cliport import TopDownGraspGrid
+
+        options["proposer"] = TopDownGraspGrid(
+            int(config.get("action_cells", 32)), int(config.get("action_rotations", 8))
+        )
+    return options
 
 
 class ConfigError(ValueError):
@@ -80,6 +100,12 @@ class TrainConfig:
             "help": "what the policy sees: boxes (one crop per visible object, Ours), image (one "
             "whole-image crop, the Raw Image baseline) or grid (3 x 3 image cells, Raw Image Grids)"
         },
+    )
+    action_cells: int = field(
+        default=32, metadata={"help": "cliport-grasp: side of the top-down action grid (pixels of its image)"}
+    )
+    action_rotations: int = field(
+        default=8, metadata={"help": "cliport-grasp: grasp rotations per grid cell (over 180 degrees)"}
     )
     width: int = field(default=256, metadata={"help": "fusion width"})
     heads: int = field(default=8, metadata={"help": "attention heads"})
@@ -150,7 +176,10 @@ class TrainConfig:
                 f"train_encoder starts from random weights, so encoder={self.encoder!r} would be ignored; "
                 "give one of the two"
             )
+        if self.method == GRID_METHOD:
+            self._check_grid_method()
         positive = (
+            "action_cells action_rotations "
             "width heads layers grasp_hidden position_hidden buffer_size batch_size train_freq "
             "gradient_steps max_boxes train_grasps eval_grasps checkpoint_every validation_scenes "
             "torch_threads"
@@ -180,6 +209,33 @@ class TrainConfig:
         if self.batch_size > self.buffer_size:
             raise ConfigError(f"batch_size {self.batch_size} exceeds buffer_size {self.buffer_size}")
 
+    def _check_grid_method(self) -> None:
+        """The grid method acts on every grid action and sees the whole image: the flags must say so."""
+        k = self.grid_actions
+        wrong = {
+            "crop_source": (self.crop_source, "image"),
+            "train_grasps": (self.train_grasps, k),
+            "eval_grasps": (self.eval_grasps, k),
+            "max_boxes": (self.max_boxes, 1),
+            "train_encoder": (self.train_encoder, False),
+            "encoder": (self.encoder, ""),
+        }
+        bad = {name: pair for name, pair in wrong.items() if pair[0] != pair[1]}
+        if bad:
+            listed = ", ".join(f"{name}={got!r} (needs {want!r})" for name, (got, want) in bad.items())
+            raise ConfigError(
+                f"method {GRID_METHOD!r} acts on all {k} cells x rotations of its grid "
+                f"({self.action_cells}^2 x {self.action_rotations}) and sees the whole top view: {listed}; "
+                f"start from --config {GRID_METHOD}"
+            )
+        if self.action_cells % 4:
+            raise ConfigError(f"action_cells must be a multiple of 4, got {self.action_cells}")
+
+    @property
+    def grid_actions(self) -> int:
+        """Actions of the grid method: action_cells^2 * action_rotations."""
+        return self.action_cells * self.action_cells * self.action_rotations
+
     @property
     def total_episodes(self) -> int:
         return self.stage1_episodes + self.stage2_episodes
@@ -205,6 +261,8 @@ FIELDS_ADDED_LATER: dict[str, Any] = {
     "crop_source": "boxes",
     "encoder": "",
     "train_encoder": False,
+    "action_cells": 32,
+    "action_rotations": 8,
 }
 
 PRESETS: dict[str, dict[str, Any]] = {
@@ -242,6 +300,16 @@ PRESETS: dict[str, dict[str, Any]] = {
         "validation_every": 2,
         "validation_scenes": 1,
         "prior_episodes": 2,
+    },
+    "cliport-grasp": {
+        "method": GRID_METHOD,
+        "crop_source": "image",
+        "max_boxes": 1,
+        "train_grasps": 32 * 32 * 8,
+        "eval_grasps": 32 * 32 * 8,
+        "width": 8,
+        "heads": 1,
+        "net_arch": [16],
     },
 }
 

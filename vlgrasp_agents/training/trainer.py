@@ -66,7 +66,14 @@ from vlgrasp_agents.training.checkpoint import (
     restore_checkpoint,
     save_checkpoint,
 )
-from vlgrasp_agents.training.config import FIELDS_ADDED_LATER, METHODS, TrainConfig, load_config
+from vlgrasp_agents.training.config import (
+    FIELDS_ADDED_LATER,
+    GRID_METHOD,
+    METHODS,
+    TrainConfig,
+    env_options,
+    load_config,
+)
 from vlgrasp_env.atomic import atomic_path, write_json_atomic
 from vlgrasp_env.fingerprint import env_fingerprint
 from vlgrasp_env.wrappers import FixedSizeObservation
@@ -100,6 +107,10 @@ def validation_seeds(config: TrainConfig) -> list[int]:
 def load_training_encoder(config: TrainConfig) -> VisionLanguageEncoder | ObservationTransform:
     """The frozen encoder a run trains with: ``config.encoder`` when set, else the shipped one; with
     ``train_encoder``, the weightless transform that stores crops for the encoder inside the policy."""
+    if config.method == GRID_METHOD:
+        from vlgrasp_agents.encoders.in_policy import PixelObservationEncoder
+
+        return PixelObservationEncoder(image_size=config.action_cells, grasp_poses=False)
     if config.train_encoder:
         from vlgrasp_agents.encoders.in_policy import PixelObservationEncoder
 
@@ -115,7 +126,7 @@ def load_training_encoder(config: TrainConfig) -> VisionLanguageEncoder | Observ
 
 def training_encoder_sha256(config: TrainConfig) -> str:
     """SHA-256 of the weights ``load_training_encoder`` reads (recorded in every policy file)."""
-    if config.train_encoder:
+    if config.train_encoder or config.method == GRID_METHOD:
         from vlgrasp_agents.encoders.in_policy import IN_POLICY_ENCODER
 
         return IN_POLICY_ENCODER
@@ -127,7 +138,8 @@ def training_encoder_sha256(config: TrainConfig) -> str:
 
 
 def make_native_env(config: TrainConfig, **kwargs: Any) -> gym.Env[Any, Any]:
-    """The native env of a run (split, templates, robot and crop source of the config)."""
+    """The native env of a run (split, templates, robot and crop source of the config; the grid method's
+    action grid as the proposer)."""
     import vlgrasp_env  # noqa: F401  (registers the envs)
 
     return gym.make(
@@ -135,8 +147,7 @@ def make_native_env(config: TrainConfig, **kwargs: Any) -> gym.Env[Any, Any]:
         split=config.split,
         templates=config.templates,
         robot=config.robot,
-        crop_source=config.crop_source,
-        **kwargs,
+        **{**env_options(config.to_dict()), **kwargs},
     )
 
 
@@ -157,10 +168,28 @@ def build_model(config: TrainConfig, env: gym.Env[Any, Any], tensorboard: bool =
             "prior_weight": EpisodeWindow(config.prior_weight, config.prior_episodes),
         }
     fusion_class: dict[str, Any] = {}
+    fusion_kwargs: dict[str, Any] = {
+        "width": config.width,
+        "heads": config.heads,
+        "layers": config.layers,
+        "grasp_hidden": config.grasp_hidden,
+        "position_hidden": config.position_hidden,
+        "mode": method["mode"],
+        "owner_attention": config.owner_attention,
+    }
     if config.train_encoder:
         from vlgrasp_agents.encoders.in_policy import InPolicyEncoderFusion
 
         fusion_class = {"fusion_class": InPolicyEncoderFusion}
+    if config.method == GRID_METHOD:
+        from vlgrasp_agents.cliport import CLIPortFusion
+
+        fusion_class = {"fusion_class": CLIPortFusion}
+        fusion_kwargs = {
+            "cells": config.action_cells,
+            "rotations": config.action_rotations,
+            "width": config.width,
+        }
     return DiscreteSAC(
         "VLGPolicy",
         env,
@@ -176,15 +205,7 @@ def build_model(config: TrainConfig, env: gym.Env[Any, Any], tensorboard: bool =
         target_entropy_ratio=config.target_entropy_ratio,
         policy_kwargs={
             "net_arch": list(config.net_arch),
-            "fusion_kwargs": {
-                "width": config.width,
-                "heads": config.heads,
-                "layers": config.layers,
-                "grasp_hidden": config.grasp_hidden,
-                "position_hidden": config.position_hidden,
-                "mode": method["mode"],
-                "owner_attention": config.owner_attention,
-            },
+            "fusion_kwargs": fusion_kwargs,
             **fusion_class,
         },
         seed=config.seed,
