@@ -39,9 +39,9 @@ import numpy as np
 import torch as th
 
 from benchmarks.common import publish
-from vlgrasp_agents.training.config import PRESETS, TrainConfig, load_config
+from vlgrasp_agents.training.config import GRID_METHOD, PRESETS, TrainConfig, load_config
 from vlgrasp_agents.training.curves import read_episodes
-from vlgrasp_agents.training.trainer import build_model, make_training_env
+from vlgrasp_agents.training.trainer import build_model, load_training_encoder, make_training_env
 from vlgrasp_env.world import STAGES
 
 BARS_MIN = {"paper": 90.0, "default": 45.0}
@@ -54,9 +54,7 @@ def _median(values: Sequence[float]) -> float:
 
 def measure_env(config: TrainConfig, episodes: int) -> dict[str, Any]:
     """Median reset, native step, encode and act times in stage I and II with a random valid policy."""
-    from vlgrasp_agents.encoders import load_default_encoder
-
-    env = make_training_env(config, load_default_encoder())
+    env = make_training_env(config, load_training_encoder(config))
     padded: Any = env.env  # the FixedSizeObservation wrapper
     native = padded.env
     encoder = env.encoder
@@ -134,13 +132,15 @@ def measure_update(config: TrainConfig, repeats: int) -> float:
     env: gym.Env[Any, Any] = SyntheticGroundingEnv(
         max_boxes=config.max_boxes,
         max_grasps=config.train_grasps,
-        n_objects=(STAGES[1].objects, min(STAGES[2].objects, config.max_boxes)),
+        n_objects=(min(STAGES[1].objects, config.max_boxes), min(STAGES[2].objects, config.max_boxes)),
         grasps_per_object=(1, max(1, config.train_grasps // 16)),
         stray_grasps=(0, 0),
         feature_dim=512,
     )
     if config.train_encoder:
         env = _PixelStates(env, EmbeddedEncoderConfig().image.input_size, MINILM_DIM)
+    elif config.method == GRID_METHOD:  # one whole-image "box" per state, one pixel per grid cell
+        env = _PixelStates(env, config.action_cells, MINILM_DIM)
     model = build_model(config.replace(learning_starts=0), env)
     model.set_logger(configure(None, []))
     obs, _ = env.reset(seed=0)
@@ -290,6 +290,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         "episodes": in_policy.total_episodes,
         **extrapolate(in_policy, env, in_policy_update_s, grasps, validation_s),
         "update_over_frozen_encoder": round(in_policy_update_s / frozen_update_s, 2),
+    }
+    # CLIPORT-Grasp: its own env (8,192 grid grasps per observation, the whole image as pixels)
+    # (a policy that learns from scratch mostly fails, so its episodes are counted at the full budget)
+    grid = load_config("cliport-grasp")
+    grid_env = measure_env(grid, args.episodes)
+    grid_update_s = measure_update(grid, args.repeats)
+    budget = {f"stage{k}_grasps_per_episode": float(STAGES[k].max_grasps) for k in (1, 2)}
+    presets["cliport-grasp"] = {
+        "width": grid.width,
+        "batch_size": grid.batch_size,
+        "train_grasps": grid.train_grasps,
+        "episodes": grid.total_episodes,
+        "env": grid_env,
+        "grasps_per_episode": "the stages' budgets",
+        **extrapolate(grid, grid_env, grid_update_s, budget, validation_s),
     }
     result = {
         "benchmark": "train_speed",
