@@ -49,6 +49,15 @@ def ms(value: Any) -> str:
     return "n/a" if value is None else f"{1000 * float(value):.0f} ms"
 
 
+def evaluation_seconds(row: Any) -> str:
+    """A Table I row's evaluation wall time; a row read wholly from the episode cache was not timed."""
+    if not isinstance(row, dict) or row.get("wall_s") is None:
+        return "n/a"
+    if row.get("episodes_from_cache", 0) >= row.get("episodes", 1) and "wall_from" not in row:
+        return "n/a (read from the episode cache)"
+    return f"{float(row['wall_s']):.0f}"
+
+
 # (measure, results file, dotted key, formatter, bar as written in the issue)
 Row = tuple[str, str, str, Callable[[Any], str], str]
 
@@ -242,8 +251,8 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             (
                 "evaluation wall time of the shipped agent's row, 2 workers (s)",
                 "table1",
-                "rows.ours-prior.wall_s",
-                num(".0f"),
+                "rows.ours-prior",
+                evaluation_seconds,
                 "<= 600",
             ),
         ],

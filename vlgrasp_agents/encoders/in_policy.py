@@ -69,6 +69,13 @@ def pixel_space(
     return spaces.Dict(out)
 
 
+def holds_grasp_poses(space: spaces.Space[Any]) -> bool:
+    """Whether a pixel-layout space keeps the grasp poses (False: the (K_max, 1) placeholder of
+    ``grasp_poses=False``, whose action index alone says where to grasp)."""
+    assert isinstance(space, spaces.Dict)
+    return int(space["grasps"].shape[1]) > 1  # type: ignore[index]
+
+
 def _dropped(grasp_poses: bool) -> tuple[str, ...]:
     """Keys of the padded layout that the pixel layout does not keep as they are."""
     return ("crops", "instruction") if grasp_poses else ("crops", "instruction", "grasps", "box_grasp_map")

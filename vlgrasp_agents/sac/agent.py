@@ -90,7 +90,7 @@ def _transform_for(
 ) -> ObservationTransform:
     """What turns padded observations into the policy's input: crops for a policy that reads pixels,
     encoder features otherwise."""
-    from vlgrasp_agents.encoders.in_policy import PixelObservationEncoder
+    from vlgrasp_agents.encoders.in_policy import PixelObservationEncoder, holds_grasp_poses
 
     if policy.reads_pixels:
         if isinstance(encoder, PixelObservationEncoder):
@@ -101,8 +101,9 @@ def _transform_for(
                 f"{type(encoder).__name__}"
             )
         size = int(policy.observation_space["box_crops"].shape[1])  # type: ignore[index]
-        poses = int(policy.observation_space["grasps"].shape[1]) > 1  # type: ignore[index]
-        return PixelObservationEncoder(image_size=size, grasp_poses=poses)
+        return PixelObservationEncoder(
+            image_size=size, grasp_poses=holds_grasp_poses(policy.observation_space)
+        )
     if encoder is None:
         raise ValueError("this policy reads the features of a frozen encoder; pass the one it trained with")
     return as_transform(encoder)
@@ -196,7 +197,9 @@ class SACGraspAgent:
     @property
     def acts_on_grid(self) -> bool:
         """Whether the action index is a cell x rotation of a fixed grid (the policy stores no poses)."""
-        return self.policy.reads_pixels and int(self.policy.observation_space["grasps"].shape[1]) == 1  # type: ignore[index]
+        from vlgrasp_agents.encoders.in_policy import holds_grasp_poses
+
+        return self.policy.reads_pixels and not holds_grasp_poses(self.policy.observation_space)
 
     def encode(self, observation: dict[str, Any]) -> dict[str, Any]:
         """The padded, encoded form of a native observation (what the policy reads)."""
