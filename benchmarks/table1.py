@@ -360,6 +360,7 @@ def evaluate_row(
     start, load_start = time.perf_counter(), _load_average()
     splits: dict[str, Any] = {}
     per_case: dict[str, Any] = {}
+    identical: dict[str, int] = {}
     folder = cache_folder(cache, row.key, identity, templates)
     from_cache = len(list(folder.glob("*/*.json"))) if folder.is_dir() else 0
     sets = ("heavy",) if heavy else SPLITS if templates == "train" else ("seen",)
@@ -381,10 +382,12 @@ def evaluate_row(
         summary = report.summary()
         per_case.update({f"{split}/{k}": v for k, v in summary.pop("per_case").items()})
         splits[split] = summary
+        identical[split] = cases_with_identical_runs(report)
     return {
         "policy_id": identity,
         "splits": splits,
         "per_case": per_case,
+        "cases_with_identical_runs": identical,
         "wall_s": round(time.perf_counter() - start, 1),
         "episodes": sum(s["episodes"] for s in splits.values()),
         "episodes_from_cache": from_cache,
@@ -393,6 +396,19 @@ def evaluate_row(
         "load_average_start": load_start,
         "load_average_end": _load_average(),
     }
+
+
+def cases_with_identical_runs(report: EvaluationReport) -> int:
+    """How many arrangements played every one of their (two or more) runs the same way: the same objects
+    lifted in the same order. A deterministic policy on a deterministic grasp set (the CLIPORT-Grasp grid)
+    repeats one episode per arrangement, so its Wilson interval, which counts runs as independent, is too
+    narrow; the table says so."""
+    runs: dict[str, set[tuple[Any, ...]]] = {}
+    counts: dict[str, int] = {}
+    for episode in report.episodes:
+        runs.setdefault(episode.case, set()).add((episode.success, episode.grasps, episode.grasped))
+        counts[episode.case] = counts.get(episode.case, 0) + 1
+    return sum(1 for case, played in runs.items() if counts[case] > 1 and len(played) == 1)
 
 
 def recipe_overrides(row: Row) -> dict[str, Any]:
@@ -867,6 +883,20 @@ def render_markdown(result: dict[str, Any]) -> str:
             "† carried over from an earlier run of this runner on the same env (fingerprint), encoder,",
             "acting mode and run count: its policy file was not on the machine that wrote this table, or the",
             "row was not asked for and its policy is unchanged. The JSON names each carried row's policy.",
+        ]
+    repeating: dict[str, tuple[int, int]] = {}
+    for key in ordered(result["rows"]):
+        row = result["rows"][key]
+        repeated = sum(row.get("cases_with_identical_runs", {}).values())
+        if repeated:
+            repeating[row["name"]] = (repeated, len(row["per_case"]))
+    if repeating:
+        listed = "; ".join(f"{name}, {n} of {total}" for name, (n, total) in repeating.items())
+        lines += [
+            "",
+            f"Arrangements whose runs all played one and the same episode ({listed}): the Wilson interval",
+            "counts every run as independent, so it is too narrow for such a row, whose evidence is one run",
+            "per repeating arrangement.",
         ]
     if any(row.get("trained_on_this_env", True) is not True for row in result["rows"].values()):
         lines += [

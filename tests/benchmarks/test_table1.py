@@ -12,9 +12,17 @@ from typing import Any
 import pytest
 import torch
 
-from benchmarks.table1 import BY_KEY, keep_measured_wall, main, render_markdown, row_policy
+from benchmarks.table1 import (
+    BY_KEY,
+    cases_with_identical_runs,
+    keep_measured_wall,
+    main,
+    render_markdown,
+    row_policy,
+)
 from vlgrasp_agents.common.executors import Executor, LocalExecutor
 from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
+from vlgrasp_agents.evaluation import EpisodeResult, EvaluationReport
 
 
 def split(rate: float, motions: float | None) -> dict[str, Any]:
@@ -77,6 +85,34 @@ def test_the_table_lists_evaluated_rows_with_the_papers_numbers_and_the_missing_
         in text
     )
     assert "**Raw Image**: no policy file" in text and "seen: 1.3" in text
+
+
+def test_arrangements_that_replay_one_episode_in_every_run_are_counted_and_named() -> None:
+    def episode(case: str, run: int, grasped: tuple[str | None, ...]) -> EpisodeResult:
+        return EpisodeResult(case, run, grasped[-1] is not None, len(grasped), "x", ("cup",), grasped, 0.0)
+
+    report = EvaluationReport(
+        [
+            episode("a", 0, (None, "cup")),
+            episode("a", 1, (None, "cup")),
+            episode("b", 0, ("cup",)),
+            episode("b", 1, (None, "cup")),
+            episode("c", 0, ("cup",)),  # a single run repeats nothing
+        ]
+    )
+    assert cases_with_identical_runs(report) == 1
+    row = {
+        "name": "Grid",
+        "splits": {"seen": split(0.8, 2.5), "unseen": split(0.6, None)},
+        "wall_s": 60.0,
+        "episodes": 10,
+        "per_case": {"seen/a": {}, "seen/b": {}, "unseen/c": {}},
+        "cases_with_identical_runs": {"seen": 1, "unseen": 1},
+    }
+    text = render_markdown({"runs": 2, "workers": 1, "rows": {"cliport-grasp": row}})
+    assert "one and the same episode (Grid, 2 of 3)" in text
+    quiet = {**row, "cases_with_identical_runs": {"seen": 0, "unseen": 0}}
+    assert "same episode" not in render_markdown({"runs": 2, "workers": 1, "rows": {"cliport-grasp": quiet}})
 
 
 def test_a_fully_cached_row_keeps_the_wall_time_of_the_run_that_computed_it() -> None:
