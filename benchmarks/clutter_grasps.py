@@ -182,6 +182,11 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
             sum(a["outcome"] == "target" for a in on_target) / len(on_target) if on_target else None
         ),
         "failures": {name: classes.get(name, 0) for name in FAILURE_CLASSES},
+        # where they happen: a few arrangements can hold most of the failures
+        "failures_by_case": {
+            case: dict(sorted(Counter(a["class"] for a in attempts_here).items()))
+            for case, attempts_here in _failed_attempts_by_case(episodes).items()
+        },
         "observations": len(attempts),
         "target_hidden": sum(not a["target_visible"] for a in attempts),
         "visible_target_without_grasp": sum(a["grasps_on_target"] == 0 for a in visible),
@@ -193,6 +198,17 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
             sum(a["grasps_assigned_to_target"] > 0 for a in visible) / len(visible) if visible else None
         ),
     }
+
+
+def _failed_attempts_by_case(episodes: Sequence[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    """The classified attempts of each test arrangement (random scenes have no case and are left out)."""
+    out: dict[str, list[dict[str, Any]]] = {}
+    for episode in episodes:
+        if episode.get("case") is not None:
+            failed = [a for a in episode["attempts"] if a["class"] is not None]
+            if failed:
+                out.setdefault(episode["case"], []).extend(failed)
+    return dict(sorted(out.items()))
 
 
 def draw_attempt(picture: tuple[Any, ...], env: VLGraspClutterEnv, label: str) -> NDArray[np.uint8]:
@@ -300,8 +316,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     path = write_result(args.name, result)
     for group, summary in result["summary"].items():
-        print(f"{group:7s} " + "  ".join(f"{k} {v}" for k, v in summary.items() if k != "failures"))
+        shown = {k: v for k, v in summary.items() if k not in ("failures", "failures_by_case")}
+        print(f"{group:7s} " + "  ".join(f"{k} {v}" for k, v in shown.items()))
         print("        failures: " + ", ".join(f"{k} {v}" for k, v in summary["failures"].items()))
+        for case, classes in summary["failures_by_case"].items():
+            print(f"        {case}: " + ", ".join(f"{k} {v}" for k, v in classes.items()))
     print(f"written to {path}")
     return 0
 

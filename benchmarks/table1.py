@@ -403,12 +403,10 @@ def cases_with_identical_runs(report: EvaluationReport) -> int:
     lifted in the same order. A deterministic policy on a deterministic grasp set (the CLIPORT-Grasp grid)
     repeats one episode per arrangement, so its Wilson interval, which counts runs as independent, is too
     narrow; the table says so."""
-    runs: dict[str, set[tuple[Any, ...]]] = {}
-    counts: dict[str, int] = {}
+    runs: dict[str, list[tuple[Any, ...]]] = {}
     for episode in report.episodes:
-        runs.setdefault(episode.case, set()).add((episode.success, episode.grasps, episode.grasped))
-        counts[episode.case] = counts.get(episode.case, 0) + 1
-    return sum(1 for case, played in runs.items() if counts[case] > 1 and len(played) == 1)
+        runs.setdefault(episode.case, []).append((episode.success, episode.grasps, episode.grasped))
+    return sum(1 for played in runs.values() if len(played) > 1 and len(set(played)) == 1)
 
 
 def recipe_overrides(row: Row) -> dict[str, Any]:

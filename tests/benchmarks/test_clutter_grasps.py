@@ -61,6 +61,24 @@ def test_summary_counts_failures_lift_rate_and_target_coverage() -> None:
     assert summary["visible_target_box_with_grasp_rate"] == pytest.approx(2 / 3)
 
 
+def test_the_failures_of_test_arrangements_are_listed_per_arrangement() -> None:
+    def classified(**fields: Any) -> dict[str, Any]:
+        a = attempt(**fields)
+        a["class"] = classify(a)
+        return a
+
+    slip, lift = classified(touching_after_close=[[5, 2]]), classified(outcome="target")
+    summary = summarise(
+        [
+            {"case": "09_drill", "success": True, "attempts": [slip, slip, lift]},
+            {"case": "09_drill", "success": True, "attempts": [slip, lift]},
+            {"case": "02_eat", "success": True, "attempts": [lift]},
+            {"case": None, "success": True, "attempts": [slip, lift]},  # a random scene
+        ]
+    )
+    assert summary["failures_by_case"] == {"09_drill": {"slip during lift": 3}}
+
+
 class _Proposer:
     def __init__(self, causes: dict[int, str]) -> None:
         self.causes = causes
