@@ -58,6 +58,23 @@ def evaluation_seconds(row: Any) -> str:
     return f"{float(row['wall_s']):.0f}"
 
 
+def seed_spread(measure: str, split: str, scale: float = 100.0, digits: int = 1) -> Callable[[Any], str]:
+    """A Table I row's ``seeds`` block as "mean ± std (n of N seeds)"; n/a until two seeds are evaluated."""
+    unit = "%" if scale == 100.0 else ""
+
+    def fmt(seeds: Any) -> str:
+        if not isinstance(seeds, dict) or (seeds.get("evaluated") or 0) < 2:
+            return "n/a"
+        mean = seeds[f"{measure}_mean"][split]
+        std = seeds[f"{measure}_std"][split]
+        if mean is None or std is None:
+            return "n/a"
+        count = f"{seeds['evaluated']} of {seeds['requested']} seeds"
+        return f"{scale * mean:.{digits}f}{unit} ± {scale * std:.{digits}f}{unit} ({count})"
+
+    return fmt
+
+
 # (measure, results file, dotted key, formatter, bar as written in the issue)
 Row = tuple[str, str, str, Callable[[Any], str], str]
 
@@ -149,6 +166,20 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                 ">= 1.25",
             ),
             (
+                "Ours success over training seeds, seen",
+                "table1",
+                "rows.ours.seeds",
+                seed_spread("success_rate", "seen"),
+                "mean ± std",
+            ),
+            (
+                "Ours success over training seeds, unseen",
+                "table1",
+                "rows.ours.seeds",
+                seed_spread("success_rate", "unseen"),
+                "mean ± std",
+            ),
+            (
                 "Ours w/ CLIP-guided loss (the shipped agent) success, seen",
                 "table1",
                 "rows.ours-prior.splits.seen.success_rate",
@@ -227,6 +258,20 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ),
             ("Ours, FiLM, seen", "table1", "rows.film.splits.seen.success_rate", pct, "paper 58.7%"),
             ("Ours, FiLM, unseen", "table1", "rows.film.splits.unseen.success_rate", pct, "paper 38.7%"),
+            (
+                "Ours w/ single-modal encoders, seen",
+                "table1",
+                "rows.single-modal.splits.seen.success_rate",
+                pct,
+                "below Ours (paper: the worst ablation)",
+            ),
+            (
+                "Ours w/ single-modal encoders, unseen",
+                "table1",
+                "rows.single-modal.splits.unseen.success_rate",
+                pct,
+                "below Ours (paper: the worst ablation)",
+            ),
             (
                 "behaviour cloning of the oracle, seen",
                 "table1",
@@ -600,7 +645,8 @@ def render() -> str:
             data = _load(source)
             value = None if data is None else _get(data, key)
             out.append(f"| {label} | {fmt(value)} | {bar} |")
-        loads = {(_load(s) or {}).get("load_average_1min") for _, s, *_ in rows} - {None}
+        measured = ((_load(s) or {}).get("load_average_1min") for _, s, *_ in rows)
+        loads = {float(x) for x in measured if x is not None}
         if loads:
             out += [
                 "",

@@ -17,3 +17,22 @@ def test_readme_gives_the_test_command_that_ci_runs() -> None:
     ci = (ROOT / ".ci" / "run").read_text()
     command = ci.split("TEST_COMMAND='", 1)[1].split("'", 1)[0]
     assert command in (ROOT / "README.md").read_text()
+
+
+def test_seed_spread_reads_mean_and_std_only_once_two_seeds_are_evaluated() -> None:
+    from benchmarks.report import seed_spread
+
+    fmt = seed_spread("success_rate", "seen")
+    two = {
+        "requested": 3,
+        "evaluated": 2,
+        "success_rate_mean": {"seen": 0.8, "unseen": 0.7},
+        "success_rate_std": {"seen": 0.05, "unseen": 0.1},
+    }
+    assert fmt(two) == "80.0% ± 5.0% (2 of 3 seeds)"
+    assert fmt({**two, "evaluated": 1}) == "n/a"
+    assert fmt(None) == "n/a"
+    motions = seed_spread("motion_number", "unseen", scale=1.0, digits=2)
+    assert motions({**two, "motion_number_mean": {"unseen": 3.5}, "motion_number_std": {"unseen": 0.25}}) == (
+        "3.50 ± 0.25 (2 of 3 seeds)"
+    )
