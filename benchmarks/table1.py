@@ -20,10 +20,10 @@ without redoing any, and the results do not depend on the number of workers or t
 episode resets the env and the policy with its own seed). The cache is keyed by the policy (its file's
 hash and acting mode, or the encoder it reads) and by
 :func:`~vlgrasp_env.fingerprint.env_fingerprint`, so a changed env replays every episode. ``--train`` runs
-its trainings one after another here, or as parallel Ray tasks of ``TRAIN_CPUS`` CPUs each with
-``--executor ray``. A row whose policy file is missing is reported as missing, with the file it needs and
-how to make it, never silently dropped. Results: ``benchmarks/results/table1.json`` (strict JSON) and
-``docs/table1.md`` (generated).
+its trainings ``TRAIN_CPUS`` workers each, side by side (one after another on 2 cores), or as parallel
+Ray tasks of ``TRAIN_CPUS`` CPUs each with ``--executor ray``. A row whose policy file is missing is
+reported as missing, with the file it needs and how to make it, never silently dropped. Results:
+``benchmarks/results/table1.json`` (strict JSON) and ``docs/table1.md`` (generated).
 """
 
 from __future__ import annotations
@@ -455,17 +455,27 @@ def _train_job(job: tuple[Row, int], runs_dir: Path) -> tuple[str, bytes]:
     return train_row(job[0], runs_dir, job[1])
 
 
+def local_trainer(executor: LocalExecutor) -> LocalExecutor:
+    """As many trainings side by side as the workers hold ``TRAIN_CPUS`` each, at least one.
+
+    A training alone keeps two cores busy (its learner and its acting process), so with 2 workers the
+    trainings run one after another in this process, and 16 workers train 8 rows or seeds at once. Each
+    training has its own seed and run folder, so what it learns does not depend on what runs beside it;
+    only its wall time does.
+    """
+    return LocalExecutor(max(1, executor.slots // TRAIN_CPUS))
+
+
 def train_rows(
     jobs: Sequence[tuple[Row, int]], checkpoints: Path, runs_dir: Path, executor: Executor
 ) -> list[str]:
     """Train each (row, seed) of ``jobs`` and put its chosen policy at ``checkpoints/seed_file(row, seed)``;
     their run folders.
 
-    Locally the trainings run one after another in this process: each already keeps two cores busy (its
-    learner and its acting process), so a second one beside it would only compete for them. On Ray they
-    are parallel tasks of ``TRAIN_CPUS`` CPUs; a run folder is written on the node that trains it.
+    Locally they run :func:`local_trainer`'s way; on Ray they are parallel tasks of ``TRAIN_CPUS`` CPUs,
+    and a run folder is written on the node that trains it.
     """
-    trainer = LocalExecutor(1) if isinstance(executor, LocalExecutor) else executor
+    trainer = local_trainer(executor) if isinstance(executor, LocalExecutor) else executor
     run_dirs = [""] * len(jobs)
     job = functools.partial(_train_job, runs_dir=runs_dir)
     for index, (run_dir, policy) in trainer.run(job, list(jobs), cpus_per_job=TRAIN_CPUS):

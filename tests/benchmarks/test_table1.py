@@ -245,6 +245,23 @@ def test_trainings_run_through_the_executor_and_land_in_the_checkpoints(
     assert (tmp_path / "local" / "ours.seed2.pt").read_bytes() == b"ours seed 2"
 
 
+def test_local_trainings_share_the_workers_two_cpus_each() -> None:
+    from benchmarks import table1
+
+    assert table1.local_trainer(LocalExecutor(1)).slots == 1
+    assert table1.local_trainer(LocalExecutor(2)).slots == 1  # this machine: one after another
+    assert table1.local_trainer(LocalExecutor(5)).slots == 2
+    assert table1.local_trainer(LocalExecutor(16)).slots == 8
+
+
+def test_a_pooled_training_can_start_its_own_child_processes() -> None:
+    """Side-by-side local trainings run in pool workers, and each starts an acting process of its own."""
+    from tests.benchmarks._pooled_training import job_with_a_training_child
+
+    results = dict(LocalExecutor(2).run(job_with_a_training_child, [1, 2]))
+    assert results == {0: 2, 1: 4}
+
+
 @pytest.mark.cluster
 def test_table1_on_ray_gives_the_local_rows_and_reads_its_cache(
     local_ray: Any, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
