@@ -109,6 +109,7 @@ class DiagnosedOracle(ScriptedPolicy):
         owner = int(env.grasp_owners()[action])
         bodies = env.box_bodies.tolist()
         self._extra = {"owner": owner, "on_target": owner in env.target_bodies}
+        self._extra.update(grasp_geometry(env, action, owner))
         self._extra["no_grasp_cause"] = no_grasp_cause(env, observation)
         if self.keep_pictures:
             g = env.grasp_set
@@ -131,6 +132,26 @@ class DiagnosedOracle(ScriptedPolicy):
             blocked=report.blocked,
             touching_after_close=[list(pair) for pair in report.touching_after_close],
         )
+
+
+def grasp_geometry(env: VLGraspClutterEnv, action: int, owner: int) -> dict[str, Any]:
+    """What a failure class alone does not say: the grasp's opening, its tilt from straight down, its
+    proposer score, how far below the owner's top its centre lies, and the owner's catalog name."""
+    g = env.grasp_set
+    approach = Rotation.from_quat(g.quaternions[action]).as_matrix()[:, 2]  # the grasp frame's z axis
+    tilt = float(np.degrees(np.arccos(np.clip(-approach[2], -1.0, 1.0))))
+    obj = next((o for o in env.scene.objects if o.body == owner), None) if env.scene is not None else None
+    depth = None
+    if obj is not None:
+        top = env.sim.bullet.getAABB(owner)[1][2]
+        depth = round(float(top - g.positions[action][2]), 4)
+    return {
+        "width": round(float(g.widths[action]), 4),
+        "tilt_deg": round(tilt, 1),
+        "score": round(float(g.scores[action]), 4),
+        "depth_below_top": depth,
+        "owner_name": None if obj is None else obj.name,
+    }
 
 
 def no_grasp_cause(env: VLGraspClutterEnv, observation: dict[str, Any]) -> str | None:
@@ -182,6 +203,7 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
             sum(a["outcome"] == "target" for a in on_target) / len(on_target) if on_target else None
         ),
         "failures": {name: classes.get(name, 0) for name in FAILURE_CLASSES},
+        "target_lift_by_score": lift_by_score(on_target),
         # where they happen: a few arrangements can hold most of the failures
         "failures_by_case": {
             case: dict(sorted(Counter(a["class"] for a in attempts_here).items()))
@@ -198,6 +220,28 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
             sum(a["grasps_assigned_to_target"] > 0 for a in visible) / len(visible) if visible else None
         ),
     }
+
+
+#: Bands of the proposer's score (lower bound inclusive) for :func:`lift_by_score`.
+SCORE_BANDS = ((0.0, 0.5), (0.5, 0.9), (0.9, 1.0))
+
+
+def lift_by_score(on_target: Sequence[dict[str, Any]]) -> dict[str, dict[str, int]]:
+    """Attempts on a target, the lifts among them and the slips, per band of the grasp's score: whether
+    the score the proposer ranks by predicts what lifts (attempts recorded before scores were, none)."""
+    out: dict[str, dict[str, int]] = {}
+    for low, high in SCORE_BANDS:
+        band = [
+            a
+            for a in on_target
+            if a.get("score") is not None and low <= a["score"] and (a["score"] < high or high == 1.0)
+        ]
+        out[f"{low:.1f}-{high:.1f}"] = {
+            "attempts": len(band),
+            "lifted_target": sum(a["outcome"] == "target" for a in band),
+            "slips": sum(a["class"] == "slip during lift" for a in band),
+        }
+    return out
 
 
 def _failed_attempts_by_case(episodes: Sequence[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
@@ -316,9 +360,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     path = write_result(args.name, result)
     for group, summary in result["summary"].items():
-        shown = {k: v for k, v in summary.items() if k not in ("failures", "failures_by_case")}
+        apart = ("failures", "failures_by_case", "target_lift_by_score")
+        shown = {k: v for k, v in summary.items() if k not in apart}
         print(f"{group:7s} " + "  ".join(f"{k} {v}" for k, v in shown.items()))
         print("        failures: " + ", ".join(f"{k} {v}" for k, v in summary["failures"].items()))
+        bands = summary["target_lift_by_score"].items()
+        print(
+            "        target grasps by score: "
+            + ", ".join(
+                f"{b} lifted {n['lifted_target']} of {n['attempts']} ({n['slips']} slips)" for b, n in bands
+            )
+        )
         for case, classes in summary["failures_by_case"].items():
             print(f"        {case}: " + ", ".join(f"{k} {v}" for k, v in classes.items()))
     print(f"written to {path}")

@@ -118,3 +118,40 @@ def test_a_visible_target_without_a_grasp_gets_the_latest_stage_any_target_reach
     assert no_grasp_cause(env, observation) is None  # type: ignore[arg-type]
     env = _Env([4, 5, 6], {9}, [4, 8], causes)  # no target visible
     assert no_grasp_cause(env, observation) is None  # type: ignore[arg-type]
+
+
+def test_an_attempt_records_the_grasps_geometry_and_its_owners_name() -> None:
+    from benchmarks.clutter_grasps import grasp_geometry
+    from vlgrasp_env.env import VLGraspClutterEnv
+
+    env = VLGraspClutterEnv()
+    try:
+        env.reset(seed=3, options={"stage": 2})
+        owners = env.grasp_owners()
+        action = int(np.flatnonzero(owners >= 0)[0])
+        geometry = grasp_geometry(env, action, int(owners[action]))
+        names = {o.body: o.name for o in env.scene.objects}  # type: ignore[union-attr]
+        assert geometry["owner_name"] == names[int(owners[action])]
+        assert geometry["width"] == round(float(env.grasp_set.widths[action]), 4)
+        assert 0.0 <= geometry["tilt_deg"] <= 90.0
+        assert -0.01 < geometry["depth_below_top"] < 0.3  # the centre lies within its owner's height
+        assert grasp_geometry(env, action, -1)["owner_name"] is None
+    finally:
+        env.close()
+
+
+def test_target_grasps_are_counted_per_score_band() -> None:
+    from benchmarks.clutter_grasps import lift_by_score
+
+    attempts = [
+        attempt(score=0.2, outcome="failed", **{"class": "slip during lift"}),
+        attempt(score=0.6, outcome="target", **{"class": None}),
+        attempt(score=1.0, outcome="target", **{"class": None}),
+        attempt(score=0.95, outcome="failed", **{"class": "slip during lift"}),
+        attempt(outcome="target", **{"class": None}),  # recorded before scores were: in no band
+    ]
+    assert lift_by_score(attempts) == {
+        "0.0-0.5": {"attempts": 1, "lifted_target": 0, "slips": 1},
+        "0.5-0.9": {"attempts": 1, "lifted_target": 1, "slips": 0},
+        "0.9-1.0": {"attempts": 2, "lifted_target": 1, "slips": 1},
+    }
