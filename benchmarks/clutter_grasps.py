@@ -140,7 +140,7 @@ def grasp_geometry(env: VLGraspClutterEnv, action: int, owner: int) -> dict[str,
     g = env.grasp_set
     approach = Rotation.from_quat(g.quaternions[action]).as_matrix()[:, 2]  # the grasp frame's z axis
     tilt = float(np.degrees(np.arccos(np.clip(-approach[2], -1.0, 1.0))))
-    obj = next((o for o in env.scene.objects if o.body == owner), None) if env.scene is not None else None
+    obj = None if env.scene is None else env.scene.by_body(owner)
     depth = None
     if obj is not None:
         top = env.sim.bullet.getAABB(owner)[1][2]

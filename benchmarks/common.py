@@ -40,3 +40,15 @@ def parse_splits(
         if split not in allowed:
             parser.error(f"--cases: {split!r} is not one of {', '.join(allowed)}")
     return splits
+
+
+def seed_mean_std(
+    seeds: dict[str, Any], measure: str, split: str, scale: float, digits: int, unit: str = ""
+) -> str:
+    """One measure of a Table I row's ``seeds`` block as "mean ± std" ("mean" with one seed, "-" with
+    none)."""
+    mean, std = seeds[f"{measure}_mean"][split], seeds[f"{measure}_std"][split]
+    if mean is None:
+        return "-"
+    text = f"{scale * mean:.{digits}f}{unit}"
+    return text if std is None else f"{text} ± {scale * std:.{digits}f}{unit}"

@@ -17,6 +17,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from benchmarks.common import seed_mean_std
 from vlgrasp_env.atomic import write_text_atomic
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -65,12 +66,10 @@ def seed_spread(measure: str, split: str, scale: float = 100.0, digits: int = 1)
     def fmt(seeds: Any) -> str:
         if not isinstance(seeds, dict) or (seeds.get("evaluated") or 0) < 2:
             return "n/a"
-        mean = seeds[f"{measure}_mean"][split]
-        std = seeds[f"{measure}_std"][split]
-        if mean is None or std is None:
+        if seeds[f"{measure}_std"][split] is None:
             return "n/a"
         count = f"{seeds['evaluated']} of {seeds['requested']} seeds"
-        return f"{scale * mean:.{digits}f}{unit} ± {scale * std:.{digits}f}{unit} ({count})"
+        return f"{seed_mean_std(seeds, measure, split, scale, digits, unit)} ({count})"
 
     return fmt
 

@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from benchmarks.common import RESULTS, write_result
+from benchmarks.common import RESULTS, seed_mean_std, write_result
 from vlgrasp_agents.cliport import TopDownGraspGrid
 from vlgrasp_agents.common.executors import (
     EXECUTORS,
@@ -529,6 +529,21 @@ def seed_spread(per_seed: Sequence[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
+def per_seed_text(seeds: dict[str, Any]) -> str:
+    """Each seed's success (seen / unseen, %) and, where its training was timed here, its minutes."""
+    parts = []
+    for entry in seeds["per_seed"]:
+        if "splits" not in entry:
+            parts.append(f"seed {entry['seed']} missing")
+            continue
+        rates = " / ".join(f"{100 * entry['splits'][split]['success_rate']:.1f}" for split in SPLITS)
+        wall = (entry.get("training") or {}).get("wall_s")
+        parts.append(
+            f"seed {entry['seed']} {rates}" + ("" if wall is None else f" (trained {wall / 60:.1f} min)")
+        )
+    return "; ".join(parts)
+
+
 def training_record(row: Row, used: str | None, train_dir: Path, seed: int = 0) -> dict[str, Any] | None:
     """How the row's policy was trained (wall time, episodes, load): from the shipped agent's record, the
     row's run summary, or the record beside the policy file (:func:`record_path`)."""
@@ -959,17 +974,12 @@ def render_markdown(result: dict[str, Any]) -> str:
             "|---|---|---|---|---|---|",
         ]
         for name, seeds in seeded:
-
-            def spread(measure: str, split: str, scale: float, digits: int, seeds: Any = seeds) -> str:
-                mean, std = seeds[f"{measure}_mean"][split], seeds[f"{measure}_std"][split]
-                if mean is None:
-                    return "-"
-                return f"{scale * mean:.{digits}f}" + ("" if std is None else f" ± {scale * std:.{digits}f}")
-
-            cells = [spread("success_rate", split, 100, 1) for split in SPLITS]
-            cells += [spread("motion_number", split, 1, 2) for split in SPLITS]
+            cells = [seed_mean_std(seeds, "success_rate", split, 100, 1) for split in SPLITS]
+            cells += [seed_mean_std(seeds, "motion_number", split, 1, 2) for split in SPLITS]
             count = f"{seeds['evaluated']} of {seeds['requested']}"
             lines.append(f"| {name} | {count} | " + " | ".join(cells) + " |")
+        lines.append("")
+        lines += [f"- {name}: {per_seed_text(seeds)}" for name, seeds in seeded]
     curves = result.get("curves")
     if curves:
         lines += [

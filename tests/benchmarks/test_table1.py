@@ -536,3 +536,17 @@ def test_a_policy_trained_on_another_env_version_is_marked() -> None:
     assert "trained on an earlier version of the env" in text
     clean = render_markdown({"runs": 15, "workers": 2, "rows": {"ours": rows["ours"]}})
     assert "‡" not in clean
+
+
+def test_each_training_seed_is_listed_with_its_success_and_training_minutes() -> None:
+    from benchmarks.table1 import per_seed_text
+
+    splits = {"seen": {"success_rate": 0.8}, "unseen": {"success_rate": 0.5}}
+    seeds = {
+        "per_seed": [
+            {"seed": 0, "splits": splits},
+            {"seed": 1, "splits": splits, "training": {"wall_s": 600.0}},
+            {"seed": 2, "missing": "no policy file"},
+        ]
+    }
+    assert per_seed_text(seeds) == "seed 0 80.0 / 50.0; seed 1 80.0 / 50.0 (trained 10.0 min); seed 2 missing"
