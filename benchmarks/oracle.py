@@ -4,7 +4,8 @@
 
 The oracle knows which objects are targets: it takes the best grasp assigned to a target box, else the best
 grasp lying on a target, else the best grasp of the box nearest a target (clearing the way), else the best
-grasp overall, passing over grasps like one that already failed (see :func:`oracle_action`). The random
+grasp overall, passing over grasps like one that already failed; a weak target grasp (a contact outside the
+friction cone) gives way to a strong grasp on a touching neighbour (see :func:`oracle_action`). The random
 policy picks uniformly among the valid grasps. Success = a target grasped within the 8 attempts;
 motions = the mean number of grasps of the successful runs (the paper's Table I measures). Per episode
 the script also records why each attempt ended, so a shortfall can be traced to the proposer (no grasp
@@ -122,7 +123,7 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
             sum(a["outcome"] == "target" for a in on_target) / len(on_target) if on_target else None
         ),
         "no_grasp_on_visible_target": sum(
-            a["rule"] not in ("target", "owner") and a["target_visible"] for a in attempts
+            a["rule"] not in ("target", "owner", "clear") and a["target_visible"] for a in attempts
         ),
         # Where the missing target grasps went: none proposed near the target's points (proposer), or
         # proposed on it but farther than d from its box centre (assignment), or the target not visible.

@@ -840,7 +840,7 @@ def heavy_rows(
         oracle = json.loads(ORACLE_HEAVY.read_text(encoding="utf-8"))
         out["oracle"] = {
             "from": f"benchmarks/results/{ORACLE_HEAVY.name} (python -m benchmarks.oracle --cases heavy "
-            f"--runs {oracle.get('runs')} --out oracle_heavy)",
+            f"--policies oracle --runs {oracle.get('runs')} --out oracle_heavy)",
             **{k: oracle["oracle"]["heavy"].get(k) for k in ("episodes", "success_rate", "motions")},
         }
     return out
