@@ -493,13 +493,48 @@ def train_rows(
     return run_dirs
 
 
+#: What a seed's entry keeps of its evaluation's timing (:func:`keep_measured_wall` reads the same keys).
+SEED_TIMING = (
+    "wall_s",
+    "workers",
+    "executor",
+    "load_average_start",
+    "load_average_end",
+    "episodes",
+    "episodes_from_cache",
+    "wall_from",
+)
+
+
 def seed_runs(
-    row: Row, first: dict[str, Any], args: argparse.Namespace, executor: Executor
+    row: Row,
+    first: dict[str, Any],
+    args: argparse.Namespace,
+    executor: Executor,
+    earlier: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Every training seed of a row evaluated like seed 0 (``first``), and their mean and spread.
 
-    A seed without a policy is listed as missing and left out of the mean, never silently."""
-    per_seed: list[dict[str, Any]] = [{"seed": 0, "policy_id": first["policy_id"], "splits": first["splits"]}]
+    A seed without a policy is listed as missing and left out of the mean, never silently. Each seed keeps
+    its evaluation's wall time and load; a seed read wholly from the cache keeps those of the run that
+    computed it (``earlier``: the row's seeds in the previous results)."""
+
+    def timing(evaluated: dict[str, Any], seed: int, identity: str) -> dict[str, Any]:
+        before = next(
+            (
+                s
+                for s in (earlier or {}).get("per_seed", [])
+                if s.get("seed") == seed and s.get("policy_id") == identity
+            ),
+            None,
+        )
+        kept = keep_measured_wall(evaluated, before)
+        return {k: kept[k] for k in SEED_TIMING if k in kept}
+
+    per_seed: list[dict[str, Any]] = [
+        {"seed": 0, "policy_id": first["policy_id"], "splits": first["splits"]}
+        | {k: first[k] for k in SEED_TIMING if k in first}
+    ]
     for seed in range(1, args.seeds):
         spec, used, missing = row_policy(row, args.checkpoints, seed)
         if spec is None:
@@ -510,6 +545,7 @@ def seed_runs(
         training = training_record(row, used, args.train_dir, seed)
         per_seed.append(
             {"seed": seed, "policy_id": identity, "splits": evaluated["splits"], "training": training}
+            | timing(evaluated, seed, identity)
         )
     return {"requested": args.seeds, "per_seed": per_seed, **seed_spread(per_seed)}
 
@@ -530,17 +566,23 @@ def seed_spread(per_seed: Sequence[dict[str, Any]]) -> dict[str, Any]:
 
 
 def per_seed_text(seeds: dict[str, Any]) -> str:
-    """Each seed's success (seen / unseen, %) and, where its training was timed here, its minutes."""
+    """Each seed's success (seen / unseen, %) and, where timed here, its training and evaluation minutes
+    (an evaluation read partly or wholly from the cache, without the run that computed it, is no timing)."""
     parts = []
     for entry in seeds["per_seed"]:
         if "splits" not in entry:
             parts.append(f"seed {entry['seed']} missing")
             continue
         rates = " / ".join(f"{100 * entry['splits'][split]['success_rate']:.1f}" for split in SPLITS)
+        times = []
         wall = (entry.get("training") or {}).get("wall_s")
-        parts.append(
-            f"seed {entry['seed']} {rates}" + ("" if wall is None else f" (trained {wall / 60:.1f} min)")
-        )
+        if wall is not None:
+            times.append(f"trained {wall / 60:.1f} min")
+        if entry.get("wall_s") is not None and (
+            entry.get("episodes_from_cache") == 0 or entry.get("wall_from")
+        ):
+            times.append(f"evaluated {entry['wall_s'] / 60:.1f} min")
+        parts.append(f"seed {entry['seed']} {rates}" + (f" ({', '.join(times)})" if times else ""))
     return "; ".join(parts)
 
 
@@ -1156,7 +1198,8 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
             entry.update(evaluate_row(row, spec, args.runs, executor, args.cache, identity=identity))
             entry = keep_measured_wall(entry, previous.get("rows", {}).get(key))
             if args.seeds > 1 and row.recipe is not None:
-                entry["seeds"] = seed_runs(row, entry, args, executor)
+                earlier_seeds = previous.get("rows", {}).get(key, {}).get("seeds")
+                entry["seeds"] = seed_runs(row, entry, args, executor, earlier_seeds)
             evaluated.add(key)
         result["rows"][key] = entry
     result["rows"] = carry_earlier_rows(result, previous, args.checkpoints)

@@ -545,8 +545,65 @@ def test_each_training_seed_is_listed_with_its_success_and_training_minutes() ->
     seeds = {
         "per_seed": [
             {"seed": 0, "splits": splits},
-            {"seed": 1, "splits": splits, "training": {"wall_s": 600.0}},
+            {
+                "seed": 1,
+                "splits": splits,
+                "training": {"wall_s": 600.0},
+                "wall_s": 90.0,
+                "episodes_from_cache": 0,
+            },
             {"seed": 2, "missing": "no policy file"},
+            {"seed": 3, "splits": splits, "wall_s": 0.5, "episodes": 5, "episodes_from_cache": 5},
         ]
     }
-    assert per_seed_text(seeds) == "seed 0 80.0 / 50.0; seed 1 80.0 / 50.0 (trained 10.0 min); seed 2 missing"
+    assert per_seed_text(seeds) == (
+        "seed 0 80.0 / 50.0; seed 1 80.0 / 50.0 (trained 10.0 min, evaluated 1.5 min); seed 2 missing; "
+        "seed 3 80.0 / 50.0"
+    )
+
+
+def test_a_training_seed_read_from_the_cache_keeps_the_evaluation_time_of_the_run_that_computed_it(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import argparse
+
+    import benchmarks.table1 as table1
+
+    splits = {"seen": split(0.8, 2.5), "unseen": split(0.6, 3.0)}
+    monkeypatch.setattr(table1, "row_policy", lambda row, folder, seed=0: ("spec", f"seed{seed}.pt", None))
+    monkeypatch.setattr(table1, "policy_id", lambda row, used: f"id-{used}")
+    monkeypatch.setattr(table1, "training_record", lambda *a, **k: None)
+    cached = {"splits": splits, "wall_s": 0.3, "workers": 2, "episodes": 5, "episodes_from_cache": 5}
+    monkeypatch.setattr(table1, "evaluate_row", lambda *a, **k: dict(cached))
+    first = {
+        "policy_id": "id-seed0.pt",
+        "splits": splits,
+        "wall_s": 400.0,
+        "episodes": 5,
+        "episodes_from_cache": 0,
+    }
+    earlier = {
+        "per_seed": [
+            {
+                "seed": 1,
+                "policy_id": "id-seed1.pt",
+                "splits": splits,
+                "wall_s": 350.0,
+                "episodes_from_cache": 0,
+            },
+            {
+                "seed": 2,
+                "policy_id": "id-another.pt",
+                "splits": splits,
+                "wall_s": 360.0,
+                "episodes_from_cache": 0,
+            },
+        ]
+    }
+    args = argparse.Namespace(
+        seeds=3, checkpoints=Path("policies"), runs=1, cache=Path("cache"), train_dir=None
+    )
+    seeds = table1.seed_runs(table1.BY_KEY["ours"], first, args, LocalExecutor(1), earlier)
+    walls = [(s["wall_s"], s.get("wall_from")) for s in seeds["per_seed"]]
+    # seed 1's policy is the one timed before; seed 2's file changed since, so its cached read is no timing
+    assert walls == [(400.0, None), (350.0, "the run that computed it"), (0.3, None)]
