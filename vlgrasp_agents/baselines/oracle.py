@@ -77,10 +77,9 @@ def oracle_action(
     if choice is not None:
         if scores[choice] >= WEAK_TARGET_SCORE:
             return choice, rule
-        clearing = _clearing_grasps(env, targets, k) & fresh & (scores >= CLEARING_SCORE)
-        if clearing.any():
-            return int(np.flatnonzero(clearing)[np.argmax(scores[clearing])]), "clear"
-        return choice, rule
+        strong = fresh & (scores >= CLEARING_SCORE)
+        clearing = best(np.flatnonzero(_clearing_grasps(env, targets, k) & strong)) if strong.any() else None
+        return (choice, rule) if clearing is None else (clearing, "clear")
     target_pos = np.array([env.body_position(b) for b in targets if env.scene and b in env.scene.bodies])
     with_grasps = [i for i in range(len(bodies)) if bgm[i].any()]
     if len(target_pos) and with_grasps:
