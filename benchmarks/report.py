@@ -421,6 +421,60 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ("CLIP Grounding success: UR5e", "robot_agreement_episodes", "ur5e.success_rate", pct, ""),
         ],
     ),
+    "Where the UR5e loses grasps: the same first attempts, one piece of the arm at a time": (
+        "python -m benchmarks.arm_isolation --json",
+        [
+            (
+                "first attempts lift: floating gripper",
+                "arm_isolation",
+                "variants.floating.lift_rate",
+                pct,
+                "",
+            ),
+            (
+                "first attempts lift: UR5e as the env builds it",
+                "arm_isolation",
+                "variants.ur5e.lift_rate",
+                pct,
+                "",
+            ),
+            (
+                "first attempts lift: UR5e, IK corrected onto the commanded pose",
+                "arm_isolation",
+                "variants.ur5e-exact-ik.lift_rate",
+                pct,
+                "",
+            ),
+            (
+                "first attempts lift: UR5e, arm kinematic, gripper carried like the floating one",
+                "arm_isolation",
+                "variants.ur5e-kinematic.lift_rate",
+                pct,
+                "",
+            ),
+            (
+                "first attempts lift: UR5e's gripper driven like the floating one, arm still",
+                "arm_isolation",
+                "variants.ur5e-arm-still.lift_rate",
+                pct,
+                "",
+            ),
+            (
+                "first attempts lift: floating gripper, UR5e idle in the same world",
+                "arm_isolation",
+                "variants.floating-beside-ur5e.lift_rate",
+                pct,
+                "",
+            ),
+            (
+                "first attempts lift: floating gripper, bare UR5e arm idle in the same world",
+                "arm_isolation",
+                "variants.floating-beside-bare-arm.lift_rate",
+                pct,
+                "",
+            ),
+        ],
+    ),
     "Scripted oracle and random policy on the test arrangements": (
         "python -m benchmarks.oracle --cases seen,unseen --runs 3 --json",
         [

@@ -1,0 +1,241 @@
+"""Where does the UR5e lose the grasps the floating gripper makes? The same first attempts, robot by robot.
+
+    python -m benchmarks.arm_isolation --json [--seeds 3] [--workers 2]
+
+Every arrangement of both splits is reset with the same seeds and CLIP Grounding makes its first choice
+(both robots see the same observation, so the choice is the same); only the robot that executes it
+changes. The variants take the arm apart one piece at a time, each written here as a subclass, so the
+env itself is untouched:
+
+- ``floating``: the default robot;
+- ``ur5e``: the arm as the env builds it (gripper welded to ``tool0``, joints position-controlled towards
+  a PyBullet IK solution every step);
+- ``ur5e-exact-ik``: the same, with every IK solution corrected until the tool lands on the commanded
+  pose (PyBullet's null-space IK leaves it tenths of a millimetre or more off, so each lift starts with a
+  sideways jerk);
+- ``ur5e-kinematic``: the arm's joints set to the exact IK solution every step (no arm dynamics), the
+  gripper unwelded and carried by the floating gripper's own constraint at the commanded pose: the
+  gripper moves as the floating one does, the arm only follows;
+- ``ur5e-arm-still``: the UR5e's own gripper driven exactly like the floating one while the arm stays at
+  home: what remains when the arm does not move at all;
+- ``floating-beside-ur5e``: the floating gripper, with the UR5e (arm and welded gripper) standing idle at
+  home in the same world;
+- ``floating-beside-bare-arm``: the floating gripper beside the UR5e's URDF alone, idle at home.
+
+An outcome is whether the first attempt lifted anything. Agreement with ``floating`` is counted per
+attempt.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+import types
+from collections import Counter
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from benchmarks.common import publish
+
+VARIANTS = (
+    "floating",
+    "ur5e",
+    "ur5e-exact-ik",
+    "ur5e-kinematic",
+    "ur5e-arm-still",
+    "floating-beside-ur5e",
+    "floating-beside-bare-arm",
+)
+#: Corrections of the IK target per solution (the test checks that three land within 10 micrometres).
+IK_CORRECTIONS = 3
+
+
+def _ur5e_classes() -> dict[str, type]:
+    """The arm variants, built on the env's own UR5e (imported late: workers import it themselves)."""
+    from vlgrasp_env.robots import ur5e
+    from vlgrasp_env.robots.floating import CONSTRAINT_FORCE
+    from vlgrasp_env.robots.primitive import GripperPrimitive
+
+    class ExactIK(ur5e.UR5eGripper):
+        """Welded and position-controlled as in the env; the IK target is corrected until FK meets it."""
+
+        def _exact_ik(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> list[float]:
+            b = self.sim.bullet
+            saved = b.getJointStates(self.arm, self.joints)
+            aim = np.array(position, dtype=np.float64)
+            for _ in range(IK_CORRECTIONS):
+                q = self._ik(aim, orientation)
+                self._reset_arm(q)
+                aim = aim + (position - self._tool_pose()[0])
+            for joint, state in zip(self.joints, saved, strict=True):
+                b.resetJointState(self.arm, joint, state[0], state[1])
+            return q
+
+        def _command(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> None:
+            self._hold(self._exact_ik(position, orientation))
+
+        def _teleport(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> bool:
+            super()._teleport(position, orientation)  # a start in the right IK branch
+            self._reset_arm(self._exact_ik(position, orientation))
+            pos, orn = self._tool_pose()
+            self.sim.bullet.resetBasePositionAndOrientation(self.gripper.body, pos.tolist(), orn.tolist())
+            self._hold(self._arm_angles())
+            angle = 2.0 * float(np.arccos(min(1.0, abs(float(np.dot(orn, orientation))))))
+            reached = np.linalg.norm(pos - position) < ur5e.REACH_TOLERANCE
+            return bool(reached and angle < ur5e.ANGLE_TOLERANCE)
+
+    class Carried(ExactIK):
+        """The gripper unwelded and carried by a world constraint, as the floating gripper is."""
+
+        move_arm = True
+
+        def __init__(self, sim: Any) -> None:
+            super().__init__(sim)
+            b = self.sim.bullet
+            b.removeConstraint(self.weld)
+            pos, _ = self._tool_pose()
+            self.weld = b.createConstraint(
+                self.gripper.body, -1, -1, -1, b.JOINT_FIXED, (0, 0, 0), (0, 0, 0), pos.tolist()
+            )
+            self._carry(*self._tool_pose())
+
+        def _carry(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> None:
+            self.sim.bullet.changeConstraint(
+                self.weld,
+                jointChildPivot=list(position),
+                jointChildFrameOrientation=list(orientation),
+                maxForce=CONSTRAINT_FORCE,
+            )
+
+        def _command(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> None:
+            if self.move_arm:
+                q = self._exact_ik(position, orientation)
+                self._reset_arm(q)
+                self._hold(q)
+            self._carry(position, orientation)
+
+        def _teleport(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> bool:
+            reached = True
+            if self.move_arm:
+                reached = super()._teleport(position, orientation)
+            b = self.sim.bullet
+            b.resetBasePositionAndOrientation(self.gripper.body, position.tolist(), orientation.tolist())
+            b.resetBaseVelocity(self.gripper.body, (0, 0, 0), (0, 0, 0))
+            self._carry(position, orientation)
+            return reached
+
+        def _base_position(self) -> NDArray[np.float64]:
+            return GripperPrimitive._base_position(self)
+
+        def reset(self) -> None:
+            super().reset()
+            self._carry(*self._tool_pose())
+
+    class ArmStill(Carried):
+        move_arm = False
+
+    return {"ur5e-exact-ik": ExactIK, "ur5e-kinematic": Carried, "ur5e-arm-still": ArmStill}
+
+
+def _robot_for(variant: str, world: Any) -> Any:
+    if variant in ("floating", "ur5e"):
+        return world.add_robot(variant)
+    if variant == "floating-beside-ur5e":
+        world.add_robot("ur5e")
+        return world.add_robot("floating")
+    if variant == "floating-beside-bare-arm":
+        arm = _ur5e_classes()["ur5e-exact-ik"](world.sim)
+        arm.reset()
+        world.sim.bullet.removeConstraint(arm.weld)
+        arm.gripper.remove()
+        return world.add_robot("floating")
+    robot = _ur5e_classes()[variant](world.sim)
+    robot.reset()
+    world.robot = robot
+    return robot
+
+
+def first_attempts(variant: str, seeds: int) -> dict[str, Any]:
+    """CLIP Grounding's first attempt on every arrangement x seed, executed by ``variant``."""
+    import gymnasium as gym
+
+    import vlgrasp_env  # noqa: F401  (registers the env)
+    from vlgrasp_agents.registry import make_policy
+    from vlgrasp_env.testcases import list_test_cases
+
+    lifted: list[bool] = []
+    reasons: Counter[str] = Counter()
+    keys: list[str] = []
+    start = time.perf_counter()
+    for split in ("seen", "unseen"):
+        env = gym.make("VLGraspClutter-v0", split=split)
+        inner = env.unwrapped
+        inner._add_robot = types.MethodType(  # type: ignore[attr-defined]
+            lambda self: setattr(self, "robot", _robot_for(variant, self.world)), inner
+        )
+        for case in list_test_cases(split):
+            for seed in range(seeds):
+                policy = make_policy("clip-grounding", seed=seed)
+                obs, _ = env.reset(seed=seed, options={"test_case": case})
+                action = policy.act(obs, inner.action_masks())  # type: ignore[attr-defined]
+                _, _, _, _, info = env.step(int(action))
+                lifted.append(info["grasped"] is not None)
+                reasons[inner.last_grasp_outcome.reason] += 1  # type: ignore[attr-defined]
+                keys.append(f"{split}/{case.stem} seed {seed}")
+        env.close()
+    return {
+        "variant": variant,
+        "attempts": len(lifted),
+        "lifted": int(sum(lifted)),
+        "lift_rate": float(np.mean(lifted)),
+        "outcomes": "".join("1" if x else "0" for x in lifted),
+        "reasons": dict(sorted(reasons.items())),
+        "keys": keys,
+        "wall_s": round(time.perf_counter() - start, 1),
+    }
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--seeds", type=int, default=3, help="seeds per arrangement (default 3)")
+    parser.add_argument("--workers", type=int, default=2, help="processes, one variant each (default 2)")
+    parser.add_argument("--variants", nargs="+", choices=VARIANTS, default=list(VARIANTS))
+    parser.add_argument("--json", action="store_true", help="print one JSON line")
+    args = parser.parse_args(argv)
+    if args.seeds < 1 or args.workers < 1:
+        parser.error(f"--seeds and --workers must be at least 1, got {args.seeds} and {args.workers}")
+    import os
+
+    start = time.perf_counter()
+    load_start = os.getloadavg()[0]
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        runs = list(pool.map(first_attempts, args.variants, [args.seeds] * len(args.variants)))
+    by_variant = {run["variant"]: run for run in runs}
+    keys = runs[0].pop("keys")
+    for run in runs[1:]:
+        run.pop("keys")
+    base = by_variant.get("floating")
+    if base is not None:
+        for run in runs:
+            same = sum(a == b for a, b in zip(run["outcomes"], base["outcomes"], strict=True))
+            run["same_outcome_as_floating"] = same
+    result = {
+        "benchmark": "arm_isolation",
+        "seeds": args.seeds,
+        "attempt_keys": keys,
+        "variants": by_variant,
+        "load_average_start": round(load_start, 2),
+        "load_average_end": round(os.getloadavg()[0], 2),
+        "wall_s": round(time.perf_counter() - start, 1),
+    }
+    publish("arm_isolation", result, args.json)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

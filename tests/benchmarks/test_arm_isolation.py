@@ -1,0 +1,60 @@
+"""Arm isolation: corrected IK lands the tool on the pose; the carried gripper goes where it is told."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from benchmarks.arm_isolation import _ur5e_classes, main
+from vlgrasp_env.sim import Sim
+
+POSE = (np.array([0.55, 0.10, 0.30]), np.array([1.0, 0.0, 0.0, 0.0]))  # over the table, pointing down
+POSES = [
+    POSE,
+    (np.array([0.69, 0.13, 0.25]), np.array([0.7018, 0.7124, 0.0, 0.0])),
+    (np.array([0.45, -0.15, 0.20]), np.array([1.0, 0.0, 0.0, 0.0])),
+]
+
+
+@pytest.fixture
+def sim() -> Iterator[Sim]:
+    world = Sim()
+    yield world
+    world.close()
+
+
+@pytest.mark.parametrize("position, orientation", POSES)
+def test_corrected_ik_lands_where_pybullets_ik_alone_does_not(
+    sim: Sim, position: np.ndarray, orientation: np.ndarray
+) -> None:
+    arm = _ur5e_classes()["ur5e-exact-ik"](sim)
+    orientation = orientation / np.linalg.norm(orientation)
+    assert arm._teleport(position, orientation)
+    assert np.linalg.norm(arm._tool_pose()[0] - position) < 1e-5
+    arm._reset_arm(arm._ik(position, orientation))  # PyBullet's IK, started from the exact solution
+    assert np.linalg.norm(arm._tool_pose()[0] - position) > 3e-4  # the bias the correction removes
+
+
+def test_carried_gripper_follows_the_commanded_pose_and_the_still_arm_stays_home(sim: Sim) -> None:
+    classes = _ur5e_classes()
+    position, orientation = POSE
+    for name, arm_moves in (("ur5e-kinematic", True), ("ur5e-arm-still", False)):
+        robot = classes[name](sim)
+        robot.reset()
+        home = robot._arm_angles()
+        assert robot._teleport(position, orientation)
+        for _ in range(20):
+            robot._command(position, orientation)
+            robot._step()
+        gripper = np.array(sim.bullet.getBasePositionAndOrientation(robot.gripper.body)[0])
+        assert np.linalg.norm(gripper - position) < 2e-3, name
+        assert (np.linalg.norm(np.subtract(robot._arm_angles(), home)) > 0.1) == arm_moves, name
+        robot.remove()
+
+
+def test_bad_counts_are_refused(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        main(["--seeds", "0"])
+    assert "--seeds and --workers must be at least 1" in capsys.readouterr().err
