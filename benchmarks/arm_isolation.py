@@ -23,7 +23,9 @@ env itself is untouched:
 - ``floating-beside-bare-arm``: the floating gripper beside the UR5e's URDF alone, idle at home.
 
 An outcome is whether the first attempt lifted anything. Agreement with ``floating`` is counted per
-attempt.
+attempt, and so is the finger motion: the driver angle after every physics step, compared to the last bit,
+so an attempt whose outcome differs says at which step the two runs parted and how far the driver moved in
+that one step. ``--solver-iterations`` (a diagnostic) solves every world with another iteration count.
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from benchmarks.common import publish
+from vlgrasp_env.robots.physics import SOLVER_ITERATIONS
 
 VARIANTS = (
     "floating",
@@ -51,6 +54,8 @@ VARIANTS = (
     "floating-beside-ur5e",
     "floating-beside-bare-arm",
 )
+#: Steps before the parting whose driver moves give the scale of an ordinary step.
+PRECEDING_STEPS = 10
 #: Corrections of the IK target per solution (the test checks that three land within 10 micrometres).
 IK_CORRECTIONS = 3
 
@@ -160,17 +165,34 @@ def _robot_for(variant: str, world: Any) -> Any:
     return robot
 
 
-def first_attempts(variant: str, seeds: int) -> dict[str, Any]:
+def _record_driver(robot: Any) -> list[float]:
+    """The finger driver's angle after every physics step of the robot's next grasp (filled as it runs)."""
+    angles: list[float] = []
+    step = robot._step
+
+    def recorded() -> None:
+        step()
+        angles.append(robot.gripper.driver_angle())
+
+    robot._step = recorded
+    return angles
+
+
+def first_attempts(variant: str, seeds: int, solver_iterations: int | None = None) -> dict[str, Any]:
     """CLIP Grounding's first attempt on every arrangement x seed, executed by ``variant``."""
     import gymnasium as gym
 
-    import vlgrasp_env  # noqa: F401  (registers the env)
+    import vlgrasp_env.sim  # the package's import registers the env
+
+    if solver_iterations is not None:  # a diagnostic: every Sim of this worker process solves with it
+        vlgrasp_env.sim.SOLVER_ITERATIONS = solver_iterations
     from vlgrasp_agents.registry import make_policy
     from vlgrasp_env.testcases import list_test_cases
 
     lifted: list[bool] = []
     reasons: Counter[str] = Counter()
     keys: list[str] = []
+    drivers: list[list[float]] = []
     start = time.perf_counter()
     for split in ("seen", "unseen"):
         env = gym.make("VLGraspClutter-v0", split=split)
@@ -183,6 +205,7 @@ def first_attempts(variant: str, seeds: int) -> dict[str, Any]:
                 policy = make_policy("clip-grounding", seed=seed)
                 obs, _ = env.reset(seed=seed, options={"test_case": case})
                 action = policy.act(obs, inner.action_masks())  # type: ignore[attr-defined]
+                drivers.append(_record_driver(inner.robot))  # type: ignore[attr-defined]
                 _, _, _, _, info = env.step(int(action))
                 lifted.append(info["grasped"] is not None)
                 reasons[inner.last_grasp_outcome.reason] += 1  # type: ignore[attr-defined]
@@ -196,7 +219,37 @@ def first_attempts(variant: str, seeds: int) -> dict[str, Any]:
         "outcomes": "".join("1" if x else "0" for x in lifted),
         "reasons": dict(sorted(reasons.items())),
         "keys": keys,
+        "drivers": drivers,
         "wall_s": round(time.perf_counter() - start, 1),
+    }
+
+
+def divergence(
+    run: list[list[float]], base: list[list[float]], outcomes: str, base_outcomes: str
+) -> dict[str, Any]:
+    """Against the floating gripper's attempts: how many play the same finger motion to the last bit, and,
+    for those whose outcome differs, the step at which the motions part, the largest one-step move of the
+    driver angle in either run at that step, and the floating run's median one-step move over the steps
+    just before (how far the driver moves when nothing gives way)."""
+    same_motion = 0
+    parted: list[tuple[int, float, float]] = []
+    for angles, ref, out, ref_out in zip(run, base, outcomes, base_outcomes, strict=True):
+        n = min(len(angles), len(ref))
+        differ = [i for i in range(n) if angles[i] != ref[i]]
+        if not differ and len(angles) == len(ref):
+            same_motion += 1
+        if out == ref_out or not differ:
+            continue
+        i = differ[0]
+        jumps = [abs(seq[i] - seq[i - 1]) for seq in (angles, ref) if i > 0]
+        before = np.abs(np.diff(ref[max(0, i - PRECEDING_STEPS) : i]))
+        parted.append((i, max(jumps, default=0.0), float(np.median(before)) if len(before) else 0.0))
+    return {
+        "same_finger_motion": same_motion,
+        "outcome_differs": sum(a != b for a, b in zip(outcomes, base_outcomes, strict=True)),
+        "parting_steps": [step for step, _, _ in parted],
+        "driver_jump_at_parting_rad": [round(jump, 4) for _, jump, _ in parted],
+        "driver_step_before_parting_rad": [round(typical, 4) for _, _, typical in parted],
     }
 
 
@@ -205,35 +258,50 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=3, help="seeds per arrangement (default 3)")
     parser.add_argument("--workers", type=int, default=2, help="processes, one variant each (default 2)")
     parser.add_argument("--variants", nargs="+", choices=VARIANTS, default=list(VARIANTS))
+    parser.add_argument(
+        "--solver-iterations",
+        type=int,
+        default=None,
+        help="diagnostic: solve every world with this many iterations (the env's own setting otherwise)",
+    )
+    parser.add_argument("--out", default="arm_isolation", help="results name (benchmarks/results/NAME.json)")
     parser.add_argument("--json", action="store_true", help="print one JSON line")
     args = parser.parse_args(argv)
     if args.seeds < 1 or args.workers < 1:
         parser.error(f"--seeds and --workers must be at least 1, got {args.seeds} and {args.workers}")
+    if args.solver_iterations is not None and args.solver_iterations < 1:
+        parser.error(f"--solver-iterations must be at least 1, got {args.solver_iterations}")
     import os
 
     start = time.perf_counter()
     load_start = os.getloadavg()[0]
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        runs = list(pool.map(first_attempts, args.variants, [args.seeds] * len(args.variants)))
+        n = len(args.variants)
+        runs = list(pool.map(first_attempts, args.variants, [args.seeds] * n, [args.solver_iterations] * n))
     by_variant = {run["variant"]: run for run in runs}
-    keys = runs[0].pop("keys")
-    for run in runs[1:]:
-        run.pop("keys")
+    keys = runs[0]["keys"]
     base = by_variant.get("floating")
-    if base is not None:
-        for run in runs:
+    for run in runs:
+        if base is not None:
             same = sum(a == b for a, b in zip(run["outcomes"], base["outcomes"], strict=True))
             run["same_outcome_as_floating"] = same
+            run["against_floating"] = divergence(
+                run["drivers"], base["drivers"], run["outcomes"], base["outcomes"]
+            )
+    for run in runs:
+        run.pop("keys")
+        run.pop("drivers")
     result = {
         "benchmark": "arm_isolation",
         "seeds": args.seeds,
+        "solver_iterations": args.solver_iterations or SOLVER_ITERATIONS,
         "attempt_keys": keys,
         "variants": by_variant,
         "load_average_start": round(load_start, 2),
         "load_average_end": round(os.getloadavg()[0], 2),
         "wall_s": round(time.perf_counter() - start, 1),
     }
-    publish("arm_isolation", result, args.json)
+    publish(args.out, result, args.json)
     return 0
 
 

@@ -422,7 +422,8 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
         ],
     ),
     "Where the UR5e loses grasps: the same first attempts, one piece of the arm at a time": (
-        "python -m benchmarks.arm_isolation --json",
+        "python -m benchmarks.arm_isolation --json; "
+        "python -m benchmarks.arm_isolation --json --solver-iterations 150 --out arm_isolation_iters150",
         [
             (
                 "first attempts lift: floating gripper",
@@ -469,6 +470,55 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             (
                 "first attempts lift: floating gripper, bare UR5e arm idle in the same world",
                 "arm_isolation",
+                "variants.floating-beside-bare-arm.lift_rate",
+                pct,
+                "",
+            ),
+            (
+                "at 150 solver iterations: floating gripper",
+                "arm_isolation_iters150",
+                "variants.floating.lift_rate",
+                pct,
+                "",
+            ),
+            (
+                "at 150 solver iterations: UR5e as the env builds it",
+                "arm_isolation_iters150",
+                "variants.ur5e.lift_rate",
+                pct,
+                "",
+            ),
+            (
+                "at 150 solver iterations: UR5e, IK corrected onto the commanded pose",
+                "arm_isolation_iters150",
+                "variants.ur5e-exact-ik.lift_rate",
+                pct,
+                "",
+            ),
+            (
+                "at 150 solver iterations: UR5e, arm kinematic, gripper carried like the floating one",
+                "arm_isolation_iters150",
+                "variants.ur5e-kinematic.lift_rate",
+                pct,
+                "",
+            ),
+            (
+                "at 150 solver iterations: UR5e's gripper driven like the floating one, arm still",
+                "arm_isolation_iters150",
+                "variants.ur5e-arm-still.lift_rate",
+                pct,
+                "",
+            ),
+            (
+                "at 150 solver iterations: floating gripper, UR5e idle in the same world",
+                "arm_isolation_iters150",
+                "variants.floating-beside-ur5e.lift_rate",
+                pct,
+                "",
+            ),
+            (
+                "at 150 solver iterations: floating gripper, bare UR5e arm idle in the same world",
+                "arm_isolation_iters150",
                 "variants.floating-beside-bare-arm.lift_rate",
                 pct,
                 "",

@@ -58,3 +58,16 @@ def test_bad_counts_are_refused(capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit):
         main(["--seeds", "0"])
     assert "--seeds and --workers must be at least 1" in capsys.readouterr().err
+
+
+def test_divergence_names_the_step_where_differing_attempts_part() -> None:
+    from benchmarks.arm_isolation import divergence
+
+    base = [[0.1, 0.2, 0.3], [0.1, 0.2, 0.3]]
+    run = [[0.1, 0.2, 0.3], [0.1, 0.2, 0.5]]  # the second attempt parts at step 2 and lifts nothing
+    result = divergence(run, base, "11", "10")
+    assert result["same_finger_motion"] == 1
+    assert result["outcome_differs"] == 1
+    assert result["parting_steps"] == [2]
+    assert result["driver_jump_at_parting_rad"] == [0.3]  # the larger one-step move there: 0.2 -> 0.5
+    assert result["driver_step_before_parting_rad"] == [0.1]  # the floating run's move before it
