@@ -359,7 +359,7 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
         "python -m benchmarks.robot_agreement --json --cases seen unseen; "
         "python -m benchmarks.robot_agreement --json --cases seen --episodes 2",
         [
-            ("single grasps from the same state: agreement", "robot_agreement_cases", "agreement", pct, ""),
+            ("single grasps, a world per robot: agreement", "robot_agreement_cases", "agreement", pct, ""),
             ("single grasps: floating lifts", "robot_agreement_cases", "floating_success", pct, ""),
             ("single grasps: UR5e lifts", "robot_agreement_cases", "ur5e_success", pct, ""),
             (

@@ -6,12 +6,15 @@
 
 Scenes alternate between stage-I scatters (8 objects) and stage-II piles (15), or (``--cases``) are the
 shipped test arrangements, each placed as the env places it; in each, candidates from the default proposer
-(the best one and random others among the top 20) are executed once with each robot from the same saved
-simulator state (``pybullet.saveState`` / ``restoreState``). An outcome is the body lifted (or none); the
-robots agree when they lift the same body or both lift nothing. With ``--cases`` the grasps on a target
-are counted apart, since they decide the task. ``--episodes N`` instead plays N whole episodes of CLIP
-Grounding per arrangement with each robot (the same seeds) and reports how often the first attempt and
-the later ones lift something: single grasps from the same state can agree while episodes drift apart.
+(the best one and random others among the top 20) are executed once with each robot. Each robot has a
+world of its own, holding the same scene built the same way (objects first, then the robot, as the env
+builds it), and every grasp starts from that world's saved state (``pybullet.saveState`` /
+``restoreState``): one world holding both robots changes how PyBullet resolves the grasps
+(``benchmarks.arm_isolation``), so it would compare two robots that the env never builds. An outcome is
+the body lifted (or none); the robots agree when they lift the same body or both lift nothing. With
+``--cases`` the grasps on a target are counted apart, since they decide the task. ``--episodes N``
+instead plays N whole episodes of CLIP Grounding per arrangement with each robot (the same seeds) and
+reports how often the first attempt and the later ones lift something.
 """
 
 from __future__ import annotations
@@ -35,6 +38,26 @@ from vlgrasp_env.world import STAGES, World
 
 GRASPS_PER_SCENE = 5
 TARGET_AGREEMENT = 0.90
+ROBOTS = ("floating", "ur5e")
+
+
+def _build_scene(world: World, spec: tuple[Any, ...]) -> tuple[Any, set[int]]:
+    """A fresh world holding one scene and then its robot, as the env builds it (the robot after the
+    objects): each robot gets a world of its own, since what else a world holds changes how PyBullet
+    resolves a grasp (``benchmarks.arm_isolation``). Returns the scene and its target bodies."""
+    scene = world.build_scene()
+    targets: set[int] = set()
+    if spec[0] == "case":
+        case = spec[1]
+        placed = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
+        targets = {placed[i].body for i in case.targets}
+    else:
+        _, chosen, clutter, drop_seed = spec
+        drop_rng = np.random.default_rng(drop_seed)
+        (scene.drop_cluttered if clutter else scene.drop_scattered)(chosen, drop_rng)
+    scene.remove_fallen()
+    world.add_robot()
+    return scene, targets
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -75,61 +98,60 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     catalog = ObjectCatalog.default()
     names = catalog.names("seen")
-    world = World(catalog, DEFAULT_WORKSPACE)
-    sim = world.sim
-    scene = world.build_scene(fresh=False)
-    floating = world.add_robot("floating", park=False)
-    arm = world.add_robot("ur5e", park=False)
-    floating.reset()
-    arm.reset()
-    cameras = world.cloud_cameras
+    worlds = {kind: World(catalog, DEFAULT_WORKSPACE, robot=kind) for kind in ROBOTS}
     proposer = AntipodalGraspProposer(seed=args.seed)
     rng = np.random.default_rng(args.seed)
     records: list[dict] = []
     start = time.perf_counter()
     bar = tqdm(total=args.grasps, desc="grasps", unit="grasp", disable=args.json and not sys.stderr.isatty())
     scene_index = 0
+    scenes_differing = 0
     while len(records) < args.grasps and (not arrangements or scene_index < len(arrangements)):
-        scene.clear()
-        targets: set[int] = set()
         if arrangements:
             case = arrangements[scene_index]
             clutter = True
-            placed = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
-            targets = {placed[i].body for i in case.targets}
+            spec: tuple[Any, ...] = ("case", case)
         else:
             clutter = scene_index % 2 == 1
             chosen = list(rng.choice(names, size=STAGES[2 if clutter else 1].objects, replace=False))
-            (scene.drop_cluttered if clutter else scene.drop_scattered)(chosen, rng)
-        scene.remove_fallen()
+            spec = ("drop", chosen, clutter, int(rng.integers(2**31)))
         scene_index += 1
-        images = [cam.render(c, sim, rgb=False) for c in cameras]
+        built = {kind: _build_scene(world, spec) for kind, world in worlds.items()}
+        scene, targets = built["floating"]
+        poses = {kind: [p.position for _, p in b[0].poses()] for kind, b in built.items()}
+        if not np.array_equal(poses["floating"], poses["ur5e"]):
+            scenes_differing += 1  # the same drop settled differently: compare anyway, but say so
+        sim = worlds["floating"].sim
+        images = [cam.render(c, sim, rgb=False) for c in worlds["floating"].cloud_cameras]
         cloud = cam.point_cloud_from_images(images, DEFAULT_WORKSPACE, only_bodies=scene.bodies)
         grasps = proposer.propose(cloud, DEFAULT_WORKSPACE, rng)
         if len(grasps) == 0:
             continue
         pool = min(20, len(grasps))
         picks = [0, *rng.choice(np.arange(1, pool), size=min(GRASPS_PER_SCENE - 1, pool - 1), replace=False)]
-        state = sim.save()
+        states = {kind: world.sim.save() for kind, world in worlds.items()}
         for k in picks:
             if len(records) >= args.grasps:
                 break
             outcome = {}
             moved: dict[str, float] = {}
-            for name, robot in (("floating", floating), ("ur5e", arm)):
-                sim.restore(state)
-                before = {b: np.array(Pose.from_body(b, sim).position) for b in scene.bodies}
+            for kind, world in worlds.items():
+                world.sim.restore(states[kind])
+                bodies = built[kind][0].bodies
+                before = {b: np.array(Pose.from_body(b, world.sim).position) for b in bodies}
+                robot = world.robot
+                assert robot is not None
                 t0 = time.perf_counter()
-                result = robot.execute_grasp(
-                    grasps.positions[k], grasps.quaternions[k], float(grasps.widths[k]), scene.bodies
+                attempt = robot.execute_grasp(
+                    grasps.positions[k], grasps.quaternions[k], float(grasps.widths[k]), bodies
                 )
                 robot.reset()
-                outcome[name] = (result, time.perf_counter() - t0)
-                moved[name] = max(
+                outcome[kind] = (attempt, time.perf_counter() - t0)
+                moved[kind] = max(
                     (
-                        float(np.linalg.norm(np.array(Pose.from_body(b, sim).position) - p))
+                        float(np.linalg.norm(np.array(Pose.from_body(b, world.sim).position) - p))
                         for b, p in before.items()
-                        if b != result.grasped_body
+                        if b != attempt.grasped_body
                     ),
                     default=0.0,
                 )
@@ -139,7 +161,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     "clutter": clutter,
                     "case": arrangements[scene_index - 1].name if arrangements else None,
                     "floating_target": fa.grasped_body in targets,
-                    "ur5e_target": ua.grasped_body in targets,
+                    "ur5e_target": ua.grasped_body in built["ur5e"][1],
                     "floating": fa.grasped_body,
                     "ur5e": ua.grasped_body,
                     "floating_reason": fa.reason,
@@ -153,8 +175,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 }
             )
             bar.update(1)
-        sim.restore(state)
-        sim.discard(state)
+        for kind, world in worlds.items():
+            world.sim.discard(states[kind])
     bar.close()
     agree = [r["floating"] == r["ur5e"] for r in records]
     disagreements: dict[str, int] = {}
@@ -167,6 +189,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "seed": args.seed,
         "grasps": len(records),
         "scenes": scene_index,
+        "scenes_settled_differently": scenes_differing,
         "agreement": float(np.mean(agree)),
         "target_agreement": TARGET_AGREEMENT,
         "floating_success": float(np.mean([r["floating"] is not None for r in records])),

@@ -47,3 +47,25 @@ def test_first_attempts_are_compared_only_where_choice_and_contacts_match() -> N
     assert (pairs["episodes"], pairs["same_choice"], pairs["same_contacts_after_close"]) == (4, 3, 2)
     assert pairs["lifted_with_same_contacts"] == {"both": 0, "floating only": 1, "ur5e only": 1, "neither": 0}
     assert pairs["floating_only_cases"] == ["a seed 0"]
+
+
+def test_each_robot_gets_a_world_of_its_own_holding_the_same_scene() -> None:
+    import numpy as np
+
+    from benchmarks.robot_agreement import ROBOTS, _build_scene
+    from vlgrasp_env.objects import ObjectCatalog
+    from vlgrasp_env.world import World
+
+    catalog = ObjectCatalog.default()
+    spec = ("drop", catalog.names("seen")[:4], False, 7)
+    worlds = [World(catalog, robot=kind) for kind in ROBOTS]
+    try:
+        built = [_build_scene(world, spec) for world in worlds]
+        poses = [[pose.position for _, pose in scene.poses()] for scene, _ in built]
+        assert len(poses[0]) == 4
+        assert np.array_equal(poses[0], poses[1])  # the same drop settles the same in both worlds
+        kinds = [type(world.robot).__name__ for world in worlds]
+        assert kinds == ["FloatingGripper", "UR5eGripper"]  # one robot per world, added after the objects
+    finally:
+        for world in worlds:
+            world.close()
