@@ -13,6 +13,8 @@ env itself is untouched:
 - ``ur5e-exact-ik``: the same, with every IK solution corrected until the tool lands on the commanded
   pose (PyBullet's null-space IK leaves it tenths of a millimetre or more off, so each lift starts with a
   sideways jerk);
+- ``ur5e-gripper-first``: ``ur5e-exact-ik`` with the gripper loaded before the arm (the env loads the
+  arm first), so that, as in the floating env, the gripper comes right after the objects;
 - ``ur5e-kinematic``: the arm's joints set to the exact IK solution every step (no arm dynamics), the
   gripper unwelded and carried by the floating gripper's own constraint at the commanded pose: the
   gripper moves as the floating one does, the arm only follows;
@@ -20,7 +22,10 @@ env itself is untouched:
   home: what remains when the arm does not move at all;
 - ``floating-beside-ur5e``: the floating gripper, with the UR5e (arm and welded gripper) standing idle at
   home in the same world;
-- ``floating-beside-bare-arm``: the floating gripper beside the UR5e's URDF alone, idle at home.
+- ``floating-beside-bare-arm``: the floating gripper beside the UR5e's URDF alone, idle at home;
+- ``floating-beside-far-ur5e``: the floating gripper, the idle UR5e standing 7 m away (nothing near);
+- ``floating-then-bare-arm``: the floating gripper with the bare arm idle at home, loaded after the gripper
+  instead of before it.
 
 An outcome is whether the first attempt lifted anything. Agreement with ``floating`` is counted per
 attempt, and so is the finger motion: the driver angle after every physics step, compared to the last bit,
@@ -49,11 +54,16 @@ VARIANTS = (
     "floating",
     "ur5e",
     "ur5e-exact-ik",
+    "ur5e-gripper-first",
     "ur5e-kinematic",
     "ur5e-arm-still",
     "floating-beside-ur5e",
     "floating-beside-bare-arm",
+    "floating-beside-far-ur5e",
+    "floating-then-bare-arm",
 )
+#: Where ``floating-beside-far-ur5e`` stands the arm: far from the table, every camera and the parked gripper.
+FAR_BASE = (5.0, 5.0, 0.0)
 #: Steps before the parting whose driver moves give the scale of an ordinary step.
 PRECEDING_STEPS = 10
 #: Corrections of the IK target per solution (the test checks that three land within 10 micrometres).
@@ -65,6 +75,7 @@ def _ur5e_classes() -> dict[str, type]:
     from vlgrasp_env.robots import ur5e
     from vlgrasp_env.robots.floating import CONSTRAINT_FORCE
     from vlgrasp_env.robots.primitive import GripperPrimitive
+    from vlgrasp_env.robots.robotiq import Robotiq2F85
 
     class ExactIK(ur5e.UR5eGripper):
         """Welded and position-controlled as in the env; the IK target is corrected until FK meets it."""
@@ -93,6 +104,26 @@ def _ur5e_classes() -> dict[str, type]:
             angle = 2.0 * float(np.arccos(min(1.0, abs(float(np.dot(orn, orientation))))))
             reached = np.linalg.norm(pos - position) < ur5e.REACH_TOLERANCE
             return bool(reached and angle < ur5e.ANGLE_TOLERANCE)
+
+    class GripperFirst(ExactIK):
+        """The gripper loaded before the arm: what a world holds before the gripper changes its grasps."""
+
+        def __init__(self, sim: Any) -> None:
+            first = Robotiq2F85(sim)
+            super().__init__(sim)  # the arm, then a gripper of its own: swapped for the first one
+            b = self.sim.bullet
+            b.removeConstraint(self.weld)
+            self.gripper.remove()
+            self.gripper = first
+            pos, orn = self._tool_pose()
+            b.resetBasePositionAndOrientation(first.body, pos.tolist(), orn.tolist())
+            self.weld = b.createConstraint(
+                self.arm, self.tool, first.body, -1, b.JOINT_FIXED, (0, 0, 0), (0, 0, 0), (0, 0, 0)
+            )
+            b.changeConstraint(self.weld, maxForce=ur5e.WELD_FORCE)
+            for link in range(-1, b.getNumJoints(self.arm)):
+                for finger_link in range(-1, b.getNumJoints(first.body)):
+                    b.setCollisionFilterPair(self.arm, first.body, link, finger_link, 0)
 
     class Carried(ExactIK):
         """The gripper unwelded and carried by a world constraint, as the floating gripper is."""
@@ -144,7 +175,12 @@ def _ur5e_classes() -> dict[str, type]:
     class ArmStill(Carried):
         move_arm = False
 
-    return {"ur5e-exact-ik": ExactIK, "ur5e-kinematic": Carried, "ur5e-arm-still": ArmStill}
+    return {
+        "ur5e-exact-ik": ExactIK,
+        "ur5e-gripper-first": GripperFirst,
+        "ur5e-kinematic": Carried,
+        "ur5e-arm-still": ArmStill,
+    }
 
 
 def _robot_for(variant: str, world: Any) -> Any:
@@ -153,12 +189,18 @@ def _robot_for(variant: str, world: Any) -> Any:
     if variant == "floating-beside-ur5e":
         world.add_robot("ur5e")
         return world.add_robot("floating")
-    if variant == "floating-beside-bare-arm":
+    if variant == "floating-beside-far-ur5e":
+        from vlgrasp_env.robots.ur5e import UR5eGripper
+
+        UR5eGripper(world.sim, base_position=FAR_BASE).reset()
+        return world.add_robot("floating")
+    if variant in ("floating-beside-bare-arm", "floating-then-bare-arm"):
+        floating = world.add_robot("floating") if variant == "floating-then-bare-arm" else None
         arm = _ur5e_classes()["ur5e-exact-ik"](world.sim)
         arm.reset()
         world.sim.bullet.removeConstraint(arm.weld)
         arm.gripper.remove()
-        return world.add_robot("floating")
+        return floating or world.add_robot("floating")
     robot = _ur5e_classes()[variant](world.sim)
     robot.reset()
     world.robot = robot
