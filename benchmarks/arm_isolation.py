@@ -15,6 +15,7 @@ env itself is untouched:
   sideways jerk);
 - ``ur5e-gripper-first``: ``ur5e-exact-ik`` with the gripper loaded before the arm (the env loads the
   arm first), so that, as in the floating env, the gripper comes right after the objects;
+- ``ur5e-gripper-first-plain-ik``: the same with PyBullet's IK as the env uses it (no correction);
 - ``ur5e-kinematic``: the arm's joints set to the exact IK solution every step (no arm dynamics), the
   gripper unwelded and carried by the floating gripper's own constraint at the commanded pose: the
   gripper moves as the floating one does, the arm only follows;
@@ -36,6 +37,7 @@ that one step. ``--solver-iterations`` (a diagnostic) solves every world with an
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 import time
 import types
@@ -55,6 +57,7 @@ VARIANTS = (
     "ur5e",
     "ur5e-exact-ik",
     "ur5e-gripper-first",
+    "ur5e-gripper-first-plain-ik",
     "ur5e-kinematic",
     "ur5e-arm-still",
     "floating-beside-ur5e",
@@ -70,8 +73,10 @@ PRECEDING_STEPS = 10
 IK_CORRECTIONS = 3
 
 
+@functools.cache
 def _ur5e_classes() -> dict[str, type]:
-    """The arm variants, built on the env's own UR5e (imported late: workers import it themselves)."""
+    """The arm variants, built on the env's own UR5e (imported late: workers import it themselves); made
+    once per process, not at every reset."""
     from vlgrasp_env.robots import ur5e
     from vlgrasp_env.robots.floating import CONSTRAINT_FORCE
     from vlgrasp_env.robots.primitive import GripperPrimitive
@@ -105,7 +110,7 @@ def _ur5e_classes() -> dict[str, type]:
             reached = np.linalg.norm(pos - position) < ur5e.REACH_TOLERANCE
             return bool(reached and angle < ur5e.ANGLE_TOLERANCE)
 
-    class GripperFirst(ExactIK):
+    class GripperFirstPlainIK(ur5e.UR5eGripper):
         """The gripper loaded before the arm: what a world holds before the gripper changes its grasps."""
 
         def __init__(self, sim: Any) -> None:
@@ -124,6 +129,9 @@ def _ur5e_classes() -> dict[str, type]:
             for link in range(-1, b.getNumJoints(self.arm)):
                 for finger_link in range(-1, b.getNumJoints(first.body)):
                     b.setCollisionFilterPair(self.arm, first.body, link, finger_link, 0)
+
+    class GripperFirst(GripperFirstPlainIK, ExactIK):
+        """The gripper loaded before the arm, and the IK corrected."""
 
     class Carried(ExactIK):
         """The gripper unwelded and carried by a world constraint, as the floating gripper is."""
@@ -178,25 +186,26 @@ def _ur5e_classes() -> dict[str, type]:
     return {
         "ur5e-exact-ik": ExactIK,
         "ur5e-gripper-first": GripperFirst,
+        "ur5e-gripper-first-plain-ik": GripperFirstPlainIK,
         "ur5e-kinematic": Carried,
         "ur5e-arm-still": ArmStill,
     }
 
 
 def _robot_for(variant: str, world: Any) -> Any:
+    from vlgrasp_env.robots.ur5e import UR5eGripper
+
     if variant in ("floating", "ur5e"):
         return world.add_robot(variant)
     if variant == "floating-beside-ur5e":
         world.add_robot("ur5e")
         return world.add_robot("floating")
     if variant == "floating-beside-far-ur5e":
-        from vlgrasp_env.robots.ur5e import UR5eGripper
-
         UR5eGripper(world.sim, base_position=FAR_BASE).reset()
         return world.add_robot("floating")
     if variant in ("floating-beside-bare-arm", "floating-then-bare-arm"):
         floating = world.add_robot("floating") if variant == "floating-then-bare-arm" else None
-        arm = _ur5e_classes()["ur5e-exact-ik"](world.sim)
+        arm = UR5eGripper(world.sim)
         arm.reset()
         world.sim.bullet.removeConstraint(arm.weld)
         arm.gripper.remove()

@@ -94,6 +94,37 @@ def held_out_rows(results: str, label: str, name: str) -> list[Row]:
     ]
 
 
+#: ``benchmarks.arm_isolation``'s variants, in the order the README lists them.
+ARM_VARIANT_LABELS = {
+    "floating": "floating gripper",
+    "ur5e": "UR5e as the env builds it",
+    "ur5e-exact-ik": "UR5e, IK corrected onto the commanded pose",
+    "ur5e-gripper-first": "UR5e, IK corrected and the gripper loaded before the arm",
+    "ur5e-kinematic": "UR5e, arm kinematic, gripper carried like the floating one",
+    "ur5e-arm-still": "UR5e's gripper driven like the floating one, arm still",
+    "floating-beside-ur5e": "floating gripper, UR5e idle in the same world",
+    "floating-beside-bare-arm": "floating gripper, bare UR5e arm idle in the same world",
+    "floating-beside-far-ur5e": "floating gripper, idle UR5e 7 m away",
+    "floating-then-bare-arm": "floating gripper, bare arm loaded after it",
+}
+
+#: The variants the 150-iteration file was measured with (the later ones were added after it).
+ARM_VARIANTS_AT_150 = (
+    "floating",
+    "ur5e",
+    "ur5e-exact-ik",
+    "ur5e-kinematic",
+    "ur5e-arm-still",
+    "floating-beside-ur5e",
+    "floating-beside-bare-arm",
+)
+
+
+def _arm_rows(prefix: str, result: str, labels: dict[str, str]) -> list[Row]:
+    """One lift-rate row per variant of an arm-isolation results file (missing variants print as such)."""
+    return [(prefix + label, result, f"variants.{key}.lift_rate", pct, "") for key, label in labels.items()]
+
+
 SECTIONS: dict[str, tuple[str, list[Row]]] = {
     "Environment speed": (
         "python -m benchmarks.env_speed --json",
@@ -423,126 +454,20 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
     ),
     "Where the UR5e loses grasps: the same first attempts, one piece of the arm at a time": (
         "python -m benchmarks.arm_isolation --json; "
+        "python -m benchmarks.arm_isolation --json --variants floating ur5e-gripper-first "
+        "ur5e-gripper-first-plain-ik ur5e --out arm_isolation_gripper_first; "
         "python -m benchmarks.arm_isolation --json --solver-iterations 150 --out arm_isolation_iters150",
         [
-            (
-                "first attempts lift: floating gripper",
-                "arm_isolation",
-                "variants.floating.lift_rate",
-                pct,
-                "",
+            *_arm_rows("first attempts lift: ", "arm_isolation", ARM_VARIANT_LABELS),
+            *_arm_rows(
+                "first attempts lift: ",
+                "arm_isolation_gripper_first",
+                {"ur5e-gripper-first-plain-ik": "UR5e, gripper loaded before the arm, IK uncorrected"},
             ),
-            (
-                "first attempts lift: UR5e as the env builds it",
-                "arm_isolation",
-                "variants.ur5e.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "first attempts lift: UR5e, IK corrected onto the commanded pose",
-                "arm_isolation",
-                "variants.ur5e-exact-ik.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "first attempts lift: UR5e, IK corrected and the gripper loaded before the arm",
-                "arm_isolation",
-                "variants.ur5e-gripper-first.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "first attempts lift: UR5e, arm kinematic, gripper carried like the floating one",
-                "arm_isolation",
-                "variants.ur5e-kinematic.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "first attempts lift: UR5e's gripper driven like the floating one, arm still",
-                "arm_isolation",
-                "variants.ur5e-arm-still.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "first attempts lift: floating gripper, UR5e idle in the same world",
-                "arm_isolation",
-                "variants.floating-beside-ur5e.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "first attempts lift: floating gripper, bare UR5e arm idle in the same world",
-                "arm_isolation",
-                "variants.floating-beside-bare-arm.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "first attempts lift: floating gripper, idle UR5e 7 m away",
-                "arm_isolation",
-                "variants.floating-beside-far-ur5e.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "first attempts lift: floating gripper, bare arm loaded after it",
-                "arm_isolation",
-                "variants.floating-then-bare-arm.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "at 150 solver iterations: floating gripper",
+            *_arm_rows(
+                "at 150 solver iterations: ",
                 "arm_isolation_iters150",
-                "variants.floating.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "at 150 solver iterations: UR5e as the env builds it",
-                "arm_isolation_iters150",
-                "variants.ur5e.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "at 150 solver iterations: UR5e, IK corrected onto the commanded pose",
-                "arm_isolation_iters150",
-                "variants.ur5e-exact-ik.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "at 150 solver iterations: UR5e, arm kinematic, gripper carried like the floating one",
-                "arm_isolation_iters150",
-                "variants.ur5e-kinematic.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "at 150 solver iterations: UR5e's gripper driven like the floating one, arm still",
-                "arm_isolation_iters150",
-                "variants.ur5e-arm-still.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "at 150 solver iterations: floating gripper, UR5e idle in the same world",
-                "arm_isolation_iters150",
-                "variants.floating-beside-ur5e.lift_rate",
-                pct,
-                "",
-            ),
-            (
-                "at 150 solver iterations: floating gripper, bare UR5e arm idle in the same world",
-                "arm_isolation_iters150",
-                "variants.floating-beside-bare-arm.lift_rate",
-                pct,
-                "",
+                {k: v for k, v in ARM_VARIANT_LABELS.items() if k in ARM_VARIANTS_AT_150},
             ),
         ],
     ),

@@ -32,7 +32,7 @@ from benchmarks.common import publish
 from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping import AntipodalGraspProposer
 from vlgrasp_env.objects import ObjectCatalog
-from vlgrasp_env.scene import Pose
+from vlgrasp_env.scene import Pose, Scene
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
 from vlgrasp_env.world import STAGES, World
 
@@ -41,7 +41,7 @@ TARGET_AGREEMENT = 0.90
 ROBOTS = ("floating", "ur5e")
 
 
-def _build_scene(world: World, spec: tuple[Any, ...]) -> tuple[Any, set[int]]:
+def _build_scene(world: World, spec: tuple[Any, ...]) -> tuple[Scene, set[int]]:
     """A fresh world holding one scene and then its robot, as the env builds it (the robot after the
     objects): each robot gets a world of its own, since what else a world holds changes how PyBullet
     resolves a grasp (``benchmarks.arm_isolation``). Returns the scene and its target bodies."""
