@@ -18,12 +18,13 @@ or as Ray tasks with ``--executor ray`` (on the cluster at ``--address``, else o
 CPUs started here), and each finished one is cached under ``--cache`` at once, so a killed run resumes
 without redoing any, and the results do not depend on the number of workers or the executor (every
 episode resets the env and the policy with its own seed). The cache is keyed by the policy (its file's
-hash and acting mode, or the encoder it reads) and by
-:func:`~vlgrasp_env.fingerprint.env_fingerprint`, so a changed env replays every episode. ``--train`` runs
-its trainings ``TRAIN_CPUS`` workers each, side by side (one after another on 2 cores), or as parallel
-Ray tasks of ``TRAIN_CPUS`` CPUs each with ``--executor ray``. A row whose policy file is missing is
-reported as missing, with the file it needs and how to make it, never silently dropped. Results:
-``benchmarks/results/table1.json`` (strict JSON) and ``docs/table1.md`` (generated).
+hash and acting mode, or the encoder it reads) and by the row's robot's
+:func:`~vlgrasp_env.fingerprint.env_fingerprint`, so a changed env replays every episode its robot
+runs. ``--train`` runs its trainings ``TRAIN_CPUS`` workers each, side by side (one after another on
+2 cores), or as parallel Ray tasks of ``TRAIN_CPUS`` CPUs each with ``--executor ray``. A row whose
+policy file is missing is reported as missing, with the file it needs and how to make it, never
+silently dropped. Results: ``benchmarks/results/table1.json`` (strict JSON) and ``docs/table1.md``
+(generated).
 """
 
 from __future__ import annotations
@@ -52,7 +53,7 @@ from vlgrasp_agents.common.executors import (
 from vlgrasp_agents.evaluation import EvaluationReport, PolicySpec, evaluate, make_eval_env
 from vlgrasp_agents.training.config import GRID_METHOD
 from vlgrasp_env.atomic import atomic_path, write_json_atomic, write_text_atomic
-from vlgrasp_env.fingerprint import env_fingerprint
+from vlgrasp_env.fingerprint import env_fingerprint, env_fingerprints
 from vlgrasp_env.testcases import HEAVY_MAX_GRASPS, list_test_cases
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -229,10 +230,15 @@ def policy_encoder(path: Path) -> tuple[str | None, str]:
     return (None if value is None else str(value)), str(metadata.get("config", {}).get("encoder") or "")
 
 
-def cache_folder(cache: Path, key: str, identity: str, templates: str) -> Path:
-    """Where a row's episodes are cached: per policy and per env as it is now (see ``env_fingerprint``),
-    so episodes played by another policy or on another env are never reused."""
-    return cache / key / identity / ("env-" + env_fingerprint()[:12]) / templates
+def row_robot(row: Row) -> str:
+    """The robot kind a row's episodes are played with."""
+    return str(row.env.get("robot", "floating"))
+
+
+def cache_folder(cache: Path, row: Row, identity: str, templates: str) -> Path:
+    """Where a row's episodes are cached: per policy and per env as its robot runs it now (see
+    ``env_fingerprint``), so episodes played by another policy or on another env are never reused."""
+    return cache / row.key / identity / ("env-" + env_fingerprint(row_robot(row))[:12]) / templates
 
 
 def acting_mode() -> str:
@@ -361,7 +367,7 @@ def evaluate_row(
     splits: dict[str, Any] = {}
     per_case: dict[str, Any] = {}
     identical: dict[str, int] = {}
-    folder = cache_folder(cache, row.key, identity, templates)
+    folder = cache_folder(cache, row, identity, templates)
     from_cache = len(list(folder.glob("*/*.json"))) if folder.is_dir() else 0
     sets = ("heavy",) if heavy else SPLITS if templates == "train" else ("seen",)
     for split in sets:
@@ -610,10 +616,11 @@ def training_record(row: Row, used: str | None, train_dir: Path, seed: int = 0) 
 
 
 def trained_on_this_env(training: dict[str, Any] | None) -> bool | None:
-    """Whether the policy learnt on the env as it is now (its training record's env fingerprint); None
-    when the record does not say (runs made before records carried it)."""
+    """Whether the policy learnt on the env as it is now (its training record's env fingerprint, of the
+    robot it trained with); None when the record does not say (runs made before records carried it)."""
     recorded = (training or {}).get("env_fingerprint")
-    return None if recorded is None else recorded == env_fingerprint()
+    robot = str((training or {}).get("env_robot") or "floating")
+    return None if recorded is None else recorded == env_fingerprint(robot)
 
 
 def record_path(policy: Path) -> Path:
@@ -632,7 +639,14 @@ def _from_ship_record(info: dict[str, Any]) -> dict[str, Any]:
     return {"run": info.get("source_run"), **{k: training.get(k) for k in TRAINING_KEYS}}
 
 
-TRAINING_KEYS = ("wall_s", "episodes", "load_average_start", "load_average_end", "env_fingerprint")
+TRAINING_KEYS = (
+    "wall_s",
+    "episodes",
+    "load_average_start",
+    "load_average_end",
+    "env_fingerprint",
+    "env_robot",
+)
 
 
 def row_encoder(row: Row, runs_dir: Path) -> Path:
@@ -701,10 +715,12 @@ def ordered(rows: dict[str, Any]) -> list[str]:
     return [key for key in BY_KEY if key in rows]
 
 
-def comparable(result: dict[str, Any], earlier: dict[str, Any]) -> bool:
-    """Whether an earlier results file counted episodes as this run does (same env, encoder, acting, runs)."""
-    keys = ("env_fingerprint", "encoder_sha256", "acting_mode", "runs")
-    return all(earlier.get(k) == result[k] for k in keys)
+def comparable(result: dict[str, Any], earlier: dict[str, Any], robot: str = "floating") -> bool:
+    """Whether an earlier results file counted ``robot``'s episodes as this run does (same env for that
+    robot, encoder, acting, runs)."""
+    keys = ("encoder_sha256", "acting_mode", "runs")
+    same_env = earlier.get("env_fingerprints", {}).get(robot) == result["env_fingerprints"][robot]
+    return same_env and all(earlier.get(k) == result[k] for k in keys)
 
 
 def carry_earlier_rows(
@@ -717,9 +733,10 @@ def carry_earlier_rows(
     ``policy_id`` names), or when it was not asked for and its policy is the same as then. A row whose
     policy changed since is listed as missing, with the command that re-evaluates it, never kept stale."""
     rows = dict(result["rows"])
-    before = earlier.get("rows", {}) if comparable(result, earlier) else {}
-    for key, old in before.items():
+    for key, old in earlier.get("rows", {}).items():
         if key not in BY_KEY or "splits" not in old or "splits" in rows.get(key, {}):
+            continue
+        if not comparable(result, earlier, row_robot(BY_KEY[key])):
             continue
         spec, used, _ = row_policy(BY_KEY[key], checkpoints)
         if spec is None:
@@ -1170,7 +1187,7 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
     result: dict[str, Any] = {
         "benchmark": "table1",
         "encoder_sha256": DEFAULT_WEIGHTS_SHA256,
-        "env_fingerprint": env_fingerprint(),
+        "env_fingerprints": env_fingerprints(),
         "acting_mode": acting_mode(),
         "runs": args.runs,
         "workers": executor.slots,

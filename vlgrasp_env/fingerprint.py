@@ -1,20 +1,31 @@
-"""A digest of everything that decides how an episode plays out: the env's own files and the physics engine.
+"""Digests of everything that decides how an episode plays out: the env's own files and the physics engine.
 
-Results cached per episode (``benchmarks.table1``) are keyed by the policy and by this digest, so a change
-to the grasp proposer, the primitive, the objects or the arrangements never serves episodes played on the
-old env. It hashes file contents (not timestamps), so a fresh clone of the same commit has the same digest.
+Results cached per episode (``benchmarks.table1``) are keyed by the policy and by the digest of the robot
+that played them, so a change to the grasp proposer, the primitive, the objects or the arrangements never
+serves episodes played on the old env. Each robot kind's digest leaves out the modules only the other kinds
+run (``ROBOT_ONLY``): a change to the UR5e arm replays the UR5e's episodes and keeps the floating
+gripper's. It hashes file contents (not timestamps), so a fresh clone of the same commit has the same
+digest.
 """
 
 from __future__ import annotations
 
 import functools
 import hashlib
+from collections.abc import Collection, Mapping
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
 #: Files that do not change behaviour: byte code and the type-checking marker.
 IGNORED_SUFFIXES = (".pyc", ".pyo", ".typed")
+#: This module: it computes the digests and decides nothing about an episode.
+SELF = "fingerprint.py"
+#: The modules (relative to the package) that only one robot kind runs; every other file is shared.
+ROBOT_ONLY: dict[str, tuple[str, ...]] = {
+    "floating": ("robots/floating.py",),
+    "ur5e": ("robots/ur5e.py",),
+}
 
 
 def _engine_version() -> str:
@@ -24,21 +35,55 @@ def _engine_version() -> str:
         return "unknown"
 
 
-def tree_fingerprint(folder: Path, salt: str = "") -> str:
-    """Hex SHA-256 over ``salt`` and every file under ``folder`` (relative path and contents, sorted)."""
+def tree_fingerprint(
+    folder: Path,
+    salt: str = "",
+    exclude: Collection[str] = (),
+    file_digests: Mapping[str, bytes] | None = None,
+) -> str:
+    """Hex SHA-256 over ``salt`` and every file under ``folder`` (relative path and contents' SHA-256,
+    sorted), except those whose relative POSIX path is in ``exclude``; ``file_digests`` gives the
+    contents' SHA-256 of files as they were (by relative path) in place of their contents now."""
+    given = file_digests or {}
     digest = hashlib.sha256(salt.encode() + b"\n")
     files = sorted(
         p
         for p in folder.rglob("*")
-        if p.is_file() and "__pycache__" not in p.parts and p.suffix not in IGNORED_SUFFIXES
+        if p.is_file()
+        and "__pycache__" not in p.parts
+        and p.suffix not in IGNORED_SUFFIXES
+        and p.relative_to(folder).as_posix() not in exclude
     )
     for path in files:
-        digest.update(path.relative_to(folder).as_posix().encode() + b"\0")
-        digest.update(hashlib.sha256(path.read_bytes()).digest())
+        name = path.relative_to(folder).as_posix()
+        digest.update(name.encode() + b"\0")
+        digest.update(given[name] if name in given else hashlib.sha256(path.read_bytes()).digest())
     return digest.hexdigest()
 
 
-@functools.lru_cache(maxsize=1)
-def env_fingerprint() -> str:
-    """The env package's :func:`tree_fingerprint`, salted with the PyBullet version."""
-    return tree_fingerprint(PACKAGE, f"pybullet {_engine_version()}")
+@functools.cache
+def env_fingerprint(robot: str = "floating") -> str:
+    """The env package's :func:`tree_fingerprint` as ``robot`` runs it: the shared files and its own
+    module, salted with the PyBullet version and the robot's name."""
+    if robot not in ROBOT_ONLY:
+        raise ValueError(f"unknown robot kind {robot!r}; valid kinds: {', '.join(ROBOT_ONLY)}")
+    others = {SELF} | {path for kind, paths in ROBOT_ONLY.items() if kind != robot for path in paths}
+    return tree_fingerprint(PACKAGE, f"pybullet {_engine_version()} robot {robot}", exclude=others)
+
+
+def env_fingerprints() -> dict[str, str]:
+    """Every robot kind's :func:`env_fingerprint`."""
+    return {robot: env_fingerprint(robot) for robot in ROBOT_ONLY}
+
+
+#: SHA-256 of this module as it was while records carried one digest of the whole package.
+WHOLE_PACKAGE_SELF_SHA256 = "557a5977caa1737d442d8cd30a162fe7bc2febe5589077127e2e4eab409292dc"
+
+
+def whole_package_fingerprint() -> str:
+    """The one digest that records written before the digests were per robot carry, as it would be for
+    the package now: every file, this module as it was then, and the engine. Equal to a record's digest
+    means the record's episodes were played on exactly these files (``benchmarks.fingerprint_migration``
+    re-keys them)."""
+    then = {SELF: bytes.fromhex(WHOLE_PACKAGE_SELF_SHA256)}
+    return tree_fingerprint(PACKAGE, f"pybullet {_engine_version()}", file_digests=then)

@@ -327,7 +327,8 @@ def test_measured_rows_of_a_comparable_earlier_run_are_carried_never_stale(tmp_p
 
     film = tmp_path / "film.pt"
     torch.save({"metadata": {"encoder_sha256": DEFAULT_WEIGHTS_SHA256}}, film)
-    counting = {"env_fingerprint": "e", "encoder_sha256": "s", "acting_mode": "greedy", "runs": 15}
+    fingerprints = {"env_fingerprints": {"floating": "e", "ur5e": "u"}}
+    counting = {**fingerprints, "encoder_sha256": "s", "acting_mode": "greedy", "runs": 15}
     measured = {"splits": {"seen": split(0.5, 3.0), "unseen": split(0.4, 3.0)}, "wall_s": 60.0}
     earlier = {
         **counting,
@@ -351,6 +352,15 @@ def test_measured_rows_of_a_comparable_earlier_run_are_carried_never_stale(tmp_p
     assert rows["film"]["carried"] == "not asked for; same policy"
     other = carry_earlier_rows(now, {**earlier, "runs": 3}, tmp_path)  # other counting: nothing carried
     assert not any(row.get("carried") for row in other.values()) and "missing" in other["raw-image"]
+    arm_row = BY_KEY["clip-grounding-ur5e"]
+    arm_id = policy_id(arm_row, row_policy(arm_row, tmp_path)[1])
+    arm = {"name": arm_row.name, "policy_id": arm_id, **measured}
+    both = {**earlier, "rows": {**earlier["rows"], "clip-grounding-ur5e": arm}}
+    kept = carry_earlier_rows(now, both, tmp_path)
+    assert kept["clip-grounding-ur5e"]["carried"] and kept["raw-image"]["carried"]
+    moved_arm = {**now, "env_fingerprints": {"floating": "e", "ur5e": "changed"}}
+    kept = carry_earlier_rows(moved_arm, both, tmp_path)  # only the arm's env changed: only its row goes
+    assert "missing" in kept["clip-grounding-ur5e"] and kept["raw-image"]["carried"]
     text = render_markdown({"runs": 15, "workers": 2, "rows": {"film": {**rows["film"], "episodes": 5}}})
     assert "| Ours, FiLM † |" in text and "carried over from an earlier run" in text
 
@@ -358,9 +368,11 @@ def test_measured_rows_of_a_comparable_earlier_run_are_carried_never_stale(tmp_p
 def test_the_episode_cache_is_kept_apart_per_env(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     import benchmarks.table1 as table1
 
-    before = table1.cache_folder(tmp_path, "ours", "shipped-abc", "train")
-    monkeypatch.setattr(table1, "env_fingerprint", lambda: "f" * 64)
-    after = table1.cache_folder(tmp_path, "ours", "shipped-abc", "train")
+    ours, arm = table1.BY_KEY["ours"], table1.BY_KEY["ours-ur5e"]
+    before = table1.cache_folder(tmp_path, ours, "shipped-abc", "train")
+    assert table1.cache_folder(tmp_path, arm, "shipped-abc", "train").parent.name != before.parent.name
+    monkeypatch.setattr(table1, "env_fingerprint", lambda robot: robot[0] * 64)
+    after = table1.cache_folder(tmp_path, ours, "shipped-abc", "train")
     assert before != after and after == tmp_path / "ours" / "shipped-abc" / ("env-" + "f" * 12) / "train"
 
 
@@ -524,6 +536,9 @@ def test_a_policy_trained_on_another_env_version_is_marked() -> None:
 
     assert trained_on_this_env({"env_fingerprint": env_fingerprint()}) is True
     assert trained_on_this_env({"env_fingerprint": "0" * 64}) is False
+    arm = env_fingerprint("ur5e")
+    assert trained_on_this_env({"env_fingerprint": arm, "env_robot": "ur5e"}) is True
+    assert trained_on_this_env({"env_fingerprint": arm}) is False  # a record that names no robot: floating
     assert trained_on_this_env({"wall_s": 60.0}) is None and trained_on_this_env(None) is None
     measured = {"splits": {"seen": split(0.5, 3.0), "unseen": split(0.4, 3.0)}, "wall_s": 60.0, "episodes": 5}
     rows = {

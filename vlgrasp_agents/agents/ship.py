@@ -144,6 +144,7 @@ def ship(run: Path, evaluation: Path | None) -> dict[str, Any]:
             "cpu_count": summary.get("cpu_count"),
             "torch_threads": summary.get("torch_threads"),
             "env_fingerprint": summary.get("env_fingerprint"),
+            "env_robot": summary.get("env_robot", summary["config"].get("robot")),
             "machine": platform.machine(),
             "python": platform.python_version(),
         },

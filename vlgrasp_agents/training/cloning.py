@@ -265,7 +265,8 @@ def clone(
             "load_average_end": _load_average(),
             "cpu_count": os.cpu_count(),
             "encoder_sha256": metadata["encoder_sha256"],
-            "env_fingerprint": env_fingerprint(),
+            "env_fingerprint": env_fingerprint(config.robot),
+            "env_robot": config.robot,
         },
     )
     return run

@@ -714,7 +714,8 @@ class Trainer:
             # the policy is only valid beside the encoder it was trained with
             "encoder_sha256": None if self._encoder_given else training_encoder_sha256(self.config),
             # ... and it learnt the grasps and physics of this env version
-            "env_fingerprint": env_fingerprint(),
+            "env_fingerprint": env_fingerprint(self.config.robot),
+            "env_robot": self.config.robot,
         }
         write_json_atomic(self.run_dir / "summary.json", summary)
         if self._validation_env is not None:
