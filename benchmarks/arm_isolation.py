@@ -8,14 +8,13 @@ changes. The variants take the arm apart one piece at a time, each written here 
 env itself is untouched:
 
 - ``floating``: the default robot;
-- ``ur5e``: the arm as the env builds it (gripper welded to ``tool0``, joints position-controlled towards
-  a PyBullet IK solution every step);
-- ``ur5e-exact-ik``: the same, with every IK solution corrected until the tool lands on the commanded
+- ``ur5e``: the arm as the env builds it (the gripper loaded, then the arm; the gripper welded to
+  ``tool0``, joints position-controlled towards a PyBullet IK solution every step);
+- ``ur5e-arm-first``: the same with the arm loaded before the gripper, as the env built it until the
+  order was found to matter;
+- ``ur5e-exact-ik``: ``ur5e`` with every IK solution corrected until the tool lands on the commanded
   pose (PyBullet's null-space IK leaves it tenths of a millimetre or more off, so each lift starts with a
   sideways jerk);
-- ``ur5e-gripper-first``: ``ur5e-exact-ik`` with the gripper loaded before the arm (the env loads the
-  arm first), so that, as in the floating env, the gripper comes right after the objects;
-- ``ur5e-gripper-first-plain-ik``: the same with PyBullet's IK as the env uses it (no correction);
 - ``ur5e-kinematic``: the arm's joints set to the exact IK solution every step (no arm dynamics), the
   gripper unwelded and carried by the floating gripper's own constraint at the commanded pose: the
   gripper moves as the floating one does, the arm only follows;
@@ -55,9 +54,8 @@ from vlgrasp_env.robots.physics import SOLVER_ITERATIONS
 VARIANTS = (
     "floating",
     "ur5e",
+    "ur5e-arm-first",
     "ur5e-exact-ik",
-    "ur5e-gripper-first",
-    "ur5e-gripper-first-plain-ik",
     "ur5e-kinematic",
     "ur5e-arm-still",
     "floating-beside-ur5e",
@@ -110,28 +108,12 @@ def _ur5e_classes() -> dict[str, type]:
             reached = np.linalg.norm(pos - position) < ur5e.REACH_TOLERANCE
             return bool(reached and angle < ur5e.ANGLE_TOLERANCE)
 
-    class GripperFirstPlainIK(ur5e.UR5eGripper):
-        """The gripper loaded before the arm: what a world holds before the gripper changes its grasps."""
+    class ArmFirst(ur5e.UR5eGripper):
+        """The arm loaded before the gripper: what a world holds before the gripper changes its grasps."""
 
-        def __init__(self, sim: Any) -> None:
-            first = Robotiq2F85(sim)
-            super().__init__(sim)  # the arm, then a gripper of its own: swapped for the first one
-            b = self.sim.bullet
-            b.removeConstraint(self.weld)
-            self.gripper.remove()
-            self.gripper = first
-            pos, orn = self._tool_pose()
-            b.resetBasePositionAndOrientation(first.body, pos.tolist(), orn.tolist())
-            self.weld = b.createConstraint(
-                self.arm, self.tool, first.body, -1, b.JOINT_FIXED, (0, 0, 0), (0, 0, 0), (0, 0, 0)
-            )
-            b.changeConstraint(self.weld, maxForce=ur5e.WELD_FORCE)
-            for link in range(-1, b.getNumJoints(self.arm)):
-                for finger_link in range(-1, b.getNumJoints(first.body)):
-                    b.setCollisionFilterPair(self.arm, first.body, link, finger_link, 0)
-
-    class GripperFirst(GripperFirstPlainIK, ExactIK):
-        """The gripper loaded before the arm, and the IK corrected."""
+        def _load(self, base_position: tuple[float, float, float]) -> tuple[Robotiq2F85, int]:
+            arm = ur5e.load_arm(self.sim, base_position)
+            return Robotiq2F85(self.sim), arm
 
     class Carried(ExactIK):
         """The gripper unwelded and carried by a world constraint, as the floating gripper is."""
@@ -184,12 +166,22 @@ def _ur5e_classes() -> dict[str, type]:
         move_arm = False
 
     return {
+        "ur5e-arm-first": ArmFirst,
         "ur5e-exact-ik": ExactIK,
-        "ur5e-gripper-first": GripperFirst,
-        "ur5e-gripper-first-plain-ik": GripperFirstPlainIK,
         "ur5e-kinematic": Carried,
         "ur5e-arm-still": ArmStill,
     }
+
+
+def _bare_arm_at_home(sim: Any) -> int:
+    """The UR5e's URDF alone (no gripper), its joints at the env arm's home pose."""
+    from vlgrasp_env.robots import ur5e
+
+    arm = ur5e.load_arm(sim)
+    joints = {sim.bullet.getJointInfo(arm, j)[1].decode(): j for j in range(sim.bullet.getNumJoints(arm))}
+    for name, angle in zip(ur5e.ARM_JOINTS, ur5e.HOME, strict=True):
+        sim.bullet.resetJointState(arm, joints[name], angle, 0.0)
+    return arm
 
 
 def _robot_for(variant: str, world: Any) -> Any:
@@ -205,10 +197,7 @@ def _robot_for(variant: str, world: Any) -> Any:
         return world.add_robot("floating")
     if variant in ("floating-beside-bare-arm", "floating-then-bare-arm"):
         floating = world.add_robot("floating") if variant == "floating-then-bare-arm" else None
-        arm = UR5eGripper(world.sim)
-        arm.reset()
-        world.sim.bullet.removeConstraint(arm.weld)
-        arm.gripper.remove()
+        _bare_arm_at_home(world.sim)
         return floating or world.add_robot("floating")
     robot = _ur5e_classes()[variant](world.sim)
     robot.reset()

@@ -97,9 +97,9 @@ def held_out_rows(results: str, label: str, name: str) -> list[Row]:
 #: ``benchmarks.arm_isolation``'s variants, in the order the README lists them.
 ARM_VARIANT_LABELS = {
     "floating": "floating gripper",
-    "ur5e": "UR5e as the env builds it",
+    "ur5e": "UR5e as the env builds it (gripper loaded, then arm)",
+    "ur5e-arm-first": "UR5e with the arm loaded before the gripper",
     "ur5e-exact-ik": "UR5e, IK corrected onto the commanded pose",
-    "ur5e-gripper-first": "UR5e, IK corrected and the gripper loaded before the arm",
     "ur5e-kinematic": "UR5e, arm kinematic, gripper carried like the floating one",
     "ur5e-arm-still": "UR5e's gripper driven like the floating one, arm still",
     "floating-beside-ur5e": "floating gripper, UR5e idle in the same world",
@@ -108,12 +108,11 @@ ARM_VARIANT_LABELS = {
     "floating-then-bare-arm": "floating gripper, bare arm loaded after it",
 }
 
-#: The variants the 150-iteration file was measured with (the later ones were added after it).
+#: The variants the 150-iteration file is measured with.
 ARM_VARIANTS_AT_150 = (
     "floating",
     "ur5e",
-    "ur5e-exact-ik",
-    "ur5e-kinematic",
+    "ur5e-arm-first",
     "ur5e-arm-still",
     "floating-beside-ur5e",
     "floating-beside-bare-arm",
@@ -454,16 +453,10 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
     ),
     "Where the UR5e loses grasps: the same first attempts, one piece of the arm at a time": (
         "python -m benchmarks.arm_isolation --json; "
-        "python -m benchmarks.arm_isolation --json --variants floating ur5e-gripper-first "
-        "ur5e-gripper-first-plain-ik ur5e --out arm_isolation_gripper_first; "
-        "python -m benchmarks.arm_isolation --json --solver-iterations 150 --out arm_isolation_iters150",
+        "python -m benchmarks.arm_isolation --json --solver-iterations 150 --out arm_isolation_iters150 "
+        f"--variants {' '.join(ARM_VARIANTS_AT_150)}",
         [
             *_arm_rows("first attempts lift: ", "arm_isolation", ARM_VARIANT_LABELS),
-            *_arm_rows(
-                "first attempts lift: ",
-                "arm_isolation_gripper_first",
-                {"ur5e-gripper-first-plain-ik": "UR5e, gripper loaded before the arm, IK uncorrected"},
-            ),
             *_arm_rows(
                 "at 150 solver iterations: ",
                 "arm_isolation_iters150",

@@ -4,6 +4,9 @@ The gripper is its own body, welded to the arm's ``tool0`` frame by a fixed cons
 model, its coupling and the whole grasp sequence are shared with the floating gripper. Each physics step
 the arm's joints are driven (position control, the UR5e's torque limits) towards an IK solution for the
 next waypoint of the same straight-line schedule; the reach and orientation of every pose are checked.
+The gripper is loaded before the arm, so that it comes right after the objects as in the floating env:
+with the arm loaded first, the same grasps from the same states lifted 7 of 45 first attempts against the
+floating gripper's 16 (PyBullet resolves the finger linkage differently with other bodies before it).
 """
 
 from __future__ import annotations
@@ -44,18 +47,22 @@ IK_ITERATIONS = 4
 WELD_FORCE = 2000.0
 
 
+def load_arm(sim: Sim, base_position: tuple[float, float, float] = BASE_POSITION) -> int:
+    """The bare UR5e (no gripper), fixed at ``base_position``; its body id."""
+    with quiet_stdout():
+        return int(
+            sim.bullet.loadURDF(
+                airo_models.get_urdf_path("ur5e"), base_position, (0.0, 0.0, 0.0, 1.0), useFixedBase=True
+            )
+        )
+
+
 class UR5eGripper(GripperPrimitive):
     """UR5e + Robotiq 2F-85; same interface and sequence as :class:`FloatingGripper`."""
 
     def __init__(self, sim: Sim, base_position: tuple[float, float, float] = BASE_POSITION) -> None:
         self.sim = sim
-        with quiet_stdout():
-            self.arm = self.sim.bullet.loadURDF(
-                airo_models.get_urdf_path("ur5e"),
-                base_position,
-                (0.0, 0.0, 0.0, 1.0),
-                useFixedBase=True,
-            )
+        gripper, self.arm = self._load(base_position)
         names = {
             self.sim.bullet.getJointInfo(self.arm, j)[1].decode(): j
             for j in range(self.sim.bullet.getNumJoints(self.arm))
@@ -75,7 +82,7 @@ class UR5eGripper(GripperPrimitive):
         self._ranges = [hi - lo for lo, hi in zip(lower, upper, strict=True)]
         self._reset_arm(HOME)
         pos, orn = self._tool_pose()
-        super().__init__(sim, Robotiq2F85(sim, tuple(pos)))
+        super().__init__(sim, gripper)
         g = self.gripper.body
         self.sim.bullet.resetBasePositionAndOrientation(g, pos.tolist(), orn.tolist())
         self.weld = self.sim.bullet.createConstraint(
@@ -85,6 +92,13 @@ class UR5eGripper(GripperPrimitive):
         for link in range(-1, self.sim.bullet.getNumJoints(self.arm)):
             for glink in range(-1, self.sim.bullet.getNumJoints(g)):
                 self.sim.bullet.setCollisionFilterPair(self.arm, g, link, glink, 0)
+
+    def _load(self, base_position: tuple[float, float, float]) -> tuple[Robotiq2F85, int]:
+        """The gripper, then the arm. The order matters: what a world holds before the gripper changes how
+        PyBullet resolves its grasps (``benchmarks.arm_isolation``), and loaded first the gripper comes
+        right after the objects, as in the floating env."""
+        gripper = Robotiq2F85(self.sim)
+        return gripper, load_arm(self.sim, base_position)
 
     # -- kinematics -------------------------------------------------------------------------------------
     def _reset_arm(self, q: tuple[float, ...] | list[float]) -> None:
