@@ -368,8 +368,8 @@ def evaluate_row(
     per_case: dict[str, Any] = {}
     identical: dict[str, int] = {}
     folder = cache_folder(cache, row, identity, templates)
-    from_cache = len(list(folder.glob("*/*.json"))) if folder.is_dir() else 0
     sets = ("heavy",) if heavy else SPLITS if templates == "train" else ("seen",)
+    from_cache = sum(len(list((folder / split).glob("*.json"))) for split in sets)  # these splits only
     for split in sets:
         cases = list_test_cases(split)
         objects = "unseen" if split == "unseen" else "seen"
@@ -510,6 +510,29 @@ SEED_TIMING = (
     "episodes_from_cache",
     "wall_from",
 )
+
+
+def seeds_of_the_same_policy(
+    row: Row, earlier: dict[str, Any] | None, identity: str, checkpoints: Path | None
+) -> dict[str, Any] | None:
+    """A row's seeds from an earlier run, when every seed's policy is the one here (seed 0 the policy
+    evaluated now; a further seed's file unchanged, or not on this machine): what a run without
+    ``--seeds`` keeps instead of dropping them. None when any seed's policy changed since."""
+    if not earlier:
+        return None
+    for entry in earlier.get("per_seed", []):
+        if "missing" in entry:
+            continue
+        if entry.get("seed") == 0:
+            now: str | None = identity
+        else:
+            spec, used, _ = row_policy(row, checkpoints, int(entry["seed"]))
+            if spec is None:
+                continue  # its file is not here: the earlier figures stand for the file they name
+            now = policy_id(row, used)
+        if not same_policy(entry.get("policy_id"), now):
+            return None
+    return earlier
 
 
 def seed_runs(
@@ -1214,9 +1237,11 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
                 entry["trained_on_this_env"] = trained_on_this_env(entry["training"])
             entry.update(evaluate_row(row, spec, args.runs, executor, args.cache, identity=identity))
             entry = keep_measured_wall(entry, previous.get("rows", {}).get(key))
+            earlier_seeds = earlier_row.get("seeds") if comparable(result, previous, row_robot(row)) else None
             if args.seeds > 1 and row.recipe is not None:
-                earlier_seeds = previous.get("rows", {}).get(key, {}).get("seeds")
                 entry["seeds"] = seed_runs(row, entry, args, executor, earlier_seeds)
+            elif kept := seeds_of_the_same_policy(row, earlier_seeds, identity, args.checkpoints):
+                entry["seeds"] = kept  # measured by an earlier run with --seeds: kept, never dropped
             evaluated.add(key)
         result["rows"][key] = entry
     result["rows"] = carry_earlier_rows(result, previous, args.checkpoints)

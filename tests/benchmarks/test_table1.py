@@ -440,6 +440,30 @@ def test_further_seeds_are_their_own_files_and_never_the_shipped_agent(tmp_path:
     assert spec is not None and used == str(tmp_path / "ours.seed1.pt")
 
 
+def test_a_run_without_seeds_keeps_the_seeds_of_the_same_policies_and_drops_changed_ones(
+    tmp_path: Path,
+) -> None:
+    from benchmarks.table1 import policy_id, seeds_of_the_same_policy
+
+    row = BY_KEY["ours"]
+    further = tmp_path / "ours.seed1.pt"
+    torch.save({"metadata": {"encoder_sha256": DEFAULT_WEIGHTS_SHA256}}, further)
+    seed1 = policy_id(row, str(further))
+    per_seed = [
+        {"seed": 0, "policy_id": "policy-a"},
+        {"seed": 1, "policy_id": seed1},
+        {"seed": 2, "missing": "no policy file"},
+    ]
+    earlier = {"requested": 3, "per_seed": per_seed}
+    assert seeds_of_the_same_policy(row, earlier, "policy-a", tmp_path) == earlier
+    assert seeds_of_the_same_policy(row, earlier, "policy-b", tmp_path) is None  # seed 0 retrained
+    torch.save({"metadata": {"encoder_sha256": DEFAULT_WEIGHTS_SHA256, "retrained": 1}}, further)
+    assert seeds_of_the_same_policy(row, earlier, "policy-a", tmp_path) is None  # seed 1 retrained
+    further.unlink()  # its file is not here: the figures stand for the file they name
+    assert seeds_of_the_same_policy(row, earlier, "policy-a", tmp_path) == earlier
+    assert seeds_of_the_same_policy(row, None, "policy-a", tmp_path) is None
+
+
 def test_seeds_give_a_mean_and_spread_and_a_missing_seed_is_left_out_and_named() -> None:
     from benchmarks.table1 import seed_spread
 
@@ -622,3 +646,20 @@ def test_a_training_seed_read_from_the_cache_keeps_the_evaluation_time_of_the_ru
     walls = [(s["wall_s"], s.get("wall_from")) for s in seeds["per_seed"]]
     # seed 1's policy is the one timed before; seed 2's file changed since, so its cached read is no timing
     assert walls == [(400.0, None), (350.0, "the run that computed it"), (0.3, None)]
+
+
+def test_episodes_from_the_cache_count_the_splits_evaluated_only(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    from benchmarks import table1
+    from vlgrasp_env.testcases import list_test_cases
+
+    monkeypatch.setattr(table1, "list_test_cases", lambda split: list_test_cases(split)[:1])
+    row, spec = BY_KEY["random"], table1.PolicySpec("random")
+    executor = LocalExecutor(1)
+    first = table1.evaluate_row(row, spec, 1, executor, tmp_path, identity="no-encoder")
+    assert first["episodes"] == 2 and first["episodes_from_cache"] == 0
+    heavy = table1.evaluate_row(row, spec, 1, executor, tmp_path, identity="no-encoder", heavy=True)
+    assert heavy["episodes"] == 1 and heavy["episodes_from_cache"] == 0  # seen and unseen are not heavy's
+    again = table1.evaluate_row(row, spec, 1, executor, tmp_path, identity="no-encoder")
+    assert again["episodes_from_cache"] == 2 and again["splits"] == first["splits"]
