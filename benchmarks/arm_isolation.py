@@ -30,7 +30,9 @@ env itself is untouched:
 An outcome is whether the first attempt lifted anything. Agreement with ``floating`` is counted per
 attempt, and so is the finger motion: the driver angle after every physics step, compared to the last bit,
 so an attempt whose outcome differs says at which step the two runs parted and how far the driver moved in
-that one step. ``--solver-iterations`` (a diagnostic) solves every world with another iteration count.
+that one step, and whether the arm's links touched any object during it (``arm_touched_objects``, one
+digit per attempt): an outcome that differs where the arm touched nothing is the simulation's, not the
+arm's. ``--solver-iterations`` (a diagnostic) solves every world with another iteration count.
 """
 
 from __future__ import annotations
@@ -205,17 +207,23 @@ def _robot_for(variant: str, world: Any) -> Any:
     return robot
 
 
-def _record_driver(robot: Any) -> list[float]:
-    """The finger driver's angle after every physics step of the robot's next grasp (filled as it runs)."""
+def _record_steps(robot: Any, objects: Sequence[int]) -> tuple[list[float], set[int]]:
+    """The finger driver's angle after every physics step of the robot's next grasp, and the objects the
+    arm's links touched in any of those steps (both filled as it runs; no arm, no contacts)."""
     angles: list[float] = []
+    touched: set[int] = set()
     step = robot._step
+    arm = getattr(robot, "arm", None)
+    bullet = robot.sim.bullet
 
     def recorded() -> None:
         step()
         angles.append(robot.gripper.driver_angle())
+        if arm is not None:
+            touched.update(c[2] for c in bullet.getContactPoints(bodyA=arm) if c[2] in objects)
 
     robot._step = recorded
-    return angles
+    return angles, touched
 
 
 def first_attempts(variant: str, seeds: int, solver_iterations: int | None = None) -> dict[str, Any]:
@@ -233,6 +241,7 @@ def first_attempts(variant: str, seeds: int, solver_iterations: int | None = Non
     reasons: Counter[str] = Counter()
     keys: list[str] = []
     drivers: list[list[float]] = []
+    arm_touched: list[bool] = []
     start = time.perf_counter()
     for split in ("seen", "unseen"):
         env = gym.make("VLGraspClutter-v0", split=split)
@@ -245,8 +254,10 @@ def first_attempts(variant: str, seeds: int, solver_iterations: int | None = Non
                 policy = make_policy("clip-grounding", seed=seed)
                 obs, _ = env.reset(seed=seed, options={"test_case": case})
                 action = policy.act(obs, inner.action_masks())  # type: ignore[attr-defined]
-                drivers.append(_record_driver(inner.robot))  # type: ignore[attr-defined]
+                angles, touched = _record_steps(inner.robot, inner.scene.bodies)  # type: ignore[attr-defined]
+                drivers.append(angles)
                 _, _, _, _, info = env.step(int(action))
+                arm_touched.append(bool(touched))
                 lifted.append(info["grasped"] is not None)
                 reasons[inner.last_grasp_outcome.reason] += 1  # type: ignore[attr-defined]
                 keys.append(f"{split}/{case.stem} seed {seed}")
@@ -257,6 +268,7 @@ def first_attempts(variant: str, seeds: int, solver_iterations: int | None = Non
         "lifted": int(sum(lifted)),
         "lift_rate": float(np.mean(lifted)),
         "outcomes": "".join("1" if x else "0" for x in lifted),
+        "arm_touched_objects": "".join("1" if x else "0" for x in arm_touched),
         "reasons": dict(sorted(reasons.items())),
         "keys": keys,
         "drivers": drivers,
@@ -327,6 +339,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             run["same_outcome_as_floating"] = same
             run["against_floating"] = divergence(
                 run["drivers"], base["drivers"], run["outcomes"], base["outcomes"]
+            )
+            differs = [a != b for a, b in zip(run["outcomes"], base["outcomes"], strict=True)]
+            touched = [t == "1" for t in run["arm_touched_objects"]]
+            run["against_floating"]["outcome_differs_where_the_arm_touched_objects"] = sum(
+                d and t for d, t in zip(differs, touched, strict=True)
             )
     for run in runs:
         run.pop("keys")

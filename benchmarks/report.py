@@ -46,6 +46,11 @@ def num(fmt: str) -> Callable[[Any], str]:
     return lambda value: "n/a" if value is None else format(float(value), fmt)
 
 
+def ones(value: Any) -> str:
+    """How many attempts a per-attempt digit string (``"0110"``) marks."""
+    return "n/a" if value is None else str(str(value).count("1"))
+
+
 def ms(value: Any) -> str:
     return "n/a" if value is None else f"{1000 * float(value):.0f} ms"
 
@@ -457,6 +462,13 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
         f"--variants {' '.join(ARM_VARIANTS_AT_150)}",
         [
             *_arm_rows("first attempts lift: ", "arm_isolation", ARM_VARIANT_LABELS),
+            *(
+                (f"attempts where the arm touched an object: {label}", "arm_isolation", path, ones, "")
+                for label, path in (
+                    ("UR5e as the env builds it", "variants.ur5e.arm_touched_objects"),
+                    ("UR5e, arm kinematic", "variants.ur5e-kinematic.arm_touched_objects"),
+                )
+            ),
             *_arm_rows(
                 "at 150 solver iterations: ",
                 "arm_isolation_iters150",

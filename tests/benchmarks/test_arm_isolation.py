@@ -71,3 +71,23 @@ def test_divergence_names_the_step_where_differing_attempts_part() -> None:
     assert result["parting_steps"] == [2]
     assert result["driver_jump_at_parting_rad"] == [0.3]  # the larger one-step move there: 0.2 -> 0.5
     assert result["driver_step_before_parting_rad"] == [0.1]  # the floating run's move before it
+
+
+def test_the_arm_touching_an_object_is_recorded_and_the_floating_gripper_records_none(sim: Sim) -> None:
+    from benchmarks.arm_isolation import _record_steps
+    from vlgrasp_env.robots.floating import FloatingGripper
+
+    arm = _ur5e_classes()["ur5e-arm-first"](sim)
+    arm.reset()
+    b = sim.bullet
+    elbow = b.getLinkState(arm.arm, arm.joints[2], computeForwardKinematics=True)[4]
+    shape = b.createCollisionShape(b.GEOM_BOX, halfExtents=(0.05, 0.05, 0.05))
+    box = b.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=shape, basePosition=elbow)
+    apart = b.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=shape, basePosition=(3.0, 3.0, 0.05))
+    angles, touched = _record_steps(arm, [box, apart])
+    arm._step()
+    assert len(angles) == 1 and touched == {box}
+    floating = FloatingGripper(sim)
+    angles, touched = _record_steps(floating, [box, apart])
+    floating._step()
+    assert len(angles) == 1 and touched == set()
