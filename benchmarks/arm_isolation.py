@@ -32,7 +32,8 @@ attempt, and so is the finger motion: the driver angle after every physics step,
 so an attempt whose outcome differs says at which step the two runs parted and how far the driver moved in
 that one step, and whether the arm's links touched any object during it (``arm_touched_objects``, one
 digit per attempt): an outcome that differs where the arm touched nothing is the simulation's, not the
-arm's. ``--solver-iterations`` (a diagnostic) solves every world with another iteration count.
+arm's. ``--solver-iterations`` (a diagnostic) solves every world with another iteration count, and
+``--solver-residual`` (another) sets the solver's early-exit residual once the scene has settled.
 """
 
 from __future__ import annotations
@@ -226,7 +227,9 @@ def _record_steps(robot: Any, objects: Sequence[int]) -> tuple[list[float], set[
     return angles, touched
 
 
-def first_attempts(variant: str, seeds: int, solver_iterations: int | None = None) -> dict[str, Any]:
+def first_attempts(
+    variant: str, seeds: int, solver_iterations: int | None = None, solver_residual: float | None = None
+) -> dict[str, Any]:
     """CLIP Grounding's first attempt on every arrangement x seed, executed by ``variant``."""
     import gymnasium as gym
 
@@ -246,9 +249,13 @@ def first_attempts(variant: str, seeds: int, solver_iterations: int | None = Non
     for split in ("seen", "unseen"):
         env = gym.make("VLGraspClutter-v0", split=split)
         inner = env.unwrapped
-        inner._add_robot = types.MethodType(  # type: ignore[attr-defined]
-            lambda self: setattr(self, "robot", _robot_for(variant, self.world)), inner
-        )
+
+        def add_robot(self: Any) -> None:
+            if solver_residual is not None:  # a diagnostic: from the robot on (the scene settled as ever)
+                self.world.sim.bullet.setPhysicsEngineParameter(solverResidualThreshold=solver_residual)
+            self.robot = _robot_for(variant, self.world)
+
+        inner._add_robot = types.MethodType(add_robot, inner)  # type: ignore[attr-defined]
         for case in list_test_cases(split):
             for seed in range(seeds):
                 policy = make_policy("clip-grounding", seed=seed)
@@ -316,6 +323,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         default=None,
         help="diagnostic: solve every world with this many iterations (the env's own setting otherwise)",
     )
+    parser.add_argument(
+        "--solver-residual",
+        type=float,
+        default=None,
+        help="diagnostic: the solver's early-exit residual from the robot's loading on (PyBullet's own "
+        "otherwise; 0 runs every iteration)",
+    )
     parser.add_argument("--out", default="arm_isolation", help="results name (benchmarks/results/NAME.json)")
     parser.add_argument("--json", action="store_true", help="print one JSON line")
     args = parser.parse_args(argv)
@@ -323,13 +337,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error(f"--seeds and --workers must be at least 1, got {args.seeds} and {args.workers}")
     if args.solver_iterations is not None and args.solver_iterations < 1:
         parser.error(f"--solver-iterations must be at least 1, got {args.solver_iterations}")
+    if args.solver_residual is not None and args.solver_residual < 0:
+        parser.error(f"--solver-residual must be at least 0, got {args.solver_residual}")
     import os
 
     start = time.perf_counter()
     load_start = os.getloadavg()[0]
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         n = len(args.variants)
-        runs = list(pool.map(first_attempts, args.variants, [args.seeds] * n, [args.solver_iterations] * n))
+        runs = list(
+            pool.map(
+                first_attempts,
+                args.variants,
+                [args.seeds] * n,
+                [args.solver_iterations] * n,
+                [args.solver_residual] * n,
+            )
+        )
     by_variant = {run["variant"]: run for run in runs}
     keys = runs[0]["keys"]
     base = by_variant.get("floating")
@@ -352,6 +376,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "benchmark": "arm_isolation",
         "seeds": args.seeds,
         "solver_iterations": args.solver_iterations or SOLVER_ITERATIONS,
+        "solver_residual": args.solver_residual,
         "attempt_keys": keys,
         "variants": by_variant,
         "load_average_start": round(load_start, 2),

@@ -123,6 +123,9 @@ ARM_VARIANTS_AT_150 = (
     "floating-beside-bare-arm",
 )
 
+#: The variants the file without the solver's early exit is measured with.
+ARM_VARIANTS_NO_EARLY_EXIT = ("floating", "ur5e", "ur5e-arm-first", "floating-beside-bare-arm")
+
 
 def _arm_rows(prefix: str, result: str, labels: dict[str, str]) -> list[Row]:
     """One lift-rate row per variant of an arm-isolation results file (missing variants print as such)."""
@@ -459,7 +462,9 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
     "Where the UR5e loses grasps: the same first attempts, one piece of the arm at a time": (
         "python -m benchmarks.arm_isolation --json; "
         "python -m benchmarks.arm_isolation --json --solver-iterations 150 --out arm_isolation_iters150 "
-        f"--variants {' '.join(ARM_VARIANTS_AT_150)}",
+        f"--variants {' '.join(ARM_VARIANTS_AT_150)}; "
+        "python -m benchmarks.arm_isolation --json --solver-residual 0 --out arm_isolation_residual0 "
+        f"--variants {' '.join(ARM_VARIANTS_NO_EARLY_EXIT)}",
         [
             *_arm_rows("first attempts lift: ", "arm_isolation", ARM_VARIANT_LABELS),
             *(
@@ -468,6 +473,11 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                     ("UR5e as the env builds it", "variants.ur5e.arm_touched_objects"),
                     ("UR5e, arm kinematic", "variants.ur5e-kinematic.arm_touched_objects"),
                 )
+            ),
+            *_arm_rows(
+                "solver's early exit off: ",
+                "arm_isolation_residual0",
+                {k: v for k, v in ARM_VARIANT_LABELS.items() if k in ARM_VARIANTS_NO_EARLY_EXIT},
             ),
             *_arm_rows(
                 "at 150 solver iterations: ",

@@ -58,6 +58,9 @@ def test_bad_counts_are_refused(capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit):
         main(["--seeds", "0"])
     assert "--seeds and --workers must be at least 1" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["--solver-residual", "-1"])
+    assert "--solver-residual must be at least 0, got -1.0" in capsys.readouterr().err
 
 
 def test_divergence_names_the_step_where_differing_attempts_part() -> None:
