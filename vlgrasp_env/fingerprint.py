@@ -67,8 +67,12 @@ def env_fingerprint(robot: str = "floating") -> str:
     module, salted with the PyBullet version and the robot's name."""
     if robot not in ROBOT_ONLY:
         raise ValueError(f"unknown robot kind {robot!r}; valid kinds: {', '.join(ROBOT_ONLY)}")
-    others = {SELF} | {path for kind, paths in ROBOT_ONLY.items() if kind != robot for path in paths}
-    return tree_fingerprint(PACKAGE, f"pybullet {_engine_version()} robot {robot}", exclude=others)
+    return tree_fingerprint(PACKAGE, f"pybullet {_engine_version()} robot {robot}", exclude=_left_out(robot))
+
+
+def _left_out(robot: str) -> set[str]:
+    """The files ``robot``'s digest does not cover: this module and the other kinds' own modules."""
+    return {SELF} | {path for kind, paths in ROBOT_ONLY.items() if kind != robot for path in paths}
 
 
 def env_fingerprints() -> dict[str, str]:
@@ -76,14 +80,24 @@ def env_fingerprints() -> dict[str, str]:
     return {robot: env_fingerprint(robot) for robot in ROBOT_ONLY}
 
 
-#: SHA-256 of this module as it was while records carried one digest of the whole package.
-WHOLE_PACKAGE_SELF_SHA256 = "557a5977caa1737d442d8cd30a162fe7bc2febe5589077127e2e4eab409292dc"
+#: The files changed since records carried one digest of the whole package, with the SHA-256 of their
+#: contents then: this module, and the UR5e's (it loads its gripper first now).
+WHOLE_PACKAGE_FILES_THEN = {
+    SELF: "557a5977caa1737d442d8cd30a162fe7bc2febe5589077127e2e4eab409292dc",
+    "robots/ur5e.py": "a395d2488c2f94acb287b29a721e3be8ef264b83fd64d9617ad777e9d844793d",
+}
 
 
 def whole_package_fingerprint() -> str:
     """The one digest that records written before the digests were per robot carry, as it would be for
-    the package now: every file, this module as it was then, and the engine. Equal to a record's digest
-    means the record's episodes were played on exactly these files (``benchmarks.fingerprint_migration``
-    re-keys them)."""
-    then = {SELF: bytes.fromhex(WHOLE_PACKAGE_SELF_SHA256)}
+    the package now with the files changed since as they were then (``WHOLE_PACKAGE_FILES_THEN``). Equal
+    to a record's digest means every other file is as it was when the record was made."""
+    then = {path: bytes.fromhex(digest) for path, digest in WHOLE_PACKAGE_FILES_THEN.items()}
     return tree_fingerprint(PACKAGE, f"pybullet {_engine_version()}", file_digests=then)
+
+
+def robots_unchanged_since_whole_package() -> tuple[str, ...]:
+    """The robot kinds whose own digest covers none of the files changed since the whole-package digest:
+    their records of that digest hold episodes of the env as it is now (``benchmarks.fingerprint_migration``
+    re-keys them; the other kinds' must be played again)."""
+    return tuple(kind for kind in ROBOT_ONLY if set(WHOLE_PACKAGE_FILES_THEN) <= _left_out(kind))

@@ -65,9 +65,12 @@ def test_the_whole_package_digest_of_old_records_is_the_package_hashed_as_before
 
     from vlgrasp_env import fingerprint
 
-    then = {fingerprint.SELF: bytes.fromhex(fingerprint.WHOLE_PACKAGE_SELF_SHA256)}
+    then = {path: bytes.fromhex(digest) for path, digest in fingerprint.WHOLE_PACKAGE_FILES_THEN.items()}
     salt = f"pybullet {fingerprint._engine_version()}"
     assert fingerprint.whole_package_fingerprint() == tree_fingerprint(PACKAGE, salt, file_digests=then)
+    assert fingerprint.SELF in then and all((PACKAGE / path).is_file() for path in then)
+    # the UR5e's module changed since: only the floating gripper's records hold episodes of the env now
+    assert fingerprint.robots_unchanged_since_whole_package() == ("floating",)
     tree = tmp_path / "env"
     (tree / "robots").mkdir(parents=True)
     (tree / "robots" / "ur5e.py").write_text("ARM = 1\n", encoding="utf-8")
