@@ -25,7 +25,10 @@ env itself is untouched:
 - ``floating-beside-bare-arm``: the floating gripper beside the UR5e's URDF alone, idle at home;
 - ``floating-beside-far-ur5e``: the floating gripper, the idle UR5e standing 7 m away (nothing near);
 - ``floating-then-bare-arm``: the floating gripper with the bare arm idle at home, loaded after the gripper
-  instead of before it.
+  instead of before it;
+- ``floating-shifted``: the floating gripper alone, every pose it is sent to shifted by ``SHIFT`` (one
+  micrometre, far below anything physical): how many outcomes the simulation itself decides on a knife
+  edge, the yardstick for every other variant's differences.
 
 An outcome is whether the first attempt lifted anything. Agreement with ``floating`` is counted per
 attempt, and so is the finger motion: the driver angle after every physics step, compared to the last bit,
@@ -65,9 +68,12 @@ VARIANTS = (
     "floating-beside-bare-arm",
     "floating-beside-far-ur5e",
     "floating-then-bare-arm",
+    "floating-shifted",
 )
 #: Where ``floating-beside-far-ur5e`` stands the arm: far from the table, every camera and the parked gripper.
 FAR_BASE = (5.0, 5.0, 0.0)
+#: How far ``floating-shifted`` moves every pose (m, along the table's x axis).
+SHIFT = (1e-6, 0.0, 0.0)
 #: Steps before the parting whose driver moves give the scale of an ordinary step.
 PRECEDING_STEPS = 10
 #: Corrections of the IK target per solution (the test checks that three land within 10 micrometres).
@@ -176,6 +182,27 @@ def _ur5e_classes() -> dict[str, type]:
     }
 
 
+@functools.cache
+def _shifted_floating_class() -> type:
+    """The floating gripper sent to every pose ``SHIFT`` away (made once per process)."""
+    from vlgrasp_env.robots.floating import FloatingGripper
+
+    class Shifted(FloatingGripper):
+        def _teleport(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> bool:
+            b = self.sim.bullet
+            b.resetBasePositionAndOrientation(
+                self.gripper.body, (position + SHIFT).tolist(), orientation.tolist()
+            )
+            b.resetBaseVelocity(self.gripper.body, (0, 0, 0), (0, 0, 0))
+            self._command(position, orientation)
+            return True
+
+        def _command(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> None:
+            super()._command(position + SHIFT, orientation)
+
+    return Shifted
+
+
 def _bare_arm_at_home(sim: Any) -> int:
     """The UR5e's URDF alone (no gripper), its joints at the env arm's home pose."""
     from vlgrasp_env.robots import ur5e
@@ -202,7 +229,8 @@ def _robot_for(variant: str, world: Any) -> Any:
         floating = world.add_robot("floating") if variant == "floating-then-bare-arm" else None
         _bare_arm_at_home(world.sim)
         return floating or world.add_robot("floating")
-    robot = _ur5e_classes()[variant](world.sim)
+    kind = _shifted_floating_class() if variant == "floating-shifted" else _ur5e_classes()[variant]
+    robot = kind(world.sim)
     robot.reset()
     world.robot = robot
     return robot

@@ -111,6 +111,7 @@ ARM_VARIANT_LABELS = {
     "floating-beside-bare-arm": "floating gripper, bare UR5e arm idle in the same world",
     "floating-beside-far-ur5e": "floating gripper, idle UR5e 7 m away",
     "floating-then-bare-arm": "floating gripper, bare arm loaded after it",
+    "floating-shifted": "floating gripper alone, every pose shifted by 1 micrometre",
 }
 
 #: The variants the 150-iteration file is measured with.

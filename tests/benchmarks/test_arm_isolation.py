@@ -94,3 +94,17 @@ def test_the_arm_touching_an_object_is_recorded_and_the_floating_gripper_records
     angles, touched = _record_steps(floating, [box, apart])
     floating._step()
     assert len(angles) == 1 and touched == set()
+
+
+def test_the_shifted_floating_gripper_goes_one_shift_beside_every_pose(sim: Sim) -> None:
+    from benchmarks.arm_isolation import SHIFT, _shifted_floating_class
+
+    robot = _shifted_floating_class()(sim)
+    robot.reset()
+    position, orientation = POSE
+    assert robot._teleport(position, orientation)
+    body = np.array(sim.bullet.getBasePositionAndOrientation(robot.gripper.body)[0])
+    assert np.allclose(body - position, SHIFT, atol=1e-9)
+    robot._command(position, orientation)
+    held_at = np.array(sim.bullet.getConstraintInfo(robot.constraint)[7])  # the constraint's world pivot
+    assert np.allclose(held_at - position, SHIFT, atol=1e-9)
