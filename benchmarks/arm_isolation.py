@@ -110,12 +110,7 @@ def _ur5e_classes() -> dict[str, type]:
         def _teleport(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> bool:
             super()._teleport(position, orientation)  # a start in the right IK branch
             self._reset_arm(self._exact_ik(position, orientation))
-            pos, orn = self._tool_pose()
-            self.sim.bullet.resetBasePositionAndOrientation(self.gripper.body, pos.tolist(), orn.tolist())
-            self._hold(self._arm_angles())
-            angle = 2.0 * float(np.arccos(min(1.0, abs(float(np.dot(orn, orientation))))))
-            reached = np.linalg.norm(pos - position) < ur5e.REACH_TOLERANCE
-            return bool(reached and angle < ur5e.ANGLE_TOLERANCE)
+            return self._seat(position, orientation)
 
     class ArmFirst(ur5e.UR5eGripper):
         """The arm loaded before the gripper: what a world holds before the gripper changes its grasps."""
@@ -208,9 +203,8 @@ def _bare_arm_at_home(sim: Any) -> int:
     from vlgrasp_env.robots import ur5e
 
     arm = ur5e.load_arm(sim)
-    joints = {sim.bullet.getJointInfo(arm, j)[1].decode(): j for j in range(sim.bullet.getNumJoints(arm))}
-    for name, angle in zip(ur5e.ARM_JOINTS, ur5e.HOME, strict=True):
-        sim.bullet.resetJointState(arm, joints[name], angle, 0.0)
+    for joint, angle in zip(ur5e.arm_joints(sim, arm), ur5e.HOME, strict=True):
+        sim.bullet.resetJointState(arm, joint, angle, 0.0)
     return arm
 
 
@@ -312,14 +306,16 @@ def first_attempts(
 
 
 def divergence(
-    run: list[list[float]], base: list[list[float]], outcomes: str, base_outcomes: str
+    run: list[list[float]], base: list[list[float]], outcomes: str, base_outcomes: str, touched: str
 ) -> dict[str, Any]:
     """Against the floating gripper's attempts: how many play the same finger motion to the last bit, and,
     for those whose outcome differs, the step at which the motions part, the largest one-step move of the
-    driver angle in either run at that step, and the floating run's median one-step move over the steps
-    just before (how far the driver moves when nothing gives way)."""
+    driver angle in either run at that step, the floating run's median one-step move over the steps just
+    before (how far the driver moves when nothing gives way), and how many of them the arm touched an
+    object in (``touched``: a digit per attempt)."""
     same_motion = 0
     parted: list[tuple[int, float, float]] = []
+    differs = [a != b for a, b in zip(outcomes, base_outcomes, strict=True)]
     for angles, ref, out, ref_out in zip(run, base, outcomes, base_outcomes, strict=True):
         n = min(len(angles), len(ref))
         differ = [i for i in range(n) if angles[i] != ref[i]]
@@ -333,7 +329,10 @@ def divergence(
         parted.append((i, max(jumps, default=0.0), float(np.median(before)) if len(before) else 0.0))
     return {
         "same_finger_motion": same_motion,
-        "outcome_differs": sum(a != b for a, b in zip(outcomes, base_outcomes, strict=True)),
+        "outcome_differs": sum(differs),
+        "outcome_differs_where_the_arm_touched_objects": sum(
+            d and t == "1" for d, t in zip(differs, touched, strict=True)
+        ),
         "parting_steps": [step for step, _, _ in parted],
         "driver_jump_at_parting_rad": [round(jump, 4) for _, jump, _ in parted],
         "driver_step_before_parting_rad": [round(typical, 4) for _, _, typical in parted],
@@ -390,12 +389,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             same = sum(a == b for a, b in zip(run["outcomes"], base["outcomes"], strict=True))
             run["same_outcome_as_floating"] = same
             run["against_floating"] = divergence(
-                run["drivers"], base["drivers"], run["outcomes"], base["outcomes"]
-            )
-            differs = [a != b for a, b in zip(run["outcomes"], base["outcomes"], strict=True)]
-            touched = [t == "1" for t in run["arm_touched_objects"]]
-            run["against_floating"]["outcome_differs_where_the_arm_touched_objects"] = sum(
-                d and t for d, t in zip(differs, touched, strict=True)
+                run["drivers"], base["drivers"], run["outcomes"], base["outcomes"], run["arm_touched_objects"]
             )
     for run in runs:
         run.pop("keys")

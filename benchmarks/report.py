@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -128,9 +128,14 @@ ARM_VARIANTS_AT_150 = (
 ARM_VARIANTS_NO_EARLY_EXIT = ("floating", "ur5e", "ur5e-arm-first", "floating-beside-bare-arm")
 
 
-def _arm_rows(prefix: str, result: str, labels: dict[str, str]) -> list[Row]:
-    """One lift-rate row per variant of an arm-isolation results file (missing variants print as such)."""
-    return [(prefix + label, result, f"variants.{key}.lift_rate", pct, "") for key, label in labels.items()]
+def _arm_rows(prefix: str, result: str, only: Sequence[str] | None = None) -> list[Row]:
+    """One lift-rate row per variant (``only`` those, in the README's order) of an arm-isolation results
+    file (missing variants print as such)."""
+    return [
+        (prefix + label, result, f"variants.{key}.lift_rate", pct, "")
+        for key, label in ARM_VARIANT_LABELS.items()
+        if only is None or key in only
+    ]
 
 
 SECTIONS: dict[str, tuple[str, list[Row]]] = {
@@ -467,7 +472,7 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
         "python -m benchmarks.arm_isolation --json --solver-residual 0 --out arm_isolation_residual0 "
         f"--variants {' '.join(ARM_VARIANTS_NO_EARLY_EXIT)}",
         [
-            *_arm_rows("first attempts lift: ", "arm_isolation", ARM_VARIANT_LABELS),
+            *_arm_rows("first attempts lift: ", "arm_isolation"),
             *(
                 (f"attempts where the arm touched an object: {label}", "arm_isolation", path, ones, "")
                 for label, path in (
@@ -475,16 +480,8 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                     ("UR5e, arm kinematic", "variants.ur5e-kinematic.arm_touched_objects"),
                 )
             ),
-            *_arm_rows(
-                "solver's early exit off: ",
-                "arm_isolation_residual0",
-                {k: v for k, v in ARM_VARIANT_LABELS.items() if k in ARM_VARIANTS_NO_EARLY_EXIT},
-            ),
-            *_arm_rows(
-                "at 150 solver iterations: ",
-                "arm_isolation_iters150",
-                {k: v for k, v in ARM_VARIANT_LABELS.items() if k in ARM_VARIANTS_AT_150},
-            ),
+            *_arm_rows("solver's early exit off: ", "arm_isolation_residual0", ARM_VARIANTS_NO_EARLY_EXIT),
+            *_arm_rows("at 150 solver iterations: ", "arm_isolation_iters150", ARM_VARIANTS_AT_150),
         ],
     ),
     "Scripted oracle and random policy on the test arrangements": (

@@ -68,12 +68,14 @@ def test_divergence_names_the_step_where_differing_attempts_part() -> None:
 
     base = [[0.1, 0.2, 0.3], [0.1, 0.2, 0.3]]
     run = [[0.1, 0.2, 0.3], [0.1, 0.2, 0.5]]  # the second attempt parts at step 2 and lifts nothing
-    result = divergence(run, base, "11", "10")
+    result = divergence(run, base, "11", "10", "01")
     assert result["same_finger_motion"] == 1
     assert result["outcome_differs"] == 1
     assert result["parting_steps"] == [2]
     assert result["driver_jump_at_parting_rad"] == [0.3]  # the larger one-step move there: 0.2 -> 0.5
     assert result["driver_step_before_parting_rad"] == [0.1]  # the floating run's move before it
+    assert result["outcome_differs_where_the_arm_touched_objects"] == 1
+    assert divergence(run, base, "11", "10", "10")["outcome_differs_where_the_arm_touched_objects"] == 0
 
 
 def test_the_arm_touching_an_object_is_recorded_and_the_floating_gripper_records_none(sim: Sim) -> None:

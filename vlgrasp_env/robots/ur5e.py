@@ -57,21 +57,23 @@ def load_arm(sim: Sim, base_position: tuple[float, float, float] = BASE_POSITION
         )
 
 
+def arm_joints(sim: Sim, arm: int) -> list[int]:
+    """The joint indices of ``ARM_JOINTS`` (base to wrist) in a loaded UR5e."""
+    names = {sim.bullet.getJointInfo(arm, j)[1].decode(): j for j in range(sim.bullet.getNumJoints(arm))}
+    return [names[n] for n in ARM_JOINTS]
+
+
 class UR5eGripper(GripperPrimitive):
     """UR5e + Robotiq 2F-85; same interface and sequence as :class:`FloatingGripper`."""
 
     def __init__(self, sim: Sim, base_position: tuple[float, float, float] = BASE_POSITION) -> None:
         self.sim = sim
         gripper, self.arm = self._load(base_position)
-        names = {
-            self.sim.bullet.getJointInfo(self.arm, j)[1].decode(): j
-            for j in range(self.sim.bullet.getNumJoints(self.arm))
-        }
         links = {
             self.sim.bullet.getJointInfo(self.arm, j)[12].decode(): j
             for j in range(self.sim.bullet.getNumJoints(self.arm))
         }
-        self.joints = [names[n] for n in ARM_JOINTS]
+        self.joints = arm_joints(sim, self.arm)
         self.tool = links["tool0"]
         lower, upper = [], []
         for j in self.joints:
@@ -140,6 +142,11 @@ class UR5eGripper(GripperPrimitive):
         self._reset_arm(REST)
         for _ in range(IK_ITERATIONS):
             self._reset_arm(self._ik(position, orientation))
+        return self._seat(position, orientation)
+
+    def _seat(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> bool:
+        """Put the gripper on the tool where the arm now stands, hold the arm there, and tell whether the
+        tool reached the pose (``REACH_TOLERANCE``, ``ANGLE_TOLERANCE``)."""
         pos, orn = self._tool_pose()
         error = float(np.linalg.norm(pos - position))
         dot = abs(float(np.dot(orn, orientation)))
