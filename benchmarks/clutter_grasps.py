@@ -2,6 +2,7 @@
 
     python -m benchmarks.clutter_grasps --json            # 15 arrangements x 3 runs + 30 random scenes
     python -m benchmarks.clutter_grasps --scenes 30 --runs 0 --figure docs/clutter_failures.png
+    python -m benchmarks.clutter_grasps --runs 0 --scenes 0 --dev runs/dev-cases --dev-runs 2
 
 The oracle (:mod:`benchmarks.oracle`) knows the targets, so what it fails at is the grasping, not the
 grounding. Each attempt that lifts nothing, or lifts another object although the grasp lay on a target, is
@@ -21,13 +22,17 @@ grasp on it, and a visible target whose box owns none of the grasps (the box-gra
 with the cause (``NO_GRASP_CAUSES``: the proposer's ``diagnose`` tries every contact on the target and names
 the stage at which all of them fail).
 The random scenes (stage II, seeds from ``SCENE_SEED_BASE``, disjoint from training and validation) are
-where the grasping is developed; the test arrangements only measure it. ``--figure`` draws a few failures
-of each class (top-down view, the grasp's closing line and centre).
+where the grasping is developed; the test arrangements only measure it. So are the *dev arrangements*,
+adversarial piles made by the test-case generator with other seeds (``python -m
+vlgrasp_env.testcases.generate --split seen --seed 11 --out runs/dev-cases/s11``, seeds 11 to 16 for the
+60 the oracle's rules were chosen on), played with ``--dev FOLDER`` (every ``*.txt`` below it).
+``--figure`` draws a few failures of each class (top-down view, the grasp's closing line and centre).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from collections import Counter
@@ -298,13 +303,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--runs", type=int, default=3, help="runs per arrangement (0: none)")
     parser.add_argument("--scenes", type=int, default=30, help="random stage-II scenes (seen split)")
     parser.add_argument("--robot", default="floating", choices=["floating", "ur5e"])
+    parser.add_argument("--dev", type=Path, default=None, help="folder of dev arrangements (seen objects)")
+    parser.add_argument("--dev-runs", type=int, default=2, help="runs per dev arrangement")
     parser.add_argument("--figure", type=Path, default=None, help="PNG of typical failures")
     parser.add_argument("--name", default="clutter_grasps", help="results file name (benchmarks/results/)")
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
     args = parser.parse_args(argv)
     splits = parse_splits(parser, args.cases)
-    if args.runs < 0 or args.scenes < 0:
-        parser.error("--runs and --scenes must be >= 0")
+    if args.runs < 0 or args.scenes < 0 or args.dev_runs < 0:
+        parser.error("--runs, --scenes and --dev-runs must be >= 0")
+    dev_cases = [] if args.dev is None else sorted(args.dev.rglob("*.txt"))
+    if args.dev is not None and not dev_cases:
+        parser.error(f"--dev: no arrangement files (*.txt) under {args.dev}")
     pictures = args.figure is not None
     examples: dict[str, list[NDArray[np.uint8]]] = {}
     groups: dict[str, list[dict[str, Any]]] = {}
@@ -327,15 +337,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         for path in list_test_cases(split):
             jobs += [(split, split, path, seed) for seed in range(args.runs)]
     jobs += [("random", "seen", None, SCENE_SEED_BASE + i) for i in range(args.scenes)]
+    jobs += [("dev", "seen", path, seed) for path in dev_cases for seed in range(args.dev_runs)]
     envs: dict[str, VLGraspClutterEnv] = {}
     try:
         for group, split, path, seed in tqdm(jobs, desc="clutter grasps", file=sys.stderr):
             if split not in envs:
                 envs[split] = VLGraspClutterEnv(robot=args.robot, split=split)
             env = envs[split]
-            options: dict[str, Any] = (
-                {"stage": 2} if path is None else {"test_case": load_test_case(path, env.catalog)}
-            )
+            options: dict[str, Any] = {"stage": 2}
+            if path is not None:
+                case = load_test_case(path, env.catalog)
+                if group == "dev":  # dev files share the test cases' names: name them by their folder too
+                    name = path.relative_to(args.dev).with_suffix("").as_posix()
+                    case = dataclasses.replace(case, name=name)
+                options = {"test_case": case}
             collect(env, group, run(env, seed, options, pictures))
         proposer = type(next(iter(envs.values())).proposer).__name__ if envs else None
     finally:
@@ -347,6 +362,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "runs": args.runs,
         "scenes": args.scenes,
         "scene_seed_base": SCENE_SEED_BASE,
+        "dev_arrangements": len(dev_cases),
         "proposer": proposer,
         "summary": {group: summarise(eps) for group, eps in groups.items()},
         "episodes": groups,

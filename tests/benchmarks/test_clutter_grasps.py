@@ -155,3 +155,30 @@ def test_target_grasps_are_counted_per_score_band() -> None:
         "0.5-0.9": {"attempts": 1, "lifted_target": 1, "slips": 0},
         "0.9-1.0": {"attempts": 2, "lifted_target": 1, "slips": 1},
     }
+
+
+def test_dev_arrangements_are_played_under_their_folder_names(tmp_path: Any, monkeypatch: Any) -> None:
+    import json
+
+    import benchmarks.common
+    from benchmarks.clutter_grasps import main
+    from vlgrasp_env.testcases import list_test_cases
+
+    dev = tmp_path / "dev" / "s1"
+    dev.mkdir(parents=True)
+    (dev / "00_case.txt").write_text(list_test_cases("seen")[0].read_text(encoding="utf-8"), encoding="utf-8")
+    monkeypatch.setattr(benchmarks.common, "RESULTS", tmp_path / "results")
+    assert main(["--runs", "0", "--scenes", "0", "--dev", str(tmp_path / "dev"), "--dev-runs", "1"]) == 0
+    result = json.loads((tmp_path / "results" / "clutter_grasps.json").read_text(encoding="utf-8"))
+    assert result["dev_arrangements"] == 1
+    (episode,) = result["episodes"]["dev"]
+    assert episode["case"] == "s1/00_case"
+    assert result["summary"]["dev"]["episodes"] == 1
+
+
+def test_a_dev_folder_without_arrangements_is_refused(tmp_path: Any, capsys: Any) -> None:
+    from benchmarks.clutter_grasps import main
+
+    with pytest.raises(SystemExit):
+        main(["--runs", "0", "--dev", str(tmp_path)])
+    assert f"no arrangement files (*.txt) under {tmp_path}" in capsys.readouterr().err
