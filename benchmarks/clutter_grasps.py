@@ -48,6 +48,7 @@ from tqdm import tqdm
 
 from benchmarks.common import parse_splits, publish, write_result
 from benchmarks.oracle import ScriptedPolicy
+from vlgrasp_agents.baselines.oracle import MAX_CLEARS
 from vlgrasp_agents.evaluation import run_episode
 from vlgrasp_env.env import VLGraspClutterEnv
 from vlgrasp_env.testcases import list_test_cases, load_test_case
@@ -103,8 +104,10 @@ def classify(attempt: dict[str, Any]) -> str | None:
 class DiagnosedOracle(ScriptedPolicy):
     """The oracle, recording per attempt the grasp's owner and the robot's report (and a picture)."""
 
-    def __init__(self, env: VLGraspClutterEnv, keep_pictures: bool = False) -> None:
-        super().__init__(env, "oracle")
+    def __init__(
+        self, env: VLGraspClutterEnv, keep_pictures: bool = False, max_clears: int | None = MAX_CLEARS
+    ) -> None:
+        super().__init__(env, "oracle", max_clears)
         self.keep_pictures = keep_pictures
         self._extra: dict[str, Any] = {}
 
@@ -174,8 +177,14 @@ def no_grasp_cause(env: VLGraspClutterEnv, observation: dict[str, Any]) -> str |
     return min(causes, key=NO_GRASP_CAUSES.index)
 
 
-def run(env: VLGraspClutterEnv, seed: int, options: dict[str, Any], pictures: bool) -> dict[str, Any]:
-    policy = DiagnosedOracle(env, keep_pictures=pictures)
+def run(
+    env: VLGraspClutterEnv,
+    seed: int,
+    options: dict[str, Any],
+    pictures: bool,
+    max_clears: int | None = MAX_CLEARS,
+) -> dict[str, Any]:
+    policy = DiagnosedOracle(env, keep_pictures=pictures, max_clears=max_clears)
     result = run_episode(env, policy, seed, options, on_step=policy.on_step)
     for attempt in policy.attempts:
         attempt["class"] = classify(attempt)
@@ -305,6 +314,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--robot", default="floating", choices=["floating", "ur5e"])
     parser.add_argument("--dev", type=Path, default=None, help="folder of dev arrangements (seen objects)")
     parser.add_argument("--dev-runs", type=int, default=2, help="runs per dev arrangement")
+    parser.add_argument(
+        "--max-clears",
+        type=int,
+        default=MAX_CLEARS,
+        help=f"the oracle's clearing grasps per episode (default {MAX_CLEARS}; -1: no limit)",
+    )
     parser.add_argument("--figure", type=Path, default=None, help="PNG of typical failures")
     parser.add_argument("--name", default="clutter_grasps", help="results file name (benchmarks/results/)")
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
@@ -312,6 +327,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     splits = parse_splits(parser, args.cases)
     if args.runs < 0 or args.scenes < 0 or args.dev_runs < 0:
         parser.error("--runs, --scenes and --dev-runs must be >= 0")
+    if args.max_clears < -1:
+        parser.error(f"--max-clears must be >= 0, or -1 for no limit, got {args.max_clears}")
+    max_clears = None if args.max_clears == -1 else args.max_clears
     dev_cases = [] if args.dev is None else sorted(args.dev.rglob("*.txt"))
     if args.dev is not None and not dev_cases:
         parser.error(f"--dev: no arrangement files (*.txt) under {args.dev}")
@@ -351,7 +369,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     name = path.relative_to(args.dev).with_suffix("").as_posix()
                     case = dataclasses.replace(case, name=name)
                 options = {"test_case": case}
-            collect(env, group, run(env, seed, options, pictures))
+            collect(env, group, run(env, seed, options, pictures, max_clears))
         proposer = type(next(iter(envs.values())).proposer).__name__ if envs else None
     finally:
         for env in envs.values():
@@ -363,6 +381,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "scenes": args.scenes,
         "scene_seed_base": SCENE_SEED_BASE,
         "dev_arrangements": len(dev_cases),
+        "max_clears": max_clears,
         "proposer": proposer,
         "summary": {group: summarise(eps) for group, eps in groups.items()},
         "episodes": groups,

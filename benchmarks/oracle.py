@@ -5,11 +5,12 @@
 The oracle knows which objects are targets: it takes the best grasp assigned to a target box, else the best
 grasp lying on a target, else the best grasp of the box nearest a target (clearing the way), else the best
 grasp overall, passing over grasps like one that already failed; a weak target grasp (a contact outside the
-friction cone) gives way to a strong grasp on a touching neighbour (see :func:`oracle_action`). The random
-policy picks uniformly among the valid grasps. Success = a target grasped within the 8 attempts;
-motions = the mean number of grasps of the successful runs (the paper's Table I measures). Per episode
-the script also records why each attempt ended, so a shortfall can be traced to the proposer (no grasp
-on a visible target), the robot (grasps on the target that fail) or the arrangement (target hidden).
+friction cone) gives way to a strong grasp on a touching neighbour, once per episode (see
+:func:`oracle_action`). The random policy picks uniformly among the valid grasps. Success = a target
+grasped within the 8 attempts; motions = the mean number of grasps of the successful runs (the paper's
+Table I measures). Per episode the script also records why each attempt ended, so a shortfall can be
+traced to the proposer (no grasp on a visible target), the robot (grasps on the target that fail) or the
+arrangement (target hidden).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ import numpy as np
 from tqdm import tqdm
 
 from benchmarks.common import parse_splits, write_result
-from vlgrasp_agents.baselines.oracle import oracle_action
+from vlgrasp_agents.baselines.oracle import MAX_CLEARS, oracle_action
 from vlgrasp_agents.evaluation import run_episode as episode_loop
 from vlgrasp_env.env import VLGraspClutterEnv
 from vlgrasp_env.testcases import CASE_SETS, HEAVY_MAX_GRASPS, list_test_cases, load_test_case
@@ -51,9 +52,10 @@ class ScriptedPolicy:
     attempt it notes what the scene offered, and the episode loop's ``on_step`` hook adds the outcome.
     """
 
-    def __init__(self, env: VLGraspClutterEnv, kind: str) -> None:
+    def __init__(self, env: VLGraspClutterEnv, kind: str, max_clears: int | None = MAX_CLEARS) -> None:
         self.env = env
         self.kind = kind
+        self.max_clears = max_clears
         self.attempts: list[dict[str, Any]] = []
         self._failed: list[tuple[np.ndarray, np.ndarray]] = []
         self._pending: dict[str, Any] = {}
@@ -66,7 +68,10 @@ class ScriptedPolicy:
     def act(self, observation: dict[str, Any], action_mask: np.ndarray) -> int:
         env = self.env
         if self.kind == "oracle":
-            action, rule = oracle_action(env, observation, self._failed)
+            cleared = sum(a["rule"] == "clear" for a in self.attempts)
+            action, rule = oracle_action(
+                env, observation, self._failed, cleared=cleared, max_clears=self.max_clears
+            )
         else:
             action, rule = int(self._rng.integers(len(env.grasp_set))), "random"
         rows = [i for i, b in enumerate(env.box_bodies) if b in env.target_bodies]

@@ -484,8 +484,11 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             *_arm_rows("at 150 solver iterations: ", "arm_isolation_iters150", ARM_VARIANTS_AT_150),
         ],
     ),
-    "Scripted oracle and random policy on the test arrangements": (
-        "python -m benchmarks.oracle --cases seen,unseen --runs 3 --json",
+    "Scripted oracle and random policy on the test arrangements, the oracle on dev arrangements": (
+        "python -m benchmarks.oracle --cases seen,unseen --runs 3 --json; "
+        "for s in 11 12 13 14 15 16; do python -m vlgrasp_env.testcases.generate "
+        "--split seen --seed $s --out runs/dev-cases/s$s; done; python -m benchmarks.clutter_grasps --runs 0 "
+        "--scenes 0 --dev runs/dev-cases --dev-runs 2 --name clutter_grasps_dev",
         [
             ("oracle success, seen", "oracle", "oracle.seen.success_rate", pct, ">= 97%"),
             ("oracle motions, seen", "oracle", "oracle.seen.motions", num(".2f"), "<= 1.6"),
@@ -493,6 +496,27 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ("oracle motions, unseen", "oracle", "oracle.unseen.motions", num(".2f"), "<= 1.6"),
             ("random policy success, seen", "oracle", "random.seen.success_rate", pct, ""),
             ("random policy success, unseen", "oracle", "random.unseen.success_rate", pct, ""),
+            (
+                "oracle success, 60 dev arrangements",
+                "clutter_grasps_dev",
+                "summary.dev.success_rate",
+                pct,
+                "",
+            ),
+            (
+                "oracle motions, 60 dev arrangements",
+                "clutter_grasps_dev",
+                "summary.dev.motions",
+                num(".2f"),
+                "",
+            ),
+            (
+                "oracle failed attempts, 60 dev arrangements",
+                "clutter_grasps_dev",
+                "summary.dev.failed_fraction",
+                pct,
+                "",
+            ),
         ],
     ),
     "Grasps in clutter (the oracle, which knows the targets)": (

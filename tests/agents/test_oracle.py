@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from vlgrasp_agents.baselines.oracle import CLEARING_SCORE, WEAK_TARGET_SCORE, oracle_action
+from vlgrasp_agents.baselines.oracle import CLEARING_SCORE, MAX_CLEARS, WEAK_TARGET_SCORE, oracle_action
 from vlgrasp_env.grasping.base import GraspSet, PointCloud
 
 TARGET, NEIGHBOUR, FAR = 5, 6, 7
@@ -43,9 +43,20 @@ class FakeEnv(SimpleNamespace):
         return {"box_grasp_map": np.eye(3, dtype=np.int8), "box_positions": self._positions}
 
 
-def choose(scores: list[float], failed: list[tuple[np.ndarray, np.ndarray]] | None = None) -> tuple[int, str]:
+def choose(
+    scores: list[float],
+    failed: list[tuple[np.ndarray, np.ndarray]] | None = None,
+    cleared: int = 0,
+    max_clears: int | None = MAX_CLEARS,
+) -> tuple[int, str]:
     env = FakeEnv(scores)
-    return oracle_action(env, env.observation(), failed or [])  # type: ignore[arg-type]
+    return oracle_action(
+        env,  # type: ignore[arg-type]
+        env.observation(),
+        failed or [],
+        cleared=cleared,
+        max_clears=max_clears,
+    )
 
 
 def test_a_good_target_grasp_is_taken_even_when_a_neighbour_has_a_better_one() -> None:
@@ -65,3 +76,10 @@ def test_a_neighbour_grasp_that_already_failed_is_not_tried_again() -> None:
     env = FakeEnv([0.25, 1.0, 1.0])
     failed = [(env.grasp_set.positions[1].copy(), env.grasp_set.quaternions[1].copy())]
     assert choose([0.25, 1.0, 1.0], failed) == (0, "target")
+
+
+def test_after_max_clears_the_weak_target_grasp_is_tried() -> None:
+    assert choose([0.25, 1.0, 1.0], cleared=MAX_CLEARS - 1) == (1, "clear")
+    assert choose([0.25, 1.0, 1.0], cleared=MAX_CLEARS) == (0, "target")
+    assert choose([0.25, 1.0, 1.0], cleared=5, max_clears=None) == (1, "clear")
+    assert choose([0.25, 1.0, 1.0], max_clears=0) == (0, "target")

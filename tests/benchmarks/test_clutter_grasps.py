@@ -182,3 +182,11 @@ def test_a_dev_folder_without_arrangements_is_refused(tmp_path: Any, capsys: Any
     with pytest.raises(SystemExit):
         main(["--runs", "0", "--dev", str(tmp_path)])
     assert f"no arrangement files (*.txt) under {tmp_path}" in capsys.readouterr().err
+
+
+def test_a_negative_clearing_limit_other_than_minus_one_is_refused(capsys: Any) -> None:
+    from benchmarks.clutter_grasps import main
+
+    with pytest.raises(SystemExit):
+        main(["--runs", "0", "--scenes", "0", "--max-clears", "-2"])
+    assert "--max-clears must be >= 0, or -1 for no limit, got -2" in capsys.readouterr().err

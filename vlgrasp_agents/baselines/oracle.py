@@ -26,6 +26,12 @@ WEAK_TARGET_SCORE = 0.5
 CLEARING_SCORE = 0.9
 #: Bodies whose cloud points come this close to a target's (m) are the neighbours in its way.
 NEIGHBOUR_GAP = 0.015
+#: Clearing grasps per episode: after this many, a weak target grasp is tried rather than another clear.
+#: On 60 dev arrangements x 2 runs (made by the test-case generator with seeds 11-16; ``python -m
+#: benchmarks.clutter_grasps --dev runs/dev-cases --max-clears N``, docs/grasping.md) clearing every time
+#: took 2.03 motions per success (15.2% of attempts failed), never clearing 1.93 (32.8%), at most one clear
+#: 1.83 (17.3%), at most two 1.97 (17.8%).
+MAX_CLEARS = 1
 
 
 def untried(grasps: Any, failed: Sequence[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
@@ -38,6 +44,8 @@ def oracle_action(
     obs: dict[str, Any],
     failed: Sequence[tuple[np.ndarray, np.ndarray]] = (),
     limit: int | None = None,
+    cleared: int = 0,
+    max_clears: int | None = MAX_CLEARS,
 ) -> tuple[int, str]:
     """The scripted choice and which rule made it ("target", "owner", "clear", "nearest", "any").
 
@@ -48,8 +56,9 @@ def oracle_action(
     (clearing the way); the best grasp overall. Within each rule, grasps like one that already failed in
     this episode are passed over while others remain. A target grasp weaker than ``WEAK_TARGET_SCORE``
     gives way to the best untried grasp of at least ``CLEARING_SCORE`` on a neighbour touching a target
-    ("clear"), where there is one. ``limit`` keeps the choice among the first (best)
-    ``limit`` grasps, the ones a policy with that many grasp queries sees.
+    ("clear"), where there is one and fewer than ``max_clears`` clearing grasps (None: no limit) were made
+    in this episode (``cleared``: how many the caller's episode made so far). ``limit`` keeps the choice
+    among the first (best) ``limit`` grasps, the ones a policy with that many grasp queries sees.
     """
     bodies = env.box_bodies
     bgm = np.asarray(obs["box_grasp_map"], dtype=bool)
@@ -75,7 +84,7 @@ def oracle_action(
     if choice is None:
         choice, rule = best(np.flatnonzero(assigned)), "target"
     if choice is not None:
-        if scores[choice] >= WEAK_TARGET_SCORE:
+        if scores[choice] >= WEAK_TARGET_SCORE or (max_clears is not None and cleared >= max_clears):
             return choice, rule
         strong = fresh & (scores >= CLEARING_SCORE)
         clearing = best(np.flatnonzero(_clearing_grasps(env, targets, k) & strong)) if strong.any() else None

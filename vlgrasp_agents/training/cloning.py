@@ -125,11 +125,13 @@ def collect(
             obs, _ = env.reset(seed=episode_seed(config, episodes), options={"stage": stage})
             episodes += 1
             failed: list[tuple[np.ndarray, np.ndarray]] = []
+            cleared = 0
             episode_states, episode_actions = [], []
             success = False
             done = len(obs["grasps"]) == 0  # nothing graspable even after the env's redraws
             while not done:
-                action, _ = oracle_action(native, obs, failed, limit=config.train_grasps)
+                action, rule = oracle_action(native, obs, failed, limit=config.train_grasps, cleared=cleared)
+                cleared += rule == "clear"
                 padded = pad_observation(obs, config.max_boxes, config.train_grasps, crop_shape)
                 episode_states.append(features.encode_batch([padded])[0])
                 episode_actions.append(action)
