@@ -46,7 +46,7 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 from tqdm import tqdm
 
-from benchmarks.common import parse_splits, publish, write_result
+from benchmarks.common import max_clears_option, parse_max_clears, parse_splits, publish, write_result
 from benchmarks.oracle import ScriptedPolicy
 from vlgrasp_agents.baselines.oracle import MAX_CLEARS
 from vlgrasp_agents.evaluation import run_episode
@@ -314,12 +314,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--robot", default="floating", choices=["floating", "ur5e"])
     parser.add_argument("--dev", type=Path, default=None, help="folder of dev arrangements (seen objects)")
     parser.add_argument("--dev-runs", type=int, default=2, help="runs per dev arrangement")
-    parser.add_argument(
-        "--max-clears",
-        type=int,
-        default=MAX_CLEARS,
-        help=f"the oracle's clearing grasps per episode (default {MAX_CLEARS}; -1: no limit)",
-    )
+    max_clears_option(parser, MAX_CLEARS)
     parser.add_argument("--figure", type=Path, default=None, help="PNG of typical failures")
     parser.add_argument("--name", default="clutter_grasps", help="results file name (benchmarks/results/)")
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
@@ -327,9 +322,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     splits = parse_splits(parser, args.cases)
     if args.runs < 0 or args.scenes < 0 or args.dev_runs < 0:
         parser.error("--runs, --scenes and --dev-runs must be >= 0")
-    if args.max_clears < -1:
-        parser.error(f"--max-clears must be >= 0, or -1 for no limit, got {args.max_clears}")
-    max_clears = None if args.max_clears == -1 else args.max_clears
+    max_clears = parse_max_clears(parser, args.max_clears)
     dev_cases = [] if args.dev is None else sorted(args.dev.rglob("*.txt"))
     if args.dev is not None and not dev_cases:
         parser.error(f"--dev: no arrangement files (*.txt) under {args.dev}")

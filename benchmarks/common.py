@@ -42,6 +42,23 @@ def parse_splits(
     return splits
 
 
+def max_clears_option(parser: argparse.ArgumentParser, default: int) -> None:
+    """``--max-clears N``: the scripted oracle's clearing grasps per episode (-1: no limit)."""
+    parser.add_argument(
+        "--max-clears",
+        type=int,
+        default=default,
+        help=f"the oracle's clearing grasps per episode (default {default}; -1: no limit)",
+    )
+
+
+def parse_max_clears(parser: argparse.ArgumentParser, value: int) -> int | None:
+    """The ``--max-clears`` value as ``oracle_action`` takes it (None: no limit); below -1 is an error."""
+    if value < -1:
+        parser.error(f"--max-clears must be >= 0, or -1 for no limit, got {value}")
+    return None if value == -1 else value
+
+
 def seed_mean_std(
     seeds: dict[str, Any], measure: str, split: str, scale: float, digits: int, unit: str = ""
 ) -> str:

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from benchmarks.common import parse_splits, write_result
+from benchmarks.common import max_clears_option, parse_max_clears, parse_splits, write_result
 from vlgrasp_agents.baselines.oracle import MAX_CLEARS, oracle_action
 from vlgrasp_agents.evaluation import run_episode as episode_loop
 from vlgrasp_env.env import VLGraspClutterEnv
@@ -95,10 +95,15 @@ class ScriptedPolicy:
 
 
 def run_episode(
-    env: VLGraspClutterEnv, case: Any, seed: int, policy: str, max_grasps: int | None = None
+    env: VLGraspClutterEnv,
+    case: Any,
+    seed: int,
+    policy: str,
+    max_grasps: int | None = None,
+    max_clears: int | None = MAX_CLEARS,
 ) -> dict[str, Any]:
     """One episode through the project's episode loop, with the per-attempt record."""
-    scripted = ScriptedPolicy(env, policy)
+    scripted = ScriptedPolicy(env, policy, max_clears)
     options: dict[str, Any] = {"test_case": case}
     if max_grasps is not None:
         options["max_grasps"] = max_grasps
@@ -152,6 +157,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--runs", type=int, default=3, help="runs per arrangement (seeds 0..runs-1)")
     parser.add_argument("--robot", default="floating", choices=["floating", "ur5e"])
     parser.add_argument("--policies", default="oracle,random")
+    max_clears_option(parser, MAX_CLEARS)
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
     parser.add_argument("--out", default="oracle", help="results file name (benchmarks/results/NAME.json)")
     args = parser.parse_args(argv)
@@ -162,11 +168,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             parser.error(f"--policies: {p!r} is not one of oracle, random")
     if args.runs < 1:
         parser.error(f"--runs must be >= 1, got {args.runs}")
+    max_clears = parse_max_clears(parser, args.max_clears)
 
     result: dict[str, Any] = {
         "runs": args.runs,
         "robot": args.robot,
         "bar": {"success": SUCCESS_BAR, "motions": MOTION_BAR},
+        "max_clears": max_clears,
     }
     episodes: dict[str, dict[str, list[dict[str, Any]]]] = {p: {} for p in policies}
     start = time.perf_counter()
@@ -179,7 +187,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise SystemExit(f"no test arrangements for split {split!r} in vlgrasp_env/testcases/{split}/")
         jobs = [(policy, case, seed) for policy in policies for case in cases for seed in range(args.runs)]
         for policy, case, seed in tqdm(jobs, desc=f"{split}", file=sys.stderr):
-            episodes[policy].setdefault(split, []).append(run_episode(env, case, seed, policy, budget))
+            episode = run_episode(env, case, seed, policy, budget, max_clears)
+            episodes[policy].setdefault(split, []).append(episode)
         env.close()
     for policy in policies:
         result[policy] = {split: summarise(eps) for split, eps in episodes[policy].items()}
