@@ -496,26 +496,13 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ("oracle motions, unseen", "oracle", "oracle.unseen.motions", num(".2f"), "<= 1.6"),
             ("random policy success, seen", "oracle", "random.seen.success_rate", pct, ""),
             ("random policy success, unseen", "oracle", "random.unseen.success_rate", pct, ""),
-            (
-                "oracle success, 60 dev arrangements",
-                "clutter_grasps_dev",
-                "summary.dev.success_rate",
-                pct,
-                "",
-            ),
-            (
-                "oracle motions, 60 dev arrangements",
-                "clutter_grasps_dev",
-                "summary.dev.motions",
-                num(".2f"),
-                "",
-            ),
-            (
-                "oracle failed attempts, 60 dev arrangements",
-                "clutter_grasps_dev",
-                "summary.dev.failed_fraction",
-                pct,
-                "",
+            *(
+                (f"oracle {label}, 60 dev arrangements", "clutter_grasps_dev", f"summary.dev.{key}", fmt, "")
+                for label, key, fmt in (
+                    ("success", "success_rate", pct),
+                    ("motions", "motions", num(".2f")),
+                    ("failed attempts", "failed_fraction", pct),
+                )
             ),
         ],
     ),
