@@ -102,13 +102,51 @@ def unseen_keyword_lines(result: dict[str, Any]) -> list[str]:
     return [*lines, ""]
 
 
+def command_of(meta: dict[str, Any]) -> str:
+    """The command that reruns the checkpoint's recipe under today's defaults (a checkpoint made before
+    the second stage existed gets ``--text-refit-steps 0``), with the output path it was written to."""
+    from vlgrasp_agents.encoders.pretrain import recipe_of, reproducing_command
+
+    words = str(meta.get("command", "")).split()
+    out = words[words.index("--out") + 1] if "--out" in words[:-1] else "embedded.pt"
+    return reproducing_command(recipe_of({"pretraining": meta}), Path(out))
+
+
+def refit_lines(meta: dict[str, Any]) -> list[str]:
+    """The second stage, when the recipe ran it."""
+    refit = meta.get("text_refit", {})
+    if not refit.get("steps"):
+        return []
+    return [
+        f"- Second stage: a fresh text projection fitted for {refit['steps']} steps against the trained "
+        "image tower's frozen features of every crop (four rotations), same loss and text variants; loss "
+        f"{refit['first_loss']:.3f} over its first 100 steps, {refit['last_loss']:.3f} over its last 100.",
+    ]
+
+
+def stage_minutes(meta: dict[str, Any]) -> str:
+    """Training minutes of both stages; a first stage reused from a checkpoint says which and its time."""
+    minutes = meta.get("minutes", {})
+    refit = meta.get("text_refit", {})
+    stage1 = meta.get("stage1")
+    if stage1:
+        first = (stage1.get("minutes") or {}).get("train", float("nan"))
+        return (
+            f"first stage {first:.1f} min (the run of checkpoint `{str(stage1['sha256'])[:12]}`, reused with "
+            f"`--stage1-from`), second stage {refit.get('minutes', float('nan')):.1f} min"
+        )
+    if refit.get("steps"):
+        total = minutes.get("train", float("nan"))
+        return f"training {total:.1f} min (second stage {refit.get('minutes', float('nan')):.1f} of them)"
+    return f"training {minutes.get('train', float('nan')):.1f} min"
+
+
 def render(weights: Path, results: Path | None) -> str:
     payload = read_checkpoint(weights)
     meta = payload.get("metadata", {}).get("pretraining", {})
     config = payload["config"]
     recipe = meta.get("recipe", {})
     data = meta.get("data", {})
-    minutes = meta.get("minutes", {})
     history = meta.get("history", [])
     validation = meta.get("validation_seen_train_templates", {})
     corpus = meta.get("corpus", {})
@@ -147,14 +185,15 @@ def render(weights: Path, results: Path | None) -> str:
         "",
         "## Recipe",
         "",
-        f"- Command: `{meta.get('command')}`",
+        f"- Command: `{command_of(meta)}`",
         f"- {recipe}",
         "- Loss: two-way contrastive loss with several positives (crop -> all texts, text -> crops of the",
         "  batch).",
         "- Augmentation: 90-degree rotations, mirror, a 4 px shift, brightness x0.85-1.15 (hue untouched).",
+        *refit_lines(meta),
         "- Time on this machine (2 shared CPU cores): rendering "
-        f"{data.get('render_minutes', float('nan')) + corpus.get('render_minutes', 0.0):.1f} min, training "
-        f"{minutes.get('train', float('nan')):.1f} min, {len(history)} epochs, final loss "
+        f"{data.get('render_minutes', float('nan')) + corpus.get('render_minutes', 0.0):.1f} min, "
+        f"{stage_minutes(meta)}, {len(history)} epochs, final loss "
         f"{history[-1]['loss'] if history else float('nan'):.3f}.",
         f"- Validation ({recipe.get('val_scenes')} scenes, seeds from 100000, seen objects, training "
         f"templates): top-1 {_pct(validation.get('top1'))} % over {validation.get('trials')} trials.",

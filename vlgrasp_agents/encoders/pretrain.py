@@ -5,10 +5,14 @@
 2. Pair every crop with every training-template instruction its object satisfies (``texts``).
 3. Train the crop CNN and the text projection over frozen MiniLM features with a two-way contrastive loss
    that allows several positives: crop -> all texts, and text -> the crops of the batch.
-4. Measure top-1 grounding on the validation scenes and save the checkpoint with the recipe, the data
+4. Fit the text projection again, from scratch, against the trained image tower's frozen features of
+   every crop (``Recipe.text_refit_steps``): a projection that chased moving image features during the
+   joint stage matches the final ones better. ``--stage1-from CHECKPOINT`` reuses a checkpoint whose first
+   stage had these settings and runs only this step.
+5. Measure top-1 grounding on the validation scenes and save the checkpoint with the recipe, the data
    description and the metrics in its metadata.
 
-Everything is seeded; the defaults are the shipped recipe and fit in the 45-minute budget on 2 CPU cores.
+Everything is seeded; the defaults are the shipped recipe and fit in the 60-minute budget on 2 CPU cores.
 """
 
 from __future__ import annotations
@@ -32,7 +36,7 @@ from vlgrasp_agents.encoders.embedded import EmbeddedEncoder, EmbeddedEncoderCon
 from vlgrasp_agents.encoders.grounding import grounding_trials, summarise
 from vlgrasp_agents.encoders.image_tower import ImageTowerConfig
 from vlgrasp_agents.encoders.texts import PRETRAIN_PHRASINGS, TextBank, phrase, prompts_for, text_bank
-from vlgrasp_env.language import KEYWORD_TYPES, TRAIN_TEMPLATES
+from vlgrasp_env.language import KEYWORD_TYPES, TRAIN_TEMPLATES, Template
 
 #: Seed ranges: training scenes, validation scenes, and (in the benchmark) evaluation scenes never overlap.
 TRAIN_SEED_START = 0
@@ -78,6 +82,18 @@ class Recipe:
     #: to name each crop's category with a linear head, and the text projection keeps its random
     #: initialisation, so the two towers are never aligned (the paper's single-modal RN50 + BERT ablation).
     objective: str = "contrastive"
+    #: Steps of the second stage (contrastive objective only; 0 skips it): the text projection is fitted
+    #: again, from a fresh initialisation, against the trained image tower's frozen features of every crop
+    #: (in its four 90-degree rotations). In the joint stage the projection chases image features that keep
+    #: moving under augmentation; fitted against the final ones it matches them better (validation scenes,
+    #: training templates, on the first stage of ``embedded_default.pt``: 88.7% before, 91.8% after).
+    #: Checkpoints made before this stage existed had none: :func:`recipe_of` reads them as 0.
+    text_refit_steps: int = 3000
+    #: Std of the Gaussian noise added to the frozen sentence embeddings during the second stage (then
+    #: normalised again): it keeps the projection from relying on small differences between sentences, so
+    #: a reworded instruction lands where its keyword does. Chosen with phrasings held out of training,
+    #: never the novel templates (``python -m benchmarks.text_refit``).
+    text_refit_noise: float = 0.03
 
 
 def default_cache(recipe: Recipe) -> Path:
@@ -153,9 +169,16 @@ def drop_template_words(text: str, keyword: str, p: float, rng: np.random.Genera
     return " ".join([*kept_before, keyword, *kept_after])
 
 
-def text_variants(bank: TextBank, n: int, p: float, seed: int, phrasings: int = 0) -> list[tuple[str, ...]]:
+def text_variants(
+    bank: TextBank,
+    n: int,
+    p: float,
+    seed: int,
+    phrasings: int = 0,
+    phrasing_set: Sequence[Template] = PRETRAIN_PHRASINGS,
+) -> list[tuple[str, ...]]:
     """The bank's texts (first), ``n`` word-dropout variants of each, then ``phrasings`` variants that ask
-    for the same keyword in another pretraining phrasing (:data:`PRETRAIN_PHRASINGS`), aligned by index.
+    for the same keyword in another pretraining phrasing (of ``phrasing_set``), aligned by index.
 
     Captions (texts made from no template) stay as they are in every variant.
     """
@@ -170,7 +193,7 @@ def text_variants(bank: TextBank, n: int, p: float, seed: int, phrasings: int = 
                 drop_template_words(t, made_from[t][0], p, rng) if t in made_from else t for t in bank.texts
             )
         )
-    choices = {kind: [t for t in PRETRAIN_PHRASINGS if kind in t.keyword_types] for kind in KEYWORD_TYPES}
+    choices = {kind: [t for t in phrasing_set if kind in t.keyword_types] for kind in KEYWORD_TYPES}
     for _ in range(phrasings):
         variant = []
         for text in bank.texts:
@@ -268,20 +291,9 @@ def _train(
         config or EmbeddedEncoderConfig(image=ImageTowerConfig(input_size=recipe.input_size))
     )
     classifier = recipe.objective == "classifier"
-    variants = (
-        []
-        if classifier
-        else text_variants(bank, recipe.text_variants, recipe.word_dropout, recipe.seed, recipe.phrasings)
-    )
-    tower = shared_text_tower()
-    embeddings = torch.stack([tower(list(texts)) for texts in variants]) if variants else None  # (V, T, 384)
+    embeddings = None if classifier else variant_embeddings(bank, recipe)  # (V, T, 384)
     columns = torch.arange(len(bank))
-    names = sorted(set(dataset.names.tolist()))
-    name_index = {n: i for i, n in enumerate(names)}
-    object_positives = torch.zeros((len(names), len(bank)), dtype=torch.bool)
-    for name, i in name_index.items():
-        object_positives[i, bank.positives(name)] = True
-    crop_objects = np.array([name_index[n] for n in dataset.names.tolist()])
+    object_positives, crop_objects = crop_text_positives(dataset, bank)
     head: nn.Module | None = None
     if classifier:
         categories = sorted(set(classes.values()))
@@ -302,8 +314,8 @@ def _train(
     def contrastive_step_loss(index: np.ndarray, pixels: torch.Tensor) -> torch.Tensor:
         assert embeddings is not None
         image = nn.functional.normalize(encoder.image_features(pixels), dim=-1)
-        if len(variants) > 1:
-            chosen = embeddings[torch.from_numpy(rng.integers(len(variants), size=len(bank))), columns]
+        if len(embeddings) > 1:
+            chosen = embeddings[torch.from_numpy(rng.integers(len(embeddings), size=len(bank))), columns]
         else:
             chosen = embeddings[0]
         if recipe.text_noise > 0:
@@ -345,19 +357,170 @@ def _train(
     return encoder, history
 
 
-def run(recipe: Recipe, out: Path, data: Path | None = None, progress: bool = True) -> dict[str, Any]:
-    """The whole recipe; returns the summary that is also stored in the checkpoint."""
+def variant_embeddings(
+    bank: TextBank, recipe: Recipe, phrasing_set: Sequence[Template] = PRETRAIN_PHRASINGS
+) -> torch.Tensor:
+    """(V, T, 384) frozen sentence embeddings of every text variant (:func:`text_variants`) of the bank."""
+    variants = text_variants(
+        bank, recipe.text_variants, recipe.word_dropout, recipe.seed, recipe.phrasings, phrasing_set
+    )
+    tower = shared_text_tower()
+    return torch.stack([tower(list(texts)) for texts in variants])
+
+
+def crop_text_positives(dataset: CropDataset, bank: TextBank) -> tuple[torch.Tensor, np.ndarray]:
+    """(objects, T) bool: which texts each object satisfies, and each crop's row in it."""
+    names = sorted(set(dataset.names.tolist()))
+    name_index = {n: i for i, n in enumerate(names)}
+    object_positives = torch.zeros((len(names), len(bank)), dtype=torch.bool)
+    for name, i in name_index.items():
+        object_positives[i, bank.positives(name)] = True
+    return object_positives, np.array([name_index[n] for n in dataset.names.tolist()])
+
+
+def frozen_image_features(encoder: EmbeddedEncoder, crops: np.ndarray, batch_size: int = 512) -> torch.Tensor:
+    """(4, N, dim) normalised image features of every crop in its four 90-degree rotations (no gradients)."""
+    from vlgrasp_agents.encoders.base import crops_to_float
+
+    size = encoder.config.image.input_size
+    out = []
+    with torch.no_grad():
+        for k in range(4):
+            chunks = [
+                encoder.image_features(
+                    crops_to_float(np.ascontiguousarray(np.rot90(crops[i : i + batch_size], k, (1, 2))), size)
+                )
+                for i in range(0, len(crops), batch_size)
+            ]
+            out.append(nn.functional.normalize(torch.cat(chunks), dim=-1))
+    return torch.stack(out)
+
+
+def refit_text_projection(
+    encoder: EmbeddedEncoder,
+    dataset: CropDataset,
+    bank: TextBank,
+    recipe: Recipe,
+    progress: bool = True,
+    features: torch.Tensor | None = None,
+    phrasing_set: Sequence[Template] = PRETRAIN_PHRASINGS,
+) -> dict[str, float]:
+    """The second stage (:attr:`Recipe.text_refit_steps`): a fresh text projection and logit scale fitted
+    to the trained, frozen image tower with the same loss and text variants; ``encoder`` is changed in
+    place. Returns the mean loss of the first and last 100 steps and the minutes taken.
+
+    ``features``: :func:`frozen_image_features` of the dataset, when already computed (a sweep reuses
+    them); ``phrasing_set``: the phrasings the text variants draw from (a sweep holds some out).
+    """
+    from tqdm import tqdm
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(recipe.threads)
+    try:
+        start = time.monotonic()
+        torch.manual_seed(recipe.seed + 1)
+        rng = np.random.default_rng([recipe.seed, 2])
+        encoder.eval()
+        if features is None:
+            features = frozen_image_features(encoder, dataset.crops)
+        embeddings = variant_embeddings(bank, recipe, phrasing_set)
+        object_positives, crop_objects = crop_text_positives(dataset, bank)
+        for module in encoder.text_projection.modules():
+            if isinstance(module, nn.Linear):
+                module.reset_parameters()
+        with torch.no_grad():
+            encoder.log_logit_scale.fill_(math.log(encoder.config.init_logit_scale))
+        parameters = [*encoder.text_projection.parameters(), encoder.log_logit_scale]
+        optimizer = torch.optim.AdamW(parameters, lr=recipe.lr, weight_decay=recipe.weight_decay)
+        steps = recipe.text_refit_steps
+        scheduler = torch.optim.lr_scheduler.LambdaLR(
+            optimizer,
+            lambda s: min(1.0, (s + 1) / 50) * 0.5 * (1 + math.cos(math.pi * min(s, steps) / steps)),
+        )
+        columns = torch.arange(len(bank))
+        losses: list[float] = []
+        for _ in tqdm(range(steps), desc="text projection refit", unit="step", disable=not progress):
+            index = rng.integers(len(dataset), size=recipe.batch_size)
+            rotation = rng.integers(4, size=recipe.batch_size)
+            image = features[torch.from_numpy(rotation), torch.from_numpy(index)]
+            chosen = embeddings[torch.from_numpy(rng.integers(len(embeddings), size=len(bank))), columns]
+            if recipe.text_refit_noise > 0:
+                noise = torch.from_numpy(rng.standard_normal(chosen.shape).astype(np.float32))
+                chosen = nn.functional.normalize(chosen + recipe.text_refit_noise * noise, dim=-1)
+            text = nn.functional.normalize(encoder.text_features_from_embeddings(chosen), dim=-1)
+            scale = encoder.log_logit_scale.exp().clamp(max=100.0)
+            loss = multi_positive_loss(scale * image @ text.T, object_positives[crop_objects[index]])
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            scheduler.step()
+            losses.append(float(loss.detach()))
+        encoder.eval()
+        return {
+            "steps": steps,
+            "first_loss": float(np.mean(losses[:100])) if losses else float("nan"),
+            "last_loss": float(np.mean(losses[-100:])) if losses else float("nan"),
+            "minutes": (time.monotonic() - start) / 60,
+        }
+    finally:
+        torch.set_num_threads(threads)
+
+
+#: Recipe fields the first stage does not read (a checkpoint's first stage is reusable across them).
+SECOND_STAGE_FIELDS = ("text_refit_steps", "text_refit_noise", "val_scenes")
+STAGE1_FIELDS = tuple(f for f in Recipe.__dataclass_fields__ if f not in SECOND_STAGE_FIELDS)
+
+
+def recipe_of(metadata: dict[str, Any]) -> Recipe:
+    """The recipe a checkpoint was made with (its ``pretraining`` metadata); fields it does not record
+    take their defaults, except the second stage, which a checkpoint that does not record it never ran."""
+    stored = dict(metadata.get("pretraining", {}).get("recipe", {}))
+    stored.setdefault("text_refit_steps", 0)
+    known = {k: v for k, v in stored.items() if k in Recipe.__dataclass_fields__}
+    return Recipe(**known)
+
+
+def stage1_from(path: Path, recipe: Recipe) -> EmbeddedEncoder:
+    """A checkpoint's encoder to start the second stage from, when its first stage was this recipe's.
+
+    The first stage is deterministic (one thread, seeded), so its result can be reused instead of trained
+    again; a checkpoint made with other first-stage settings is refused, naming the fields that differ.
+    """
+    encoder = EmbeddedEncoder.load(path)
+    stored = asdict(recipe_of(encoder.metadata))
+    mine = asdict(recipe)
+    differ = sorted(k for k in STAGE1_FIELDS if stored[k] != mine[k])
+    if differ:
+        raise ValueError(
+            f"--stage1-from {path}: its first stage used other settings ({', '.join(differ)}); "
+            "give the same flags or train the whole recipe"
+        )
+    return encoder
+
+
+@dataclass
+class TrainingData:
+    """What both stages train on: the crops (seen objects, then the corpus), the text bank, and the
+    classifier objective's categories, with the descriptions stored in the checkpoint."""
+
+    dataset: CropDataset
+    bank: TextBank
+    classes: dict[str, str]
+    seen_info: dict[str, Any]
+    corpus_info: dict[str, Any]
+
+
+def training_data(recipe: Recipe, data: Path | None = None, progress: bool = True) -> TrainingData:
+    """The recipe's crops from the cache (rendered when missing) and its text bank."""
     from vlgrasp_agents.encoders.corpus import corpus_catalog, sample_instances
     from vlgrasp_agents.encoders.corpus.instances import corpus_hash
     from vlgrasp_env.objects import ObjectCatalog
 
-    t0 = time.monotonic()
     seeds = list(range(TRAIN_SEED_START, TRAIN_SEED_START + recipe.train_scenes))
     cache = data or default_cache(recipe)
     dataset = load_or_render(cache, seeds, recipe.crop_size, progress)
     seen_info = {**dataset.info, "num_crops": len(dataset), "cache": str(cache)}
-    catalog = ObjectCatalog.default()
-    specs = catalog.specs("seen")
+    specs = ObjectCatalog.default().specs("seen")
     captions: dict[str, tuple[str, ...]] = {}
     corpus_info: dict[str, Any] = {"num_scenes": 0}
     if recipe.corpus_scenes > 0:
@@ -377,10 +540,44 @@ def run(recipe: Recipe, out: Path, data: Path | None = None, progress: bool = Tr
         dataset = CropDataset.concat([dataset, corpus_data])
         specs = specs + corpus.specs()
         captions = {o.name: o.captions for o in objects}
-    t_data = time.monotonic() - t0
     bank = text_bank(specs, "train", captions)
     classes = {spec.name: spec.labels[-1] for spec in specs}
-    encoder, history = train(dataset, bank, recipe, progress=progress, classes=classes)
+    return TrainingData(dataset, bank, classes, seen_info, corpus_info)
+
+
+def run(
+    recipe: Recipe,
+    out: Path,
+    data: Path | None = None,
+    progress: bool = True,
+    stage1: Path | None = None,
+) -> dict[str, Any]:
+    """The whole recipe; returns the summary that is also stored in the checkpoint.
+
+    ``stage1``: a checkpoint whose first stage was this recipe's (:func:`stage1_from`), used instead of
+    training the first stage again; the second stage runs on it as usual.
+    """
+    from vlgrasp_env.objects import ObjectCatalog
+
+    t0 = time.monotonic()
+    material = training_data(recipe, data, progress)
+    dataset, bank, classes = material.dataset, material.bank, material.classes
+    catalog = ObjectCatalog.default()
+    t_data = time.monotonic() - t0
+    stage1_info: dict[str, Any] = {}
+    if stage1 is not None:
+        from vlgrasp_agents.encoders.text_tower import sha256_of
+
+        encoder = stage1_from(stage1, recipe)
+        previous = encoder.metadata.get("pretraining", {})
+        history = list(previous.get("history", []))
+        stage1_info = {"from": str(stage1), "sha256": sha256_of(stage1), "minutes": previous.get("minutes")}
+        encoder.metadata = {}
+    else:
+        encoder, history = train(dataset, bank, recipe, progress=progress, classes=classes)
+    refit: dict[str, Any] = {"steps": 0}
+    if recipe.objective == "contrastive" and recipe.text_refit_steps > 0:
+        refit = refit_text_projection(encoder, dataset, bank, recipe, progress)
     t_train = time.monotonic() - t0 - t_data
     val_seeds = list(range(VAL_SEED_START, VAL_SEED_START + recipe.val_scenes))
     val_scenes = render_scenes(val_seeds, "seen", recipe.crop_size, progress)
@@ -388,10 +585,12 @@ def run(recipe: Recipe, out: Path, data: Path | None = None, progress: bool = Tr
     validation = summarise(grounding_trials(encoder, val_scenes, prompts))
     summary: dict[str, Any] = {
         "recipe": asdict(recipe),
-        "data": seen_info,
-        "corpus": corpus_info,
+        "data": material.seen_info,
+        "corpus": material.corpus_info,
         "texts": len(bank),
         "history": history,
+        "text_refit": refit,
+        **({"stage1": stage1_info} if stage1_info else {}),
         "validation_seen_train_templates": validation,
         "minutes": {"data": t_data / 60, "train": t_train / 60, "total": (time.monotonic() - t0) / 60},
         "command": reproducing_command(recipe, out),
@@ -424,6 +623,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--data", type=Path, default=None, help="crop cache (.npz); default under the vlgrasp cache"
     )
     add_dataclass_arguments(parser, Recipe, exclude=("crop_size",))
+    parser.add_argument(
+        "--stage1-from",
+        type=Path,
+        default=None,
+        help="checkpoint whose first stage was made with these settings: only the text refit is run on it",
+    )
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     return parser
 
@@ -438,7 +643,16 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise SystemExit(f"--{name.replace('_', '-')} must be >= 1, got {getattr(recipe, name)}")
     if recipe.objective not in OBJECTIVES:
         raise SystemExit(f"--objective must be one of {', '.join(OBJECTIVES)}, got {recipe.objective!r}")
-    summary = run(recipe, args.out, args.data, progress=True)
+    if recipe.text_refit_steps < 0:
+        raise SystemExit(f"--text-refit-steps must be >= 0, got {recipe.text_refit_steps}")
+    if not 0 <= recipe.text_refit_noise < 10:
+        raise SystemExit(f"--text-refit-noise must be in [0, 10), got {recipe.text_refit_noise}")
+    if args.stage1_from is not None and not args.stage1_from.is_file():
+        raise SystemExit(f"--stage1-from {args.stage1_from}: no such file")
+    try:
+        summary = run(recipe, args.out, args.data, progress=True, stage1=args.stage1_from)
+    except ValueError as error:
+        raise SystemExit(str(error)) from error
     if args.json:
         print(json.dumps(summary))
     else:
