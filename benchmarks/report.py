@@ -138,6 +138,69 @@ def _arm_rows(prefix: str, result: str, only: Sequence[str] | None = None) -> li
     ]
 
 
+def encoder_rows(source: str) -> list[Row]:
+    """The zero-shot grounding rows of one ``benchmarks.encoder_zeroshot`` result file."""
+    return [
+        (
+            "seen objects, training templates",
+            source,
+            "trained.seen_train_templates.top1",
+            pct,
+            ">= 90%",
+        ),
+        (
+            "seen objects, novel templates",
+            source,
+            "trained.seen_novel_templates.top1",
+            pct,
+            "within 5 pts",
+        ),
+        (
+            "unseen objects, all keywords",
+            source,
+            "trained.unseen_objects_unseen_keywords.top1",
+            pct,
+            ">= 60%",
+        ),
+        *[
+            (
+                f"unseen objects, {title} keywords",
+                source,
+                f"trained.unseen_objects_unseen_keywords.by_keyword_type.{kind}.top1",
+                pct,
+                ">= 50%",
+            )
+            for kind, title in (
+                ("label", "label"),
+                ("general_label", "general-label"),
+                ("color_shape", "colour/shape"),
+                ("function", "function"),
+            )
+        ],
+        (
+            "random-init encoder (chance floor), seen",
+            source,
+            "random_init.seen_train_templates.top1",
+            pct,
+            "",
+        ),
+        (
+            "latency, 15 crops + cached text, 2 torch threads (ms)",
+            source,
+            "latency.median_ms",
+            num(".1f"),
+            "<= 15 ms",
+        ),
+        (
+            "latency, same, 1 torch thread (ms)",
+            source,
+            "latency_one_thread.median_ms",
+            num(".1f"),
+            "<= 15 ms",
+        ),
+    ]
+
+
 SECTIONS: dict[str, tuple[str, list[Row]]] = {
     "Environment speed": (
         "python -m benchmarks.env_speed --json",
@@ -585,65 +648,15 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
     ),
     "Embedded vision-language encoder, zero-shot grounding (top-1 box is a target)": (
         "python -m benchmarks.encoder_zeroshot --json",
-        [
-            (
-                "seen objects, training templates",
-                "encoder_zeroshot",
-                "trained.seen_train_templates.top1",
-                pct,
-                ">= 90%",
-            ),
-            (
-                "seen objects, novel templates",
-                "encoder_zeroshot",
-                "trained.seen_novel_templates.top1",
-                pct,
-                "within 5 pts",
-            ),
-            (
-                "unseen objects, all keywords",
-                "encoder_zeroshot",
-                "trained.unseen_objects_unseen_keywords.top1",
-                pct,
-                ">= 60%",
-            ),
-            *[
-                (
-                    f"unseen objects, {title} keywords",
-                    "encoder_zeroshot",
-                    f"trained.unseen_objects_unseen_keywords.by_keyword_type.{kind}.top1",
-                    pct,
-                    ">= 50%",
-                )
-                for kind, title in (
-                    ("label", "label"),
-                    ("general_label", "general-label"),
-                    ("color_shape", "colour/shape"),
-                    ("function", "function"),
-                )
-            ],
-            (
-                "random-init encoder (chance floor), seen",
-                "encoder_zeroshot",
-                "random_init.seen_train_templates.top1",
-                pct,
-                "",
-            ),
-            (
-                "latency, 15 crops + cached text, 2 torch threads (ms)",
-                "encoder_zeroshot",
-                "latency.median_ms",
-                num(".1f"),
-                "<= 15 ms",
-            ),
-            (
-                "latency, same, 1 torch thread (ms)",
-                "encoder_zeroshot",
-                "latency_one_thread.median_ms",
-                num(".1f"),
-                "<= 15 ms",
-            ),
-        ],
+        encoder_rows("encoder_zeroshot"),
+    ),
+    "The same, for the encoder with the second pretraining stage (built, not shipped yet: the policies "
+    "trained beside the shipped encoder would all have to be trained again)": (
+        "python -m vlgrasp_agents.encoders.pretrain --stage1-from "
+        "vlgrasp_agents/encoders/embedded_default.pt --out runs/encoder-v3/embedded.pt; "
+        "python -m benchmarks.encoder_zeroshot --json --weights "
+        "runs/encoder-v3/embedded.pt --out benchmarks/results/encoder_zeroshot_candidate.json",
+        encoder_rows("encoder_zeroshot_candidate"),
     ),
     "Discrete SAC on the synthetic grounding task (no simulator, 20k env steps)": (
         "python -m benchmarks.synthetic_grounding --json (update times: --timing-only, 1 torch thread)",
