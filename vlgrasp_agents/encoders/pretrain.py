@@ -12,7 +12,8 @@
 5. Measure top-1 grounding on the validation scenes and save the checkpoint with the recipe, the data
    description and the metrics in its metadata.
 
-Everything is seeded; the defaults are the shipped recipe and fit in the 60-minute budget on 2 CPU cores.
+Everything is seeded; the defaults fit in the 60-minute budget on 2 CPU cores. The shipped weights predate
+the second stage: their own command (``--text-refit-steps 0``) is in ``MODEL_CARD.md``.
 """
 
 from __future__ import annotations
