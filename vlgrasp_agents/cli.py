@@ -39,20 +39,28 @@ def resolve_cases(spec: Sequence[str]) -> list[Path]:
     return cases
 
 
-def make_policy(name: str, seed: int, checkpoint: str | None = None) -> Any:
+def policy_options(checkpoint: str | None = None, encoder: str | None = None) -> dict[str, str]:
+    """The factory options a command line gave (``--checkpoint``, ``--encoder``)."""
+    given = {"checkpoint": checkpoint, "encoder": encoder}
+    return {key: value for key, value in given.items() if value}
+
+
+def make_policy(name: str, seed: int, checkpoint: str | None = None, encoder: str | None = None) -> Any:
     """A registered policy (``vlgrasp_agents.registry``); errors name the choices."""
+    from vlgrasp_agents.encoders.checkpoint import CheckpointError
     from vlgrasp_agents.registry import UnknownPolicyError
     from vlgrasp_agents.registry import make_policy as make
     from vlgrasp_agents.sac.agent import AgentFileError
 
-    options = {"checkpoint": checkpoint} if checkpoint else {}
+    options = policy_options(checkpoint, encoder)
     try:
         return make(name, seed=seed, **options)
     except UnknownPolicyError as error:
         raise SystemExit(f"vlgrasp: {error}") from error
     except TypeError as error:
-        raise SystemExit(f"vlgrasp: policy {name!r} does not take a checkpoint ({error})") from error
-    except AgentFileError as error:
+        flags = " or ".join(f"--{key}" for key in options)
+        raise SystemExit(f"vlgrasp: policy {name!r} does not take {flags} ({error})") from error
+    except (AgentFileError, CheckpointError, FileNotFoundError) as error:
         raise SystemExit(f"vlgrasp: {error}") from error
 
 
@@ -71,6 +79,7 @@ def evaluate_policy(
     checkpoint: str | None = None,
     assets: str | None = None,
     workers: int = 1,
+    encoder: str | None = None,
 ) -> dict[str, Any]:
     """Evaluate one policy on ``cases``, each split in its own env; per-split and overall summaries.
 
@@ -79,8 +88,8 @@ def evaluate_policy(
 
     from vlgrasp_agents.evaluation import EvaluationReport, PolicySpec, evaluate, make_eval_env
 
-    policy = make_policy(name, seed, checkpoint)  # bad names and files fail here, before any worker starts
-    spec = PolicySpec(name, seed, (("checkpoint", checkpoint),) if checkpoint else ())
+    policy = make_policy(name, seed, checkpoint, encoder)  # bad names and files fail here, before any worker
+    spec = PolicySpec(name, seed, tuple(policy_options(checkpoint, encoder).items()))
     report = EvaluationReport()
     splits: dict[str, Any] = {}
     from vlgrasp_env.testcases import CASE_SETS, HEAVY_MAX_GRASPS
@@ -114,6 +123,7 @@ def evaluate_policy(
     return {
         "policy": name,
         "checkpoint": checkpoint,
+        **({"encoder": encoder} if encoder else {}),
         "robot": robot,
         "templates": templates,
         "runs_per_case": runs,
@@ -137,7 +147,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         assets=args.assets,
         workers=args.workers,
     )
-    result = evaluate_policy(args.policy, cases, checkpoint=args.checkpoint, **options)
+    result = evaluate_policy(args.policy, cases, checkpoint=args.checkpoint, encoder=args.encoder, **options)
     compared: dict[str, Any] = {}
     for other in args.compare or []:
         compared[other] = evaluate_policy(other, cases, **options)
@@ -247,6 +257,12 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--seed", type=int, default=0)
     ev.add_argument("--out", default=None, help="write the full JSON report here")
     ev.add_argument("--checkpoint", default=None, help="a trained policy file (.pt) or DiscreteSAC .zip")
+    ev.add_argument(
+        "--encoder",
+        default=None,
+        help="clip-grounding: embedded-encoder weights (a pretrain checkpoint) instead of the shipped ones; "
+        "not for --compare, which uses the shipped encoder",
+    )
     ev.add_argument("--templates", default="train", choices=("train", "novel"), help="instruction templates")
     ev.add_argument(
         "--assets", default=None, help="folder of the public VLG object set, for the paper's own case files"

@@ -53,11 +53,14 @@ def _random(seed: int = 0) -> NativePolicy:
     return RandomPolicy(seed)
 
 
-def _clip_grounding(seed: int = 0) -> NativePolicy:
+def _clip_grounding(seed: int = 0, encoder: str | None = None) -> NativePolicy:
+    """The shipped embedded encoder, or other embedded-encoder weights (a checkpoint of ``pretrain``)."""
     from vlgrasp_agents.baselines import CLIPGroundingPolicy
-    from vlgrasp_agents.encoders import load_default_encoder
+    from vlgrasp_agents.encoders import EmbeddedEncoder, load_default_encoder
 
-    return CLIPGroundingPolicy(load_default_encoder(), seed)
+    return CLIPGroundingPolicy(
+        load_default_encoder() if encoder is None else EmbeddedEncoder.load(encoder), seed
+    )
 
 
 def _vlg(
