@@ -68,5 +68,5 @@ def test_clip_grounding_takes_other_encoder_weights_and_other_policies_refuse_th
     assert with_weights["runs"] == json.loads(plain.read_text())["runs"]  # the same weights, the same episode
     with pytest.raises(SystemExit, match="does not take --encoder"):
         main(["evaluate", "random", "--cases", case, "--runs", "1", "--encoder", str(DEFAULT_WEIGHTS)])
-    with pytest.raises(SystemExit, match="missing.pt"):
+    with pytest.raises(SystemExit, match=r"missing\.pt"):
         main([*common, "--encoder", str(tmp_path / "missing.pt")])
