@@ -18,9 +18,7 @@ from gymnasium import spaces
 from vlgrasp_agents.encoders import (
     CheckpointError,
     EmbeddedEncoder,
-    EmbeddedEncoderConfig,
     EncodeObservation,
-    ImageTowerConfig,
     MiniLMTextTower,
     VecEncodeObservation,
     VisionLanguageEncoder,
@@ -50,9 +48,7 @@ from vlgrasp_agents.encoders.texts import (
 from vlgrasp_env.language import KEYWORD_TYPES, NOVEL_TEMPLATES, TRAIN_TEMPLATES, satisfies
 from vlgrasp_env.objects import ObjectCatalog
 
-SMALL = EmbeddedEncoderConfig(
-    dim=32, image=ImageTowerConfig(input_size=32, stem_width=8, widths=(16, 32), out_dim=32)
-)
+from ._encoder_data import SMALL, colour_coded
 
 
 class HashTextBackbone:
@@ -512,13 +508,7 @@ def test_training_lowers_the_loss_on_colour_coded_crops(minilm: MiniLMTextTower)
     catalog = ObjectCatalog.default()
     bank = build_text_bank(catalog, "seen", "train")
     names = catalog.names("seen")
-    rng = np.random.default_rng(0)
-    colours = rng.integers(0, 256, size=(len(names), 3))
-    labels = np.arange(64) % len(names)
-    crops = np.repeat(np.repeat(colours[labels][:, None, None, :], 32, 1), 32, 2).astype(np.uint8)
-    dataset = CropDataset(
-        crops, np.array([names[i] for i in labels]), np.zeros(64, np.int64), np.array(["scattered"] * 64), {}
-    )
+    dataset, _ = colour_coded(names, np.arange(64) % len(names), seed=0)
     recipe = Recipe(epochs=6, batch_size=32, lr=3e-3, text_variants=1)
     encoder, history = train(dataset, bank, recipe, config=SMALL, progress=False)
     assert len(history) == 6 and not encoder.training
@@ -529,12 +519,7 @@ def test_the_classifier_objective_trains_the_image_tower_only(minilm: MiniLMText
     catalog = ObjectCatalog.default()
     bank = build_text_bank(catalog, "seen", "train")
     names = catalog.names("seen")
-    colours = np.random.default_rng(1).integers(0, 256, size=(len(names), 3))
-    labels = np.arange(64) % 8
-    crops = np.repeat(np.repeat(colours[labels][:, None, None, :], 32, 1), 32, 2).astype(np.uint8)
-    dataset = CropDataset(
-        crops, np.array([names[i] for i in labels]), np.zeros(64, np.int64), np.array(["scattered"] * 64), {}
-    )
+    dataset, _ = colour_coded(names, np.arange(64) % 8, seed=1)
     classes = {catalog[n].name: catalog[n].labels[-1] for n in names}
     recipe = Recipe(epochs=6, batch_size=32, lr=3e-3, objective="classifier")
     torch.manual_seed(recipe.seed)

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import torch
 
-from vlgrasp_agents.encoders import EmbeddedEncoder, EmbeddedEncoderConfig, ImageTowerConfig
-from vlgrasp_agents.encoders.data import CropDataset, SceneCrops
+from vlgrasp_agents.encoders import EmbeddedEncoder
+from vlgrasp_agents.encoders.data import SceneCrops
 from vlgrasp_agents.encoders.embedded import shared_text_tower
 from vlgrasp_agents.encoders.grounding import grounding_trials, summarise
 from vlgrasp_agents.encoders.pretrain import (
@@ -25,29 +25,16 @@ from vlgrasp_agents.encoders.texts import build_text_bank, prompts_for
 from vlgrasp_env.language import TRAIN_TEMPLATES
 from vlgrasp_env.objects import ObjectCatalog
 
-SMALL = EmbeddedEncoderConfig(
-    dim=32, image=ImageTowerConfig(input_size=32, stem_width=8, widths=(16, 32), out_dim=32)
-)
+from ._encoder_data import SMALL, colour_coded
+
 FAST = Recipe(batch_size=32, lr=3e-3, text_variants=1, phrasings=0, text_refit_steps=400)
-
-
-def colour_coded(n_objects: int = 8, n: int = 64) -> tuple[CropDataset, list[str], np.ndarray]:
-    """Crops of one flat colour per object: an image tower at random init already tells them apart."""
-    names = ObjectCatalog.default().names("seen")[:n_objects]
-    colours = np.random.default_rng(0).integers(0, 256, size=(n_objects, 3))
-    labels = np.arange(n) % n_objects
-    crops = np.repeat(np.repeat(colours[labels][:, None, None, :], 32, 1), 32, 2).astype(np.uint8)
-    dataset = CropDataset(
-        crops, np.array([names[i] for i in labels]), np.zeros(n, np.int64), np.array(["scattered"] * n), {}
-    )
-    return dataset, names, crops
 
 
 def test_rotated_features_are_normalised_and_one_per_rotation() -> None:
     torch.manual_seed(0)
     encoder = EmbeddedEncoder(SMALL).eval()
     crops = np.random.default_rng(0).integers(0, 256, size=(5, 32, 32, 3), dtype=np.uint8)
-    features = frozen_image_features(encoder, crops, batch_size=2)
+    features = frozen_image_features(encoder, crops)
     assert features.shape == (4, 5, 32)
     assert torch.allclose(features.norm(dim=-1), torch.ones(4, 5), atol=1e-5)
     assert torch.allclose(features[0], encoder.encode_images(crops), atol=1e-5)
@@ -57,7 +44,8 @@ def test_rotated_features_are_normalised_and_one_per_rotation() -> None:
 
 def test_the_refit_grounds_the_crops_and_leaves_the_image_tower_alone() -> None:
     shared_text_tower()  # the real frozen MiniLM, as pretraining uses it
-    dataset, _, crops = colour_coded()
+    names = ObjectCatalog.default().names("seen")[:8]
+    dataset, crops = colour_coded(names, np.arange(64) % 8, seed=0)
     bank = build_text_bank(ObjectCatalog.default(), "seen", "train")
     torch.manual_seed(0)
     encoder = EmbeddedEncoder(SMALL)

@@ -246,6 +246,21 @@ def multi_positive_loss(logits: torch.Tensor, positives: torch.Tensor) -> torch.
     return 0.5 * (i2t.mean() + (t2i.mean() if useful.any() else logits.sum() * 0.0))
 
 
+def warmup_cosine(optimizer: torch.optim.Optimizer, total: int) -> torch.optim.lr_scheduler.LambdaLR:
+    """50 steps of linear warm-up, then a cosine decay to zero at step ``total`` (both stages use it)."""
+    return torch.optim.lr_scheduler.LambdaLR(
+        optimizer, lambda s: min(1.0, (s + 1) / 50) * 0.5 * (1 + math.cos(math.pi * min(s, total) / total))
+    )
+
+
+def with_noise(embeddings: torch.Tensor, std: float, rng: np.random.Generator) -> torch.Tensor:
+    """``embeddings`` plus Gaussian noise of ``std`` per number, normalised again (unchanged when 0)."""
+    if std <= 0:
+        return embeddings
+    noise = torch.from_numpy(rng.standard_normal(embeddings.shape).astype(np.float32))
+    return nn.functional.normalize(embeddings + std * noise, dim=-1)
+
+
 # -- training ---------------------------------------------------------------------------------------
 
 
@@ -308,9 +323,7 @@ def _train(
     optimizer = torch.optim.AdamW(parameters, lr=recipe.lr, weight_decay=recipe.weight_decay)
     steps_per_epoch = max(1, len(dataset) // recipe.batch_size)
     total = recipe.epochs * steps_per_epoch
-    scheduler = torch.optim.lr_scheduler.LambdaLR(
-        optimizer, lambda s: min(1.0, (s + 1) / 50) * 0.5 * (1 + math.cos(math.pi * min(s, total) / total))
-    )
+    scheduler = warmup_cosine(optimizer, total)
 
     def contrastive_step_loss(index: np.ndarray, pixels: torch.Tensor) -> torch.Tensor:
         assert embeddings is not None
@@ -319,9 +332,7 @@ def _train(
             chosen = embeddings[torch.from_numpy(rng.integers(len(embeddings), size=len(bank))), columns]
         else:
             chosen = embeddings[0]
-        if recipe.text_noise > 0:
-            noise = torch.from_numpy(rng.standard_normal(chosen.shape).astype(np.float32))
-            chosen = nn.functional.normalize(chosen + recipe.text_noise * noise, dim=-1)
+        chosen = with_noise(chosen, recipe.text_noise, rng)
         text = nn.functional.normalize(encoder.text_features_from_embeddings(chosen), dim=-1)
         scale = encoder.log_logit_scale.exp().clamp(max=100.0)
         return multi_positive_loss(scale * image @ text.T, object_positives[crop_objects[index]])
@@ -379,22 +390,11 @@ def crop_text_positives(dataset: CropDataset, bank: TextBank) -> tuple[torch.Ten
     return object_positives, np.array([name_index[n] for n in dataset.names.tolist()])
 
 
-def frozen_image_features(encoder: EmbeddedEncoder, crops: np.ndarray, batch_size: int = 512) -> torch.Tensor:
+def frozen_image_features(encoder: EmbeddedEncoder, crops: np.ndarray) -> torch.Tensor:
     """(4, N, dim) normalised image features of every crop in its four 90-degree rotations (no gradients)."""
-    from vlgrasp_agents.encoders.base import crops_to_float
-
-    size = encoder.config.image.input_size
-    out = []
-    with torch.no_grad():
-        for k in range(4):
-            chunks = [
-                encoder.image_features(
-                    crops_to_float(np.ascontiguousarray(np.rot90(crops[i : i + batch_size], k, (1, 2))), size)
-                )
-                for i in range(0, len(crops), batch_size)
-            ]
-            out.append(nn.functional.normalize(torch.cat(chunks), dim=-1))
-    return torch.stack(out)
+    return torch.stack(
+        [encoder.encode_images(np.ascontiguousarray(np.rot90(crops, k, (1, 2)))) for k in range(4)]
+    )
 
 
 def refit_text_projection(
@@ -434,10 +434,7 @@ def refit_text_projection(
         parameters = [*encoder.text_projection.parameters(), encoder.log_logit_scale]
         optimizer = torch.optim.AdamW(parameters, lr=recipe.lr, weight_decay=recipe.weight_decay)
         steps = recipe.text_refit_steps
-        scheduler = torch.optim.lr_scheduler.LambdaLR(
-            optimizer,
-            lambda s: min(1.0, (s + 1) / 50) * 0.5 * (1 + math.cos(math.pi * min(s, steps) / steps)),
-        )
+        scheduler = warmup_cosine(optimizer, steps)
         columns = torch.arange(len(bank))
         losses: list[float] = []
         for _ in tqdm(range(steps), desc="text projection refit", unit="step", disable=not progress):
@@ -445,9 +442,7 @@ def refit_text_projection(
             rotation = rng.integers(4, size=recipe.batch_size)
             image = features[torch.from_numpy(rotation), torch.from_numpy(index)]
             chosen = embeddings[torch.from_numpy(rng.integers(len(embeddings), size=len(bank))), columns]
-            if recipe.text_refit_noise > 0:
-                noise = torch.from_numpy(rng.standard_normal(chosen.shape).astype(np.float32))
-                chosen = nn.functional.normalize(chosen + recipe.text_refit_noise * noise, dim=-1)
+            chosen = with_noise(chosen, recipe.text_refit_noise, rng)
             text = nn.functional.normalize(encoder.text_features_from_embeddings(chosen), dim=-1)
             scale = encoder.log_logit_scale.exp().clamp(max=100.0)
             loss = multi_positive_loss(scale * image @ text.T, object_positives[crop_objects[index]])
