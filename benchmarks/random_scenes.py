@@ -9,6 +9,10 @@ Training validates on the first ``validation_scenes`` scenes above the validatio
 the checkpoint to ship); this benchmark takes the next ``--scenes`` seeds, so the shipped agent's figure
 is not biased by its selection. The test arrangements are not used. Success = a target within 8 grasps;
 motions = mean grasps of the successful episodes; 95% Wilson intervals.
+
+``--split unseen`` draws the same seeds' scenes from the unseen objects and their keywords: how a policy
+grounds objects training never showed it, measured without the unseen test arrangements (which stay the
+exam), so it can choose between policies or encoders.
 """
 
 from __future__ import annotations
@@ -37,6 +41,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--scenes", type=int, default=50)
+    parser.add_argument(
+        "--split", choices=("seen", "unseen"), default="seen", help="objects and keywords of the scenes"
+    )
     parser.add_argument("--policies", nargs="*", default=["vlg", "clip-grounding", "random"])
     parser.add_argument("--checkpoint", action="append", default=[], help="NAME=FILE: a policy file for NAME")
     parser.add_argument("--out", default="random_scenes", help="results file name (benchmarks/results/)")
@@ -79,15 +86,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     first = VALIDATION_SEED_BASE + load_config("default").validation_scenes
     seeds = [first + i for i in range(args.scenes)]
     load = os.getloadavg()[0]
-    result: dict[str, Any] = {"scenes": args.scenes, "first_seed": first, "load_average_1min": load}
-    env = gym.make("VLGraspClutter-v0", split="seen", templates="train")
+    result: dict[str, Any] = {
+        "scenes": args.scenes,
+        "split": args.split,
+        "first_seed": first,
+        "load_average_1min": load,
+    }
+    env = gym.make("VLGraspClutter-v0", split=args.split, templates="train")
     try:
         for label, name, options in jobs:
             policy = make_policy(name, seed=0, **options)
             start = time.perf_counter()
             report = EvaluationReport(
                 [
-                    run_episode(env, policy, seed, {"stage": 2}, case_name="random", run=i)
+                    run_episode(env, policy, seed, {"stage": 2}, case_name=f"random-{args.split}", run=i)
                     for i, seed in enumerate(seeds)
                 ]
             )

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+from typing import Any
+
 import pytest
 
 from benchmarks.random_scenes import main
@@ -21,3 +24,26 @@ def test_a_policy_file_without_a_label_or_a_mode_is_refused(
     with pytest.raises(SystemExit):
         main(argv)
     assert message in capsys.readouterr().err
+
+
+def test_unseen_scenes_hold_only_unseen_objects_and_say_so(tmp_path: Any, monkeypatch: Any) -> None:
+    import benchmarks.common
+    import benchmarks.random_scenes
+
+    played: list[set[str]] = []
+    unseen: set[str] = set()
+    real = benchmarks.random_scenes.run_episode
+
+    def recording(env: Any, *args: Any, **kwargs: Any) -> Any:
+        record = real(env, *args, **kwargs)
+        inner = env.unwrapped
+        played.append({obj.name for obj in inner.scene.objects})
+        unseen.update(inner.catalog.names(split="unseen"))
+        return record
+
+    monkeypatch.setattr(benchmarks.common, "RESULTS", tmp_path)
+    monkeypatch.setattr(benchmarks.random_scenes, "run_episode", recording)
+    assert main(["--scenes", "1", "--policies", "random", "--split", "unseen", "--out", "u"]) == 0
+    result = json.loads((tmp_path / "u.json").read_text(encoding="utf-8"))
+    assert result["split"] == "unseen" and result["random"]["episodes"] == 1
+    assert played and played[0] <= unseen
