@@ -215,6 +215,9 @@ def test_a_trained_policy_evaluates_through_the_registry_and_the_cli(
     assert isinstance(agent, SACGraspAgent) and agent.max_grasps == 16
     with pytest.raises(AgentFileError, match="SHA-256"):
         SACGraspAgent.load(policy_file, sha256="0" * 64)
+    beside_other = SACGraspAgent.load(policy_file).save(tmp_path / "other.pt", encoder_sha256="f" * 64)
+    with pytest.raises(AgentFileError, match=r"trained beside the encoder with SHA-256 f{64}"):
+        SACGraspAgent.load(beside_other)
     broken = tmp_path / "broken.pt"
     broken.write_bytes(policy_file.read_bytes()[:1000])
     with pytest.raises(AgentFileError, match=r"broken\.pt"):

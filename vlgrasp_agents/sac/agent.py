@@ -67,9 +67,18 @@ def _recorded_encoder(file: Path, metadata: dict[str, Any]) -> VisionLanguageEnc
     if metadata.get("encoder_sha256") == IN_POLICY_ENCODER:
         return None
     path = str(metadata.get("config", {}).get("encoder") or "")
+    expected = metadata.get("encoder_sha256")
     if not path:
         from vlgrasp_agents.encoders import load_default_encoder
+        from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
 
+        if expected and expected != DEFAULT_WEIGHTS_SHA256:
+            # features of other weights would feed the policy without a word: refuse instead
+            raise AgentFileError(
+                f"{file} was trained beside the encoder with SHA-256 {expected}, but this package's default "
+                f"encoder is {DEFAULT_WEIGHTS_SHA256}; pass encoder=EmbeddedEncoder.load(those weights) or "
+                "retrain the policy"
+            )
         return load_default_encoder()
     from vlgrasp_agents.encoders.embedded import EmbeddedEncoder
     from vlgrasp_agents.encoders.text_tower import sha256_of as weights_sha256
@@ -79,7 +88,6 @@ def _recorded_encoder(file: Path, metadata: dict[str, Any]) -> VisionLanguageEnc
         raise AgentFileError(
             f"{file} was trained with the encoder {weights}, which is missing; pass encoder= or restore it"
         )
-    expected = metadata.get("encoder_sha256")
     if expected and weights_sha256(weights) != expected:
         raise AgentFileError(f"{file} was trained with another {weights} (SHA-256 {expected}); retrain it")
     return EmbeddedEncoder.load(weights)
