@@ -64,6 +64,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument(
         "--max-grasps", type=int, default=None, help="grasp queries of the vlg agent (default: its file's)"
     )
+    parser.add_argument(
+        "--encoder",
+        default=None,
+        metavar="FILE",
+        help="embedded-encoder weights for clip-grounding and the vlg files (each must have been trained "
+        "beside them) instead of the shipped ones",
+    )
     args = parser.parse_args(argv)
     for item in (*args.checkpoint, *args.vlg_file):
         if "=" not in item or not item.split("=", 1)[1]:
@@ -72,12 +79,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     files = dict(item.split("=", 1) for item in args.vlg_file)
     if files and not args.vlg_modes:
         parser.error("--vlg-file runs in the --vlg-modes given: name at least one (e.g. greedy-avoid)")
+    if args.encoder and ("vlg" in args.policies or args.vlg_modes) and "vlg" not in checkpoints:
+        parser.error("--encoder with vlg needs --checkpoint vlg=FILE (the shipped agent has its own encoder)")
     jobs: list[tuple[str, str, dict[str, Any]]] = []
+    encoder: dict[str, Any] = {"encoder": args.encoder} if args.encoder else {}
     for name in args.policies:
         options: dict[str, Any] = {"checkpoint": checkpoints[name]} if name in checkpoints else {}
+        if name in ("clip-grounding", "vlg"):
+            options.update(encoder)
         jobs.append((name, name, options))
     for mode in args.vlg_modes:
-        options = {"checkpoint": checkpoints["vlg"]} if "vlg" in checkpoints else {}
+        options = {"checkpoint": checkpoints["vlg"], **encoder} if "vlg" in checkpoints else {}
+        # every file of this loop was trained beside the same encoder as the vlg one (or the default)
         if args.max_grasps is not None:
             options["max_grasps"] = args.max_grasps
         jobs.append((f"vlg[{mode}]", "vlg", {**options, **ACTING_MODES[mode]}))
@@ -89,6 +102,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     result: dict[str, Any] = {
         "scenes": args.scenes,
         "split": args.split,
+        "encoder": args.encoder,
         "first_seed": first,
         "load_average_1min": load,
     }

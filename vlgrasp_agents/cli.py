@@ -60,7 +60,7 @@ def make_policy(name: str, seed: int, checkpoint: str | None = None, encoder: st
     except TypeError as error:
         flags = " or ".join(f"--{key}" for key in options)
         raise SystemExit(f"vlgrasp: policy {name!r} does not take {flags} ({error})") from error
-    except (AgentFileError, CheckpointError, FileNotFoundError) as error:
+    except (AgentFileError, CheckpointError, FileNotFoundError, ValueError) as error:
         raise SystemExit(f"vlgrasp: {error}") from error
 
 
@@ -261,6 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--encoder",
         default=None,
         help="clip-grounding: embedded-encoder weights (a pretrain checkpoint) instead of the shipped ones; "
+        "vlg with --checkpoint: the weights the file was trained beside, when not the shipped ones; "
         "not for --compare, which uses the shipped encoder",
     )
     ev.add_argument("--templates", default="train", choices=("train", "novel"), help="instruction templates")

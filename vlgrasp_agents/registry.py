@@ -69,11 +69,15 @@ def _vlg(
     max_grasps: int | None = None,
     deterministic: bool | None = None,
     avoid_failed: bool | None = None,
+    encoder: str | None = None,
 ) -> NativePolicy:
-    """The shipped agent in its recorded acting mode, or a trained file (greedy unless told otherwise)."""
+    """The shipped agent in its recorded acting mode, or a trained file (greedy unless told otherwise);
+    ``encoder``: the embedded-encoder weights the file was trained beside, when they are not the default."""
     from vlgrasp_agents.sac.agent import SACGraspAgent
 
     if checkpoint is None:
+        if encoder is not None:
+            raise ValueError("encoder= is for a trained file (checkpoint=); the shipped agent has its own")
         from vlgrasp_agents.agents import load_default_agent
 
         return load_default_agent(
@@ -85,6 +89,7 @@ def _vlg(
         max_grasps=max_grasps,
         deterministic=True if deterministic is None else deterministic,
         avoid_failed=avoid_failed,
+        encoder_weights=encoder,
     )
 
 

@@ -218,6 +218,17 @@ def test_a_trained_policy_evaluates_through_the_registry_and_the_cli(
     beside_other = SACGraspAgent.load(policy_file).save(tmp_path / "other.pt", encoder_sha256="f" * 64)
     with pytest.raises(AgentFileError, match=r"trained beside the encoder with SHA-256 f{64}"):
         SACGraspAgent.load(beside_other)
+    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS, EmbeddedEncoder, EmbeddedEncoderConfig
+    from vlgrasp_agents.encoders.image_tower import ImageTowerConfig
+
+    other = EmbeddedEncoder(
+        EmbeddedEncoderConfig(
+            dim=32, image=ImageTowerConfig(input_size=32, stem_width=8, widths=(16,), out_dim=32)
+        )
+    ).save(tmp_path / "other_encoder.pt")
+    with pytest.raises(AgentFileError, match="not these weights"):
+        make_policy("vlg", seed=0, checkpoint=str(policy_file), encoder=str(other))
+    assert make_policy("vlg", seed=0, checkpoint=str(policy_file), encoder=str(DEFAULT_WEIGHTS)).encoder
     broken = tmp_path / "broken.pt"
     broken.write_bytes(policy_file.read_bytes()[:1000])
     with pytest.raises(AgentFileError, match=r"broken\.pt"):

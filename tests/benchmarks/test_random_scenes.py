@@ -47,3 +47,9 @@ def test_unseen_scenes_hold_only_unseen_objects_and_say_so(tmp_path: Any, monkey
     result = json.loads((tmp_path / "u.json").read_text(encoding="utf-8"))
     assert result["split"] == "unseen" and result["random"]["episodes"] == 1
     assert played and played[0] <= unseen
+
+
+def test_other_encoder_weights_need_a_trained_file_for_vlg(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        main(["--encoder", "weights.pt", "--vlg-modes", "greedy"])
+    assert "--encoder with vlg needs --checkpoint vlg=FILE" in capsys.readouterr().err

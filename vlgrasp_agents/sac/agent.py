@@ -59,15 +59,18 @@ def policy_to_tensors(obs: dict[str, Any], device: th.device | str = "cpu") -> d
     return {k: th.as_tensor(np.asarray(v)).unsqueeze(0).to(device) for k, v in obs.items()}
 
 
-def _recorded_encoder(file: Path, metadata: dict[str, Any]) -> VisionLanguageEncoder | None:
-    """The encoder a policy file was trained with: the weights its config names, else the shipped one;
-    None for a policy whose encoder trained inside it (it needs none)."""
+def _recorded_encoder(
+    file: Path, metadata: dict[str, Any], weights_given: str | os.PathLike[str] | None = None
+) -> VisionLanguageEncoder | None:
+    """The encoder a policy file was trained with: ``weights_given`` (checked against the SHA-256 the file
+    records), else the weights its config names, else the shipped one; None for a policy whose encoder
+    trained inside it (it needs none)."""
     from vlgrasp_agents.encoders.in_policy import IN_POLICY_ENCODER
 
-    if metadata.get("encoder_sha256") == IN_POLICY_ENCODER:
-        return None
-    path = str(metadata.get("config", {}).get("encoder") or "")
     expected = metadata.get("encoder_sha256")
+    if expected == IN_POLICY_ENCODER:
+        return None
+    path = str(weights_given or metadata.get("config", {}).get("encoder") or "")
     if not path:
         from vlgrasp_agents.encoders import load_default_encoder
         from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
@@ -76,8 +79,8 @@ def _recorded_encoder(file: Path, metadata: dict[str, Any]) -> VisionLanguageEnc
             # features of other weights would feed the policy without a word: refuse instead
             raise AgentFileError(
                 f"{file} was trained beside the encoder with SHA-256 {expected}, but this package's default "
-                f"encoder is {DEFAULT_WEIGHTS_SHA256}; pass encoder=EmbeddedEncoder.load(those weights) or "
-                "retrain the policy"
+                f"encoder is {DEFAULT_WEIGHTS_SHA256}; pass those weights (encoder_weights=FILE, --encoder "
+                "FILE) or retrain the policy"
             )
         return load_default_encoder()
     from vlgrasp_agents.encoders.embedded import EmbeddedEncoder
@@ -89,7 +92,11 @@ def _recorded_encoder(file: Path, metadata: dict[str, Any]) -> VisionLanguageEnc
             f"{file} was trained with the encoder {weights}, which is missing; pass encoder= or restore it"
         )
     if expected and weights_sha256(weights) != expected:
-        raise AgentFileError(f"{file} was trained with another {weights} (SHA-256 {expected}); retrain it")
+        what = "these weights" if weights_given else f"another {weights}"
+        raise AgentFileError(
+            f"{file} was trained beside the encoder with SHA-256 {expected}, not {what} "
+            f"({weights_sha256(weights)}); pass the weights it was trained with or retrain it"
+        )
     return EmbeddedEncoder.load(weights)
 
 
@@ -274,13 +281,18 @@ class SACGraspAgent:
         deterministic: bool = True,
         seed: int = 0,
         avoid_failed: bool | None = None,
+        encoder_weights: str | os.PathLike[str] | None = None,
     ) -> SACGraspAgent:
         """Load a policy file (``.pt`` from :meth:`save`) or a ``DiscreteSAC`` ``.zip``.
 
-        ``sha256``, when given, must match the file (the shipped agent's model card publishes it). The
-        embedded default encoder is used when ``encoder`` is None. ``avoid_failed`` None takes the value
-        stored in the file's metadata (False when absent).
+        ``sha256``, when given, must match the file (the shipped agent's model card publishes it). When
+        ``encoder`` is None, the encoder is the one the file records: ``encoder_weights`` (embedded-encoder
+        weights, refused unless they are the bytes the policy trained beside), else the weights its config
+        names, else the shipped default. ``avoid_failed`` None takes the value stored in the file's metadata
+        (False when absent).
         """
+        if encoder is not None and encoder_weights is not None:
+            raise ValueError("pass encoder= or encoder_weights=, not both")
         file = Path(path)
         if not file.is_file():
             raise AgentFileError(
@@ -294,6 +306,10 @@ class SACGraspAgent:
                     "reinstall the package or retrain it"
                 )
         if _is_sb3_zip(file):
+            if encoder is None and encoder_weights is not None:
+                from vlgrasp_agents.encoders.embedded import EmbeddedEncoder
+
+                encoder = EmbeddedEncoder.load(Path(encoder_weights))
             agent = cls._from_sb3_zip(file, encoder, max_grasps, deterministic, seed)
             agent.avoid_failed = bool(avoid_failed)
             return agent
@@ -306,7 +322,7 @@ class SACGraspAgent:
         if not isinstance(payload, dict) or payload.get("format") != POLICY_FORMAT:
             raise AgentFileError(f"{file} is not a {POLICY_FORMAT} file")
         if encoder is None:
-            encoder = _recorded_encoder(file, dict(payload.get("metadata", {})))
+            encoder = _recorded_encoder(file, dict(payload.get("metadata", {})), encoder_weights)
         kwargs = dict(payload["policy"])
         kwargs.pop("normalize_images", None)  # written by files saved before the policy dropped it
         policy = DiscreteSACPolicy(**kwargs)
