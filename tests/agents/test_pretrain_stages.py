@@ -95,3 +95,23 @@ def test_a_checkpoint_from_before_the_second_stage_reads_as_made_without_it() ->
     assert old.epochs == 3 and old.text_refit_steps == 0
     assert recipe_of({"pretraining": {"recipe": {"text_refit_steps": 7}}}).text_refit_steps == 7
     assert "--text-refit-steps 0" in reproducing_command(old, Path("x.pt"))
+
+
+@pytest.mark.parametrize(("init", "moves"), [("fresh", True), ("joint", False)])
+def test_the_refit_starts_from_fresh_weights_or_from_the_joint_stage(init: str, moves: bool) -> None:
+    from dataclasses import replace
+
+    names = ObjectCatalog.default().names("seen")[:4]
+    dataset, _ = colour_coded(names, np.arange(16) % 4, seed=0)
+    bank = build_text_bank(ObjectCatalog.default(), "seen", "train")
+    torch.manual_seed(0)
+    encoder = EmbeddedEncoder(SMALL)
+    joint = encoder.text_projection.weight.detach().clone()
+    still = replace(FAST, lr=0.0, text_refit_steps=2, text_refit_init=init)  # no step moves a weight
+    refit_text_projection(encoder, dataset, bank, still, progress=False)
+    assert torch.equal(encoder.text_projection.weight, joint) is not moves
+
+
+def test_an_unknown_refit_start_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(SystemExit, match="--text-refit-init must be one of fresh, joint, got 'warm'"):
+        main(["--out", str(tmp_path / "x.pt"), "--text-refit-init", "warm"])

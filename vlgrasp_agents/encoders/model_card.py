@@ -117,8 +117,9 @@ def refit_lines(meta: dict[str, Any]) -> list[str]:
     refit = meta.get("text_refit", {})
     if not refit.get("steps"):
         return []
+    start = "the joint stage's" if meta.get("recipe", {}).get("text_refit_init") == "joint" else "a fresh"
     return [
-        f"- Second stage: a fresh text projection fitted for {refit['steps']} steps against the trained "
+        f"- Second stage: {start} text projection fitted for {refit['steps']} steps against the trained "
         "image tower's frozen features of every crop (four rotations), same loss and text variants; loss "
         f"{refit['first_loss']:.3f} over its first 100 steps, {refit['last_loss']:.3f} over its last 100.",
     ]

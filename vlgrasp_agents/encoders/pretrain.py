@@ -95,6 +95,10 @@ class Recipe:
     #: a reworded instruction lands where its keyword does. Chosen with phrasings held out of training,
     #: never the novel templates (``python -m benchmarks.text_refit``).
     text_refit_noise: float = 0.03
+    #: Where the second stage starts: ``fresh`` weights (the text projection and logit scale initialised
+    #: again) or the ``joint`` stage's own, so that the text features move less from those that policies
+    #: trained beside the joint-stage encoder read.
+    text_refit_init: str = "fresh"
 
 
 def default_cache(recipe: Recipe) -> Path:
@@ -406,9 +410,10 @@ def refit_text_projection(
     features: torch.Tensor | None = None,
     phrasing_set: Sequence[Template] = PRETRAIN_PHRASINGS,
 ) -> dict[str, float]:
-    """The second stage (:attr:`Recipe.text_refit_steps`): a fresh text projection and logit scale fitted
-    to the trained, frozen image tower with the same loss and text variants; ``encoder`` is changed in
-    place. Returns the mean loss of the first and last 100 steps and the minutes taken.
+    """The second stage (:attr:`Recipe.text_refit_steps`): the text projection and logit scale (fresh, or
+    the joint stage's: :attr:`Recipe.text_refit_init`) fitted to the trained, frozen image tower with the
+    same loss and text variants; ``encoder`` is changed in place. Returns the mean loss of the first and
+    last 100 steps and the minutes taken.
 
     ``features``: :func:`frozen_image_features` of the dataset, when already computed (a sweep reuses
     them); ``phrasing_set``: the phrasings the text variants draw from (a sweep holds some out).
@@ -426,11 +431,12 @@ def refit_text_projection(
             features = frozen_image_features(encoder, dataset.crops)
         embeddings = variant_embeddings(bank, recipe, phrasing_set)
         object_positives, crop_objects = crop_text_positives(dataset, bank)
-        for module in encoder.text_projection.modules():
-            if isinstance(module, nn.Linear):
-                module.reset_parameters()
-        with torch.no_grad():
-            encoder.log_logit_scale.fill_(math.log(encoder.config.init_logit_scale))
+        if recipe.text_refit_init == "fresh":
+            for module in encoder.text_projection.modules():
+                if isinstance(module, nn.Linear):
+                    module.reset_parameters()
+            with torch.no_grad():
+                encoder.log_logit_scale.fill_(math.log(encoder.config.init_logit_scale))
         parameters = [*encoder.text_projection.parameters(), encoder.log_logit_scale]
         optimizer = torch.optim.AdamW(parameters, lr=recipe.lr, weight_decay=recipe.weight_decay)
         steps = recipe.text_refit_steps
@@ -463,7 +469,9 @@ def refit_text_projection(
 
 
 #: Recipe fields the first stage does not read (a checkpoint's first stage is reusable across them).
-SECOND_STAGE_FIELDS = ("text_refit_steps", "text_refit_noise", "val_scenes")
+SECOND_STAGE_FIELDS = ("text_refit_steps", "text_refit_noise", "text_refit_init", "val_scenes")
+#: :attr:`Recipe.text_refit_init`'s choices.
+REFIT_INITS = ("fresh", "joint")
 STAGE1_FIELDS = tuple(f for f in Recipe.__dataclass_fields__ if f not in SECOND_STAGE_FIELDS)
 
 
@@ -643,6 +651,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         raise SystemExit(f"--text-refit-steps must be >= 0, got {recipe.text_refit_steps}")
     if not 0 <= recipe.text_refit_noise < 10:
         raise SystemExit(f"--text-refit-noise must be in [0, 10), got {recipe.text_refit_noise}")
+    if recipe.text_refit_init not in REFIT_INITS:
+        raise SystemExit(
+            f"--text-refit-init must be one of {', '.join(REFIT_INITS)}, got {recipe.text_refit_init!r}"
+        )
     if args.stage1_from is not None and not args.stage1_from.is_file():
         raise SystemExit(f"--stage1-from {args.stage1_from}: no such file")
     try:
