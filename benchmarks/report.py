@@ -55,6 +55,35 @@ def ms(value: Any) -> str:
     return "n/a" if value is None else f"{1000 * float(value):.0f} ms"
 
 
+def success_ci(entry: Any) -> str:
+    """An evaluation entry (``success_rate``, ``success_ci95``, ``motion_number``) on one line."""
+    if not isinstance(entry, dict) or entry.get("success_rate") is None:
+        return "n/a"
+    low, high = entry["success_ci95"]
+    motions = entry.get("motion_number")
+    tail = "" if motions is None else f", {float(motions):.2f} motions"
+    return f"{100 * entry['success_rate']:.1f}% ({100 * low:.1f}-{100 * high:.1f}){tail}"
+
+
+def encoder_choice_rows(split: str) -> list[Row]:
+    """``benchmarks.random_scenes`` on one split: the shipped recipe beside each encoder, CLIP Grounding with
+    each (held-out random scenes: how the encoder was chosen, never the test arrangements)."""
+    shipped, candidate = f"random_scenes_{split}_shipped", f"random_scenes_{split}_candidate"
+    rows: list[Row] = [
+        (f"{split}: CLIP Grounding, shipped encoder", shipped, "clip-grounding", success_ci, ""),
+        (f"{split}: CLIP Grounding, second-stage encoder", candidate, "clip-grounding", success_ci, ""),
+        (f"{split}: shipped agent (ship-v6), shipped encoder", shipped, "vlg[greedy-avoid]", success_ci, ""),
+    ]
+    for seed, source in ((0, candidate), (1, f"{candidate}_seed1"), (2, f"{candidate}_seed2")):
+        label = f"{split}: its recipe beside the second-stage encoder, seed {seed}"
+        rows.append((label, source, "vlg[greedy-avoid]", success_ci, ""))
+    if split == "unseen":
+        for seed, label in ((0, "vlg"), (1, "ours-seed1"), (2, "ours-seed2")):
+            name = f"{split}: Ours (vlg, Table I's row), shipped encoder, seed {seed}"
+            rows.append((name, f"random_scenes_{split}_ours_seeds", f"{label}[greedy-avoid]", success_ci, ""))
+    return rows
+
+
 def evaluation_seconds(row: Any) -> str:
     """A Table I row's evaluation wall time; a row read wholly from the episode cache was not timed."""
     if not isinstance(row, dict) or row.get("wall_s") is None:
@@ -657,6 +686,19 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
         "python -m benchmarks.encoder_zeroshot --json --weights "
         "runs/encoder-v3/embedded.pt --out benchmarks/results/encoder_zeroshot_candidate.json",
         encoder_rows("encoder_zeroshot_candidate"),
+    ),
+    "Choosing the encoder: the shipped agent's recipe trained beside each encoder, on 50 held-out random "
+    "stage-II scenes (greedy passing over failed grasps; success with its 95% interval)": (
+        "python -m benchmarks.random_scenes --json --scenes 50 --split SPLIT --policies clip-grounding "
+        "--vlg-modes greedy-avoid --out random_scenes_SPLIT_shipped; the same with --encoder "
+        "runs/encoder-v3/embedded.pt --checkpoint vlg=runs/ship-v7/best_policy.pt --out "
+        "random_scenes_SPLIT_candidate, and with an empty --policies and --checkpoint "
+        "vlg=runs/ship-v7-seedN/best_policy.pt --out random_scenes_SPLIT_candidate_seedN; Ours' seeds: "
+        "--split unseen --policies --vlg-modes greedy-avoid --checkpoint "
+        "vlg=runs/table1-train/policies/ours.pt --vlg-file "
+        "ours-seedN=runs/table1-train/policies/ours.seedN.pt "
+        "--out random_scenes_unseen_ours_seeds",
+        [*encoder_choice_rows("unseen"), *encoder_choice_rows("seen")],
     ),
     "Discrete SAC on the synthetic grounding task (no simulator, 20k env steps)": (
         "python -m benchmarks.synthetic_grounding --json (update times: --timing-only, 1 torch thread)",
