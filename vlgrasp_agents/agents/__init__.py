@@ -50,9 +50,13 @@ def load_default_agent(
             f"{info.get('encoder_sha256')!r}, but the default encoder is {DEFAULT_WEIGHTS_SHA256!r}; "
             "retrain it (`vlgrasp train`) and ship it (`python -m vlgrasp_agents.agents.ship`)"
         )
+    from vlgrasp_agents.encoders import load_default_encoder
+
     mode = info.get("acting", {})
     return SACGraspAgent.load(
         DEFAULT_AGENT,
+        # the record says these are the weights it trained beside, whatever path its training config named
+        encoder=load_default_encoder(),
         sha256=info["sha256"],
         max_grasps=mode.get("max_grasps") if max_grasps is None else max_grasps,
         deterministic=bool(mode.get("deterministic", True)) if deterministic is None else deterministic,
