@@ -78,16 +78,18 @@ def encoder_choice_rows(split: str) -> list[Row]:
         label = f"{split}: its recipe beside the second-stage encoder, seed {seed}"
         rows.append((label, source, "vlg[greedy-avoid]", success_ci, ""))
     joint = f"random_scenes_{split}_joint_refit"
-    rows += [
+    rows.append(
         (
             f"{split}: CLIP Grounding, second stage started from the joint stage",
             joint,
             "clip-grounding",
             success_ci,
             "",
-        ),
-        (f"{split}: the recipe beside that encoder, seed 0", joint, "vlg[greedy-avoid]", success_ci, ""),
-    ]
+        )
+    )
+    for seed, source in ((0, joint), (1, f"{joint}_seed1")):
+        label = f"{split}: the recipe beside that encoder, seed {seed}"
+        rows.append((label, source, "vlg[greedy-avoid]", success_ci, ""))
     if split == "unseen":
         for seed, label in ((0, "vlg"), (1, "ours-seed1"), (2, "ours-seed2")):
             name = f"{split}: Ours (vlg, Table I's row), shipped encoder, seed {seed}"
@@ -710,7 +712,8 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
         "ours-seedN=runs/table1-train/policies/ours.seedN.pt "
         "--out random_scenes_unseen_ours_seeds; the joint-start encoder: --encoder "
         "runs/encoder-v4/embedded.pt --checkpoint vlg=runs/ship-v8/best_policy.pt --out "
-        "random_scenes_SPLIT_joint_refit",
+        "random_scenes_SPLIT_joint_refit (seed 1: runs/ship-v8-seed1, --out "
+        "random_scenes_SPLIT_joint_refit_seed1)",
         [*encoder_choice_rows("unseen"), *encoder_choice_rows("seen")],
     ),
     "Discrete SAC on the synthetic grounding task (no simulator, 20k env steps)": (
