@@ -90,7 +90,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         jobs.append((name, name, options))
     for mode in args.vlg_modes:
         options = {"checkpoint": checkpoints["vlg"], **encoder} if "vlg" in checkpoints else {}
-        # every file of this loop was trained beside the same encoder as the vlg one (or the default)
+        # the --vlg-file policies below take the same --encoder as the vlg one
         if args.max_grasps is not None:
             options["max_grasps"] = args.max_grasps
         jobs.append((f"vlg[{mode}]", "vlg", {**options, **ACTING_MODES[mode]}))

@@ -226,6 +226,8 @@ def test_a_trained_policy_evaluates_through_the_registry_and_the_cli(
             dim=32, image=ImageTowerConfig(input_size=32, stem_width=8, widths=(16,), out_dim=32)
         )
     ).save(tmp_path / "other_encoder.pt")
+    with pytest.raises(AgentFileError, match="no encoder weights at"):
+        SACGraspAgent.load(policy_file, encoder_weights=tmp_path / "none.pt")
     with pytest.raises(AgentFileError, match="not these weights"):
         make_policy("vlg", seed=0, checkpoint=str(policy_file), encoder=str(other))
     assert make_policy("vlg", seed=0, checkpoint=str(policy_file), encoder=str(DEFAULT_WEIGHTS)).encoder

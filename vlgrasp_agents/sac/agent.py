@@ -88,6 +88,8 @@ def _recorded_encoder(
 
     weights = Path(path)
     if not weights.is_file():
+        if weights_given:
+            raise AgentFileError(f"no encoder weights at {weights} (given for {file})")
         raise AgentFileError(
             f"{file} was trained with the encoder {weights}, which is missing; pass encoder= or restore it"
         )
