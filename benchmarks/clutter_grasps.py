@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import sys
 import time
 from collections import Counter
@@ -149,15 +150,18 @@ def grasp_geometry(env: VLGraspClutterEnv, action: int, owner: int) -> dict[str,
     approach = Rotation.from_quat(g.quaternions[action]).as_matrix()[:, 2]  # the grasp frame's z axis
     tilt = float(np.degrees(np.arccos(np.clip(-approach[2], -1.0, 1.0))))
     obj = None if env.scene is None else env.scene.by_body(owner)
-    depth = None
+    depth = offset = None
     if obj is not None:
         top = env.sim.bullet.getAABB(owner)[1][2]
         depth = round(float(top - g.positions[action][2]), 4)
+        # a grasp far from the centre of mass has to hold the owner's weight as a torque too
+        offset = round(float(np.linalg.norm(g.positions[action][:2] - env.body_position(owner)[:2])), 4)
     return {
         "width": round(float(g.widths[action]), 4),
         "tilt_deg": round(tilt, 1),
         "score": round(float(g.scores[action]), 4),
         "depth_below_top": depth,
+        "com_offset": offset,
         "owner_name": None if obj is None else obj.name,
     }
 
@@ -218,6 +222,7 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
         ),
         "failures": {name: classes.get(name, 0) for name in FAILURE_CLASSES},
         "target_lift_by_score": lift_by_score(on_target),
+        "target_lift_by_com_offset": lift_by_com_offset(on_target),
         # where they happen: a few arrangements can hold most of the failures
         "failures_by_case": {
             case: dict(sorted(Counter(a["class"] for a in attempts_here).items()))
@@ -238,19 +243,40 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
 
 #: Bands of the proposer's score (lower bound inclusive) for :func:`lift_by_score`.
 SCORE_BANDS = ((0.0, 0.5), (0.5, 0.9), (0.9, 1.0))
+#: Bands of the horizontal distance (m) from the grasp centre to the owner's centre of mass.
+OFFSET_BANDS = ((0.0, 0.02), (0.02, 0.04), (0.04, 0.06), (0.06, math.inf))
 
 
 def lift_by_score(on_target: Sequence[dict[str, Any]]) -> dict[str, dict[str, int]]:
     """Attempts on a target, the lifts among them and the slips, per band of the grasp's score: whether
     the score the proposer ranks by predicts what lifts (attempts recorded before scores were, none)."""
+    return _lift_by(on_target, "score", SCORE_BANDS, "{:.1f}-{:.1f}")
+
+
+def lift_by_com_offset(on_target: Sequence[dict[str, Any]]) -> dict[str, dict[str, int]]:
+    """:func:`lift_by_score` per band of the grasp's distance from its owner's centre of mass (cm): a
+    grasp far out on a heavy object holds its weight as a torque the pads' friction may not."""
+    return _lift_by(on_target, "com_offset", OFFSET_BANDS, "{:.0f}-{:.0f} cm", scale=100.0)
+
+
+def _lift_by(
+    on_target: Sequence[dict[str, Any]],
+    key: str,
+    bands: Sequence[tuple[float, float]],
+    label: str,
+    scale: float = 1.0,
+) -> dict[str, dict[str, int]]:
+    """Attempts, lifts and slips per band of ``attempt[key]`` (the last band includes its upper bound)."""
     out: dict[str, dict[str, int]] = {}
-    for low, high in SCORE_BANDS:
+    for n, (low, high) in enumerate(bands):
+        last = n == len(bands) - 1
         band = [
             a
             for a in on_target
-            if a.get("score") is not None and low <= a["score"] and (a["score"] < high or high == 1.0)
+            if a.get(key) is not None and low <= a[key] and (a[key] < high or (last and a[key] <= high))
         ]
-        out[f"{low:.1f}-{high:.1f}"] = {
+        name = f"{low * scale:.0f}+ cm" if math.isinf(high) else label.format(low * scale, high * scale)
+        out[name] = {
             "attempts": len(band),
             "lifted_target": sum(a["outcome"] == "target" for a in band),
             "slips": sum(a["class"] == "slip during lift" for a in band),
@@ -388,17 +414,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     path = write_result(args.name, result)
     for group, summary in result["summary"].items():
-        apart = ("failures", "failures_by_case", "target_lift_by_score")
+        apart = ("failures", "failures_by_case", "target_lift_by_score", "target_lift_by_com_offset")
         shown = {k: v for k, v in summary.items() if k not in apart}
         print(f"{group:7s} " + "  ".join(f"{k} {v}" for k, v in shown.items()))
         print("        failures: " + ", ".join(f"{k} {v}" for k, v in summary["failures"].items()))
-        bands = summary["target_lift_by_score"].items()
-        print(
-            "        target grasps by score: "
-            + ", ".join(
-                f"{b} lifted {n['lifted_target']} of {n['attempts']} ({n['slips']} slips)" for b, n in bands
+        for by in ("score", "com_offset"):
+            bands = summary[f"target_lift_by_{by}"].items()
+            print(
+                f"        target grasps by {by.replace('_', ' ')}: "
+                + ", ".join(
+                    f"{b} lifted {n['lifted_target']} of {n['attempts']} ({n['slips']} slips)"
+                    for b, n in bands
+                )
             )
-        )
         for case, classes in summary["failures_by_case"].items():
             print(f"        {case}: " + ", ".join(f"{k} {v}" for k, v in classes.items()))
     print(f"written to {path}")

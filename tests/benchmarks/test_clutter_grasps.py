@@ -135,6 +135,9 @@ def test_an_attempt_records_the_grasps_geometry_and_its_owners_name() -> None:
         assert geometry["width"] == round(float(env.grasp_set.widths[action]), 4)
         assert 0.0 <= geometry["tilt_deg"] <= 90.0
         assert -0.01 < geometry["depth_below_top"] < 0.3  # the centre lies within its owner's height
+        # the owner is smaller than the workspace, and a grasp on it lies within its reach
+        assert 0.0 <= geometry["com_offset"] < 0.15
+        assert grasp_geometry(env, action, -1)["com_offset"] is None
         assert grasp_geometry(env, action, -1)["owner_name"] is None
     finally:
         env.close()
@@ -154,6 +157,24 @@ def test_target_grasps_are_counted_per_score_band() -> None:
         "0.0-0.5": {"attempts": 1, "lifted_target": 0, "slips": 1},
         "0.5-0.9": {"attempts": 1, "lifted_target": 1, "slips": 0},
         "0.9-1.0": {"attempts": 2, "lifted_target": 1, "slips": 1},
+    }
+
+
+def test_target_grasps_are_counted_per_band_of_distance_from_the_centre_of_mass() -> None:
+    from benchmarks.clutter_grasps import lift_by_com_offset
+
+    attempts = [
+        attempt(com_offset=0.005, outcome="target", **{"class": None}),
+        attempt(com_offset=0.02, outcome="target", **{"class": None}),  # a bound belongs to the band above
+        attempt(com_offset=0.05, outcome="failed", **{"class": "not between the pads"}),
+        attempt(com_offset=0.09, outcome="failed", **{"class": "slip during lift"}),
+        attempt(com_offset=None, outcome="target", **{"class": None}),  # no owner in the scene: in no band
+    ]
+    assert lift_by_com_offset(attempts) == {
+        "0-2 cm": {"attempts": 1, "lifted_target": 1, "slips": 0},
+        "2-4 cm": {"attempts": 1, "lifted_target": 1, "slips": 0},
+        "4-6 cm": {"attempts": 1, "lifted_target": 0, "slips": 0},
+        "6+ cm": {"attempts": 1, "lifted_target": 0, "slips": 1},
     }
 
 
