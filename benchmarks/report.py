@@ -74,6 +74,9 @@ def encoder_choice_rows(split: str) -> list[Row]:
         (f"{split}: CLIP Grounding, second-stage encoder", candidate, "clip-grounding", success_ci, ""),
         (f"{split}: shipped agent (ship-v6), shipped encoder", shipped, "vlg[greedy-avoid]", success_ci, ""),
     ]
+    for seed in (1, 2):
+        label = f"{split}: its recipe beside the shipped encoder, seed {seed}"
+        rows.append((label, f"{shipped}_seed{seed}", "vlg[greedy-avoid]", success_ci, ""))
     for seed, source in ((0, candidate), (1, f"{candidate}_seed1"), (2, f"{candidate}_seed2")):
         label = f"{split}: its recipe beside the second-stage encoder, seed {seed}"
         rows.append((label, source, "vlg[greedy-avoid]", success_ci, ""))
@@ -87,7 +90,7 @@ def encoder_choice_rows(split: str) -> list[Row]:
             "",
         )
     )
-    for seed, source in ((0, joint), (1, f"{joint}_seed1")):
+    for seed, source in ((0, joint), (1, f"{joint}_seed1"), (2, f"{joint}_seed2")):
         label = f"{split}: the recipe beside that encoder, seed {seed}"
         rows.append((label, source, "vlg[greedy-avoid]", success_ci, ""))
     if split == "unseen":
@@ -712,8 +715,10 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
         "ours-seedN=runs/table1-train/policies/ours.seedN.pt "
         "--out random_scenes_unseen_ours_seeds; the joint-start encoder: --encoder "
         "runs/encoder-v4/embedded.pt --checkpoint vlg=runs/ship-v8/best_policy.pt --out "
-        "random_scenes_SPLIT_joint_refit (seed 1: runs/ship-v8-seed1, --out "
-        "random_scenes_SPLIT_joint_refit_seed1)",
+        "random_scenes_SPLIT_joint_refit (seed N: runs/ship-v8-seedN, --out "
+        "random_scenes_SPLIT_joint_refit_seedN); the shipped recipe's seeds 1 and 2 beside the shipped "
+        "encoder (vlgrasp train --seed N --run-dir runs/ship-v6-seedN): an empty --policies and "
+        "--checkpoint vlg=runs/ship-v6-seedN/best_policy.pt --out random_scenes_SPLIT_shipped_seedN",
         [*encoder_choice_rows("unseen"), *encoder_choice_rows("seen")],
     ),
     "Discrete SAC on the synthetic grounding task (no simulator, 20k env steps)": (
