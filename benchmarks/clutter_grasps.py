@@ -37,7 +37,7 @@ import math
 import sys
 import time
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -250,21 +250,24 @@ OFFSET_BANDS = ((0.0, 0.02), (0.02, 0.04), (0.04, 0.06), (0.06, math.inf))
 def lift_by_score(on_target: Sequence[dict[str, Any]]) -> dict[str, dict[str, int]]:
     """Attempts on a target, the lifts among them and the slips, per band of the grasp's score: whether
     the score the proposer ranks by predicts what lifts (attempts recorded before scores were, none)."""
-    return _lift_by(on_target, "score", SCORE_BANDS, "{:.1f}-{:.1f}")
+    return _lift_by(on_target, "score", SCORE_BANDS, lambda low, high: f"{low:.1f}-{high:.1f}")
 
 
 def lift_by_com_offset(on_target: Sequence[dict[str, Any]]) -> dict[str, dict[str, int]]:
     """:func:`lift_by_score` per band of the grasp's distance from its owner's centre of mass (cm): a
     grasp far out on a heavy object holds its weight as a torque the pads' friction may not."""
-    return _lift_by(on_target, "com_offset", OFFSET_BANDS, "{:.0f}-{:.0f} cm", scale=100.0)
+
+    def label(low: float, high: float) -> str:
+        return f"{100 * low:.0f}+ cm" if math.isinf(high) else f"{100 * low:.0f}-{100 * high:.0f} cm"
+
+    return _lift_by(on_target, "com_offset", OFFSET_BANDS, label)
 
 
 def _lift_by(
     on_target: Sequence[dict[str, Any]],
     key: str,
     bands: Sequence[tuple[float, float]],
-    label: str,
-    scale: float = 1.0,
+    label: Callable[[float, float], str],
 ) -> dict[str, dict[str, int]]:
     """Attempts, lifts and slips per band of ``attempt[key]`` (the last band includes its upper bound)."""
     out: dict[str, dict[str, int]] = {}
@@ -275,8 +278,7 @@ def _lift_by(
             for a in on_target
             if a.get(key) is not None and low <= a[key] and (a[key] < high or (last and a[key] <= high))
         ]
-        name = f"{low * scale:.0f}+ cm" if math.isinf(high) else label.format(low * scale, high * scale)
-        out[name] = {
+        out[label(low, high)] = {
             "attempts": len(band),
             "lifted_target": sum(a["outcome"] == "target" for a in band),
             "slips": sum(a["class"] == "slip during lift" for a in band),
