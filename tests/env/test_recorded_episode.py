@@ -1,6 +1,12 @@
-"""Same seed, same episodes: episodes recorded once are replayed and must match exactly.
+"""Same seed, same episodes: episodes recorded once are replayed and must match.
 
-A refactor of the env (world, task, observer) must not change what a seed produces. To re-record after a
+A refactor of the env (world, task, observer) must not change what a seed produces. The recording is
+compared up to and including the first grasp: the scene, the instruction, the boxes, the grasps and what
+the first grasp did. Past a grasp that pushes objects around, the last bits of the floats decide where they
+come to rest, and those can differ between machines and builds (a fresh install on an AMD EPYC played the
+stage-I episode's first grasp as recorded, then its second grasp left 100 grasps where the recording left
+93; the numba kernels are compiled for the host CPU).
+So the whole episode is compared with a second play on the same machine instead. To re-record after a
 deliberate change of behaviour: ``python -m tests.env.test_recorded_episode --record`` (and say why in
 the commit).
 """
@@ -56,10 +62,13 @@ def play(seed: int, options: dict[str, Any]) -> dict[str, Any]:
         env.close()
 
 
-def test_recorded_episodes_replay_exactly() -> None:
+def test_recorded_episodes_start_exactly_as_recorded_and_replay_exactly() -> None:
     recorded = json.loads(RECORD.read_text(encoding="utf-8"))
     for spec, expected in zip(EPISODES, recorded, strict=True):
-        assert play(spec["seed"], spec["options"]) == expected, spec
+        played = play(spec["seed"], spec["options"])
+        assert {**played, "steps": played["steps"][:1]} == {**expected, "steps": expected["steps"][:1]}, spec
+        assert len(played["steps"]) >= 1, spec
+        assert play(spec["seed"], spec["options"]) == played, spec
 
 
 if __name__ == "__main__" and "--record" in sys.argv:
