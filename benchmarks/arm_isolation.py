@@ -259,6 +259,9 @@ def first_attempts(
 
     if solver_iterations is not None:  # a diagnostic: every Sim of this worker process solves with it
         vlgrasp_env.sim.SOLVER_ITERATIONS = solver_iterations
+    # CLIP Grounding reads the default weights here: the question is the grasp's physics, not grounding,
+    # so the episodes stay those the results hold (played when it read the default encoder)
+    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS
     from vlgrasp_agents.registry import make_policy
     from vlgrasp_env.testcases import list_test_cases
 
@@ -280,7 +283,7 @@ def first_attempts(
         inner._add_robot = types.MethodType(add_robot, inner)  # type: ignore[attr-defined]
         for case in list_test_cases(split):
             for seed in range(seeds):
-                policy = make_policy("clip-grounding", seed=seed)
+                policy = make_policy("clip-grounding", seed=seed, encoder=str(DEFAULT_WEIGHTS))
                 obs, _ = env.reset(seed=seed, options={"test_case": case})
                 action = policy.act(obs, inner.action_masks())  # type: ignore[attr-defined]
                 angles, touched = _record_steps(inner.robot, inner.scene.bodies)  # type: ignore[attr-defined]

@@ -2,6 +2,9 @@
 
     python -m benchmarks.encoder_zeroshot --json [--scenes 40] [--weights PATH]
 
+By default it measures the shipped grounding encoder (``embedded_grounding.pt``: what CLIP Grounding reads);
+``--weights vlgrasp_agents/encoders/embedded_default.pt`` measures the default encoder that policies read.
+
 Scenes use seeds from ``BENCHMARK_SEED_START`` (never used in pretraining or its validation), alternating
 scattered (8 objects) and cluttered (15 objects) drops, cut into boxes by the env's own perception. For each
 scene and each instruction with at least one target and one non-target box among the scene's boxes: is the
@@ -32,7 +35,7 @@ import numpy as np
 import torch
 
 from vlgrasp_agents.encoders.data import SceneCrops
-from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS, EmbeddedEncoder
+from vlgrasp_agents.encoders.embedded import GROUNDING_WEIGHTS, EmbeddedEncoder
 from vlgrasp_agents.encoders.grounding import (
     by_keyword,
     confusions,
@@ -164,10 +167,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.encoder_zeroshot", description=__doc__)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--scenes", type=int, default=40, help="scenes per split (seen, unseen)")
-    parser.add_argument("--weights", type=Path, default=DEFAULT_WEIGHTS, help="embedded encoder checkpoint")
+    parser.add_argument("--weights", type=Path, default=GROUNDING_WEIGHTS, help="embedded encoder checkpoint")
     parser.add_argument("--repeats", type=int, default=200, help="latency repetitions")
     parser.add_argument("--out", type=Path, default=RESULTS / f"{NAME}.json")
-    args = parser.parse_args(argv)
+    given = sys.argv[1:] if argv is None else list(argv)
+    args = parser.parse_args(given)
     if args.scenes < 1 or args.repeats < 1:
         parser.error(f"--scenes and --repeats must be >= 1, got {args.scenes} and {args.repeats}")
     catalog = ObjectCatalog.default()
@@ -197,6 +201,7 @@ def main(argv: list[str] | None = None) -> int:
     torch.set_num_threads(default_threads)
     result = {
         "benchmark": NAME,
+        "command": " ".join(["python -m benchmarks.encoder_zeroshot", *given]),
         "weights": str(args.weights),
         "pretraining_data": encoder.metadata.get("pretraining", {}).get("data", {}).get("seeds"),
         "scenes": {

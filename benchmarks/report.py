@@ -70,12 +70,12 @@ def encoder_choice_rows(split: str) -> list[Row]:
     each (held-out random scenes: how the encoder was chosen, never the test arrangements)."""
     shipped, candidate = f"random_scenes_{split}_shipped", f"random_scenes_{split}_candidate"
     rows: list[Row] = [
-        (f"{split}: CLIP Grounding, shipped encoder", shipped, "clip-grounding", success_ci, ""),
+        (f"{split}: CLIP Grounding, default encoder", shipped, "clip-grounding", success_ci, ""),
         (f"{split}: CLIP Grounding, second-stage encoder", candidate, "clip-grounding", success_ci, ""),
-        (f"{split}: shipped agent (ship-v6), shipped encoder", shipped, "vlg[greedy-avoid]", success_ci, ""),
+        (f"{split}: shipped agent (ship-v6), default encoder", shipped, "vlg[greedy-avoid]", success_ci, ""),
     ]
     for seed in (1, 2):
-        label = f"{split}: its recipe beside the shipped encoder, seed {seed}"
+        label = f"{split}: its recipe beside the default encoder, seed {seed}"
         rows.append((label, f"{shipped}_seed{seed}", "vlg[greedy-avoid]", success_ci, ""))
     for seed, source in ((0, candidate), (1, f"{candidate}_seed1"), (2, f"{candidate}_seed2")):
         label = f"{split}: its recipe beside the second-stage encoder, seed {seed}"
@@ -95,7 +95,7 @@ def encoder_choice_rows(split: str) -> list[Row]:
         rows.append((label, source, "vlg[greedy-avoid]", success_ci, ""))
     if split == "unseen":
         for seed, label in ((0, "vlg"), (1, "ours-seed1"), (2, "ours-seed2")):
-            name = f"{split}: Ours (vlg, Table I's row), shipped encoder, seed {seed}"
+            name = f"{split}: Ours (vlg, Table I's row), default encoder, seed {seed}"
             rows.append((name, f"random_scenes_{split}_ours_seeds", f"{label}[greedy-avoid]", success_ci, ""))
     return rows
 
@@ -458,8 +458,20 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
         "--vlg-modes greedy greedy-avoid --checkpoint vlg=runs/ship-v4/best_policy.pt "
         "--vlg-file ship-v3=runs/table1-train/policies/ours.pt",
         [
-            ("CLIP Grounding success", "random_scenes", "clip-grounding.success_rate", pct, ""),
-            ("CLIP Grounding motions", "random_scenes", "clip-grounding.motion_number", num(".2f"), ""),
+            (
+                "CLIP Grounding success (default encoder)",
+                "random_scenes",
+                "clip-grounding.success_rate",
+                pct,
+                "",
+            ),
+            (
+                "CLIP Grounding motions (default encoder)",
+                "random_scenes",
+                "clip-grounding.motion_number",
+                num(".2f"),
+                "",
+            ),
             ("random valid grasp success", "random_scenes", "random.success_rate", pct, ""),
             *held_out_rows("random_scenes", "vlg", "vlg-prior (ship-v4)"),
             *held_out_rows("random_scenes", "ship-v3", "Ours (vlg, shipped before ship-v4)"),
@@ -470,7 +482,13 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
         "--vlg-modes greedy greedy-avoid --checkpoint vlg=runs/ship-v6/best_policy.pt "
         "--vlg-file ours-v6=runs/table1-train/policies/ours.pt --out random_scenes_reship",
         [
-            ("CLIP Grounding success", "random_scenes_reship", "clip-grounding.success_rate", pct, ""),
+            (
+                "CLIP Grounding success (default encoder)",
+                "random_scenes_reship",
+                "clip-grounding.success_rate",
+                pct,
+                "",
+            ),
             ("random valid grasp success", "random_scenes_reship", "random.success_rate", pct, ""),
             *held_out_rows("random_scenes_reship", "vlg", "vlg-prior (ship-v6, shipped)"),
             *held_out_rows("random_scenes_reship", "ours-v6", "Ours (vlg, trained beside it)"),
@@ -691,22 +709,23 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ),
         ],
     ),
-    "Embedded vision-language encoder, zero-shot grounding (top-1 box is a target)": (
+    "Embedded grounding encoder (`embedded_grounding.pt`, read by CLIP Grounding), zero-shot grounding "
+    "(top-1 box is a target)": (
         "python -m benchmarks.encoder_zeroshot --json",
         encoder_rows("encoder_zeroshot"),
     ),
-    "The same, for the encoder with the second pretraining stage (built, not shipped yet: the policies "
-    "trained beside the shipped encoder would all have to be trained again)": (
-        "python -m vlgrasp_agents.encoders.pretrain --stage1-from "
-        "vlgrasp_agents/encoders/embedded_default.pt --out runs/encoder-v3/embedded.pt; "
-        "python -m benchmarks.encoder_zeroshot --json --weights "
-        "runs/encoder-v3/embedded.pt --out benchmarks/results/encoder_zeroshot_candidate.json",
-        encoder_rows("encoder_zeroshot_candidate"),
+    "The same, for the default encoder (`embedded_default.pt`, read by every policy: its first stage, "
+    "without the text side fitted again)": (
+        "python -m benchmarks.encoder_zeroshot --json --weights vlgrasp_agents/encoders/embedded_default.pt "
+        "--out benchmarks/results/encoder_zeroshot_default_encoder.json",
+        encoder_rows("encoder_zeroshot_default_encoder"),
     ),
-    "Choosing the encoder: the shipped agent's recipe trained beside each encoder, on 50 held-out random "
-    "stage-II scenes (greedy passing over failed grasps; success with its 95% interval)": (
+    "Choosing the encoder that policies read: the shipped agent's recipe trained beside each encoder, on 50 "
+    "held-out random stage-II scenes (greedy passing over failed grasps; success with its 95% interval)": (
         "python -m benchmarks.random_scenes --json --scenes 50 --split SPLIT --policies clip-grounding "
-        "--vlg-modes greedy-avoid --out random_scenes_SPLIT_shipped; the same with --encoder "
+        "--vlg-modes greedy-avoid --out random_scenes_SPLIT_shipped (played when CLIP Grounding read the "
+        "default encoder; its row today: --policies clip-grounding --encoder "
+        "vlgrasp_agents/encoders/embedded_default.pt); the same with --encoder "
         "runs/encoder-v3/embedded.pt --checkpoint vlg=runs/ship-v7/best_policy.pt --out "
         "random_scenes_SPLIT_candidate, and with an empty --policies and --checkpoint "
         "vlg=runs/ship-v7-seedN/best_policy.pt --out random_scenes_SPLIT_candidate_seedN; Ours' seeds: "
@@ -716,7 +735,7 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
         "--out random_scenes_unseen_ours_seeds; the joint-start encoder: --encoder "
         "runs/encoder-v4/embedded.pt --checkpoint vlg=runs/ship-v8/best_policy.pt --out "
         "random_scenes_SPLIT_joint_refit (seed N: runs/ship-v8-seedN, --out "
-        "random_scenes_SPLIT_joint_refit_seedN); the shipped recipe's seeds 1 and 2 beside the shipped "
+        "random_scenes_SPLIT_joint_refit_seedN); the shipped recipe's seeds 1 and 2 beside the default "
         "encoder (vlgrasp train --seed N --run-dir runs/ship-v6-seedN): an empty --policies and "
         "--checkpoint vlg=runs/ship-v6-seedN/best_policy.pt --out random_scenes_SPLIT_shipped_seedN",
         [*encoder_choice_rows("unseen"), *encoder_choice_rows("seen")],

@@ -232,6 +232,10 @@ def episode_lifts(splits: Sequence[str], episodes: int) -> dict[str, Any]:
     import gymnasium as gym
 
     import vlgrasp_env  # noqa: F401  (registers the env)
+
+    # CLIP Grounding reads the default weights here: the question is the grasp's physics, not grounding,
+    # so the episodes stay those the results hold (played when it read the default encoder)
+    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS
     from vlgrasp_agents.registry import make_policy
     from vlgrasp_env.testcases import list_test_cases
 
@@ -251,7 +255,7 @@ def episode_lifts(splits: Sequence[str], episodes: int) -> dict[str, Any]:
             env = gym.make("VLGraspClutter-v0", split="unseen" if split == "unseen" else "seen", robot=robot)
             for case in list_test_cases(split):
                 for seed in range(episodes):
-                    policy = make_policy("clip-grounding", seed=seed)
+                    policy = make_policy("clip-grounding", seed=seed, encoder=str(DEFAULT_WEIGHTS))
                     obs, _ = env.reset(seed=seed, options={"test_case": case})
                     attempt = 0
                     while True:

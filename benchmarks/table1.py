@@ -253,10 +253,11 @@ def policy_id(row: Row, used: str | None) -> str:
     """Names what a row's results depend on (policy file and acting mode, or the encoder): the per-episode
     cache key.
 
-    A retrained policy, another acting mode or a new default encoder gets a new cache folder, never the
-    old episodes.
+    A retrained policy, another acting mode or new encoder weights get a new cache folder, never the
+    old episodes. The rows without a policy file that read features (CLIP Grounding) read the grounding
+    encoder, so it names them.
     """
-    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
+    from vlgrasp_agents.encoders.embedded import GROUNDING_WEIGHTS_SHA256
     from vlgrasp_agents.sac.agent import sha256_of
 
     if used is not None and Path(used).is_file():
@@ -267,7 +268,7 @@ def policy_id(row: Row, used: str | None) -> str:
         return f"policy-{str(default_agent_info()['sha256'])[:12]}-{acting_mode()}"
     if row.policy == "random":
         return "no-encoder"  # the random policy reads no features: only the env decides its episodes
-    return "encoder-" + DEFAULT_WEIGHTS_SHA256[:12]
+    return "encoder-" + GROUNDING_WEIGHTS_SHA256[:12]
 
 
 def same_policy(a: str | None, b: str | None) -> bool:
@@ -952,6 +953,16 @@ def render_markdown(result: dict[str, Any]) -> str:
             if result.get("acting_mode")
             else []
         ),
+        *(
+            [
+                "Learned rows with a frozen encoder read the default encoder weights (`embedded_default.pt`, "
+                f"`{result['encoder_sha256'][:12]}`); CLIP Grounding reads the grounding weights "
+                f"(`embedded_grounding.pt`, `{result['grounding_encoder_sha256'][:12]}`), the same image "
+                "tower with its text side fitted again (`docs/encoder_corpus.md`)."
+            ]
+            if result.get("grounding_encoder_sha256")
+            else []
+        ),
         "",
         "| method | success seen | success unseen | motions seen | motions unseen | wall (min) "
         "| trained (min) |",
@@ -1205,11 +1216,12 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
         args.checkpoints = checkpoints
     previous_file = RESULTS / "table1.json"
     previous = json.loads(previous_file.read_text(encoding="utf-8")) if previous_file.is_file() else {}
-    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
+    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256, GROUNDING_WEIGHTS_SHA256
 
     result: dict[str, Any] = {
         "benchmark": "table1",
         "encoder_sha256": DEFAULT_WEIGHTS_SHA256,
+        "grounding_encoder_sha256": GROUNDING_WEIGHTS_SHA256,
         "env_fingerprints": env_fingerprints(),
         "acting_mode": acting_mode(),
         "runs": args.runs,

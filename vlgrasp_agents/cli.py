@@ -260,9 +260,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument(
         "--encoder",
         default=None,
-        help="clip-grounding: embedded-encoder weights (a pretrain checkpoint) instead of the shipped ones; "
-        "vlg with --checkpoint: the weights the file was trained beside, when not the shipped ones; "
-        "not for --compare, which uses the shipped encoder",
+        help="clip-grounding: embedded-encoder weights (a pretrain checkpoint) instead of the shipped "
+        "grounding encoder; vlg with --checkpoint: the weights the file was trained beside, when not the "
+        "shipped default encoder; not for --compare, which uses the shipped ones",
     )
     ev.add_argument("--templates", default="train", choices=("train", "novel"), help="instruction templates")
     ev.add_argument(

@@ -4,7 +4,7 @@ A factory takes ``seed`` and keyword options (``checkpoint`` for learned agents)
 :class:`~vlgrasp_agents.baselines.base.NativePolicy`. Built in:
 
 - ``random``: a uniformly random valid grasp;
-- ``clip-grounding``: the box most like the instruction (embedded encoder), a random grasp of it;
+- ``clip-grounding``: the box most like the instruction (the grounding encoder), a random grasp of it;
 - ``vlg``: the shipped trained VLG agent, or any trained policy file / ``DiscreteSAC`` zip via ``checkpoint``.
 
 >>> register_policy("mine", lambda seed, **options: MyPolicy(seed))
@@ -54,12 +54,12 @@ def _random(seed: int = 0) -> NativePolicy:
 
 
 def _clip_grounding(seed: int = 0, encoder: str | None = None) -> NativePolicy:
-    """The shipped embedded encoder, or other embedded-encoder weights (a checkpoint of ``pretrain``)."""
+    """The shipped grounding encoder, or other embedded-encoder weights (a checkpoint of ``pretrain``)."""
     from vlgrasp_agents.baselines import CLIPGroundingPolicy
-    from vlgrasp_agents.encoders import EmbeddedEncoder, load_default_encoder
+    from vlgrasp_agents.encoders import EmbeddedEncoder, load_grounding_encoder
 
     return CLIPGroundingPolicy(
-        load_default_encoder() if encoder is None else EmbeddedEncoder.load(encoder), seed
+        load_grounding_encoder() if encoder is None else EmbeddedEncoder.load(encoder), seed
     )
 
 

@@ -56,16 +56,17 @@ def test_unknown_command_exits_with_usage() -> None:
 
 
 def test_clip_grounding_takes_other_encoder_weights_and_other_policies_refuse_them(tmp_path: Path) -> None:
-    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS
+    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS, GROUNDING_WEIGHTS
 
     case = str(resolve_cases(["seen"])[0])
     plain, given = tmp_path / "plain.json", tmp_path / "given.json"
     common = ["evaluate", "clip-grounding", "--cases", case, "--runs", "1", "--workers", "1"]
     assert main([*common, "--out", str(plain)]) == 0
-    assert main([*common, "--encoder", str(DEFAULT_WEIGHTS), "--out", str(given)]) == 0
+    assert main([*common, "--encoder", str(GROUNDING_WEIGHTS), "--out", str(given)]) == 0
     with_weights = json.loads(given.read_text())
-    assert with_weights["encoder"] == str(DEFAULT_WEIGHTS)
-    assert with_weights["runs"] == json.loads(plain.read_text())["runs"]  # the same weights, the same episode
+    assert with_weights["encoder"] == str(GROUNDING_WEIGHTS)
+    # the default is the grounding encoder: the same weights, the same episode
+    assert with_weights["runs"] == json.loads(plain.read_text())["runs"]
     with pytest.raises(SystemExit, match="does not take --encoder"):
         main(["evaluate", "random", "--cases", case, "--runs", "1", "--encoder", str(DEFAULT_WEIGHTS)])
     with pytest.raises(SystemExit, match=r"missing\.pt"):

@@ -26,6 +26,7 @@ from vlgrasp_agents.encoders import (
     decode_instruction,
     scaled_cosine_similarity,
 )
+from vlgrasp_agents.encoders.checkpoint import read_checkpoint
 from vlgrasp_agents.encoders.data import CropDataset, SceneRenderer, choose_objects
 from vlgrasp_agents.encoders.embedded import shared_text_tower
 from vlgrasp_agents.encoders.pretrain import (
@@ -568,13 +569,63 @@ def test_shipped_default_encoder_loads_offline_and_is_small() -> None:
     assert "python -m vlgrasp_agents.encoders.pretrain" in card
 
 
-def test_shipped_weights_match_the_sha256_published_in_the_model_card() -> None:
-    from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS, DEFAULT_WEIGHTS_SHA256
+def test_shipped_weights_match_the_sha256_published_in_their_model_cards() -> None:
+    from vlgrasp_agents.encoders import embedded
+    from vlgrasp_agents.encoders.model_card import card_path
     from vlgrasp_agents.encoders.text_tower import sha256_of
 
-    assert sha256_of(DEFAULT_WEIGHTS) == DEFAULT_WEIGHTS_SHA256
-    card = DEFAULT_WEIGHTS.with_name("MODEL_CARD.md").read_text()
-    assert f"checkpoint SHA-256 `{DEFAULT_WEIGHTS_SHA256}`" in card
+    for weights, pinned in (
+        (embedded.DEFAULT_WEIGHTS, embedded.DEFAULT_WEIGHTS_SHA256),
+        (embedded.GROUNDING_WEIGHTS, embedded.GROUNDING_WEIGHTS_SHA256),
+    ):
+        assert sha256_of(weights) == pinned, weights
+        assert f"checkpoint SHA-256 `{pinned}`" in card_path(weights).read_text()
+
+
+def test_the_encoder_model_cards_are_generated_from_the_weights_and_their_results() -> None:
+    from vlgrasp_agents.encoders.model_card import SHIPPED, render
+
+    for entry in SHIPPED:
+        assert entry.results.is_file(), entry.results
+        assert render(entry.weights, entry.results) == entry.card.read_text(), (
+            f"{entry.card} is stale: run python -m vlgrasp_agents.encoders.model_card"
+        )
+
+
+def test_a_model_card_for_other_weights_needs_its_own_path(tmp_path: Path) -> None:
+    from vlgrasp_agents.encoders.model_card import main
+
+    weights = small_encoder().save(tmp_path / "mine.pt")
+    with pytest.raises(SystemExit, match="2"):
+        main(["--weights", str(weights)])  # it would overwrite a shipped card
+    card = tmp_path / "card.md"
+    assert main(["--weights", str(weights), "--out", str(card)]) == 0
+    assert card.read_text().startswith("# Embedded vision-language encoder (mine.pt)")
+    assert "refuses a file with another hash" not in card.read_text()  # no loader pins its hash
+
+
+def test_the_grounding_encoder_is_the_default_image_tower_with_its_text_side_fitted_again() -> None:
+    from vlgrasp_agents.encoders import embedded
+
+    default = read_checkpoint(embedded.DEFAULT_WEIGHTS)
+    grounding = read_checkpoint(embedded.GROUNDING_WEIGHTS)
+    assert embedded.GROUNDING_WEIGHTS.stat().st_size <= 10 * 1024 * 1024
+    assert grounding["config"] == default["config"]
+    assert grounding["metadata"]["pretraining"]["stage1"]["sha256"] == embedded.DEFAULT_WEIGHTS_SHA256
+    tower = [k for k in default["state_dict"] if k.startswith("image_tower.")]
+    assert tower and all(torch.equal(default["state_dict"][k], grounding["state_dict"][k]) for k in tower)
+    text = [k for k in default["state_dict"] if not k.startswith("image_tower.")]
+    assert text and not all(torch.equal(default["state_dict"][k], grounding["state_dict"][k]) for k in text)
+
+
+def test_clip_grounding_reads_the_grounding_encoder() -> None:
+    from vlgrasp_agents.encoders import embedded
+    from vlgrasp_agents.registry import make_policy
+
+    policy = make_policy("clip-grounding")
+    grounding = read_checkpoint(embedded.GROUNDING_WEIGHTS)["state_dict"]
+    loaded = policy.encoder.state_dict()  # type: ignore[attr-defined]
+    assert all(torch.equal(loaded[k], grounding[k]) for k in grounding)
 
 
 def _flip_one_byte(path: Path, offset: int) -> None:
@@ -600,6 +651,12 @@ def test_flipped_byte_in_a_copy_of_the_default_weights_fails_the_checksum(
     monkeypatch.setattr(embedded, "DEFAULT_WEIGHTS", copy)  # the default loader pins the hash itself
     with pytest.raises(WeightsChecksumError, match=re.escape(str(copy))):
         embedded.load_default_encoder()
+    grounding = tmp_path / "embedded_grounding.pt"
+    shutil.copyfile(embedded.GROUNDING_WEIGHTS, grounding)
+    _flip_one_byte(grounding, grounding.stat().st_size // 2)
+    monkeypatch.setattr(embedded, "GROUNDING_WEIGHTS", grounding)  # so does the grounding loader
+    with pytest.raises(WeightsChecksumError, match=re.escape(str(grounding))):
+        embedded.load_grounding_encoder()
 
 
 @pytest.mark.parametrize("bad", [float("nan"), float("inf")])

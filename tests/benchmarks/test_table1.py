@@ -21,7 +21,7 @@ from benchmarks.table1 import (
     row_policy,
 )
 from vlgrasp_agents.common.executors import Executor, LocalExecutor
-from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256
+from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256, GROUNDING_WEIGHTS_SHA256
 from vlgrasp_agents.evaluation import EpisodeResult, EvaluationReport
 
 
@@ -130,6 +130,7 @@ def test_a_retrained_policy_gets_its_own_episode_cache(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     import benchmarks.table1 as table1
+    import vlgrasp_agents.encoders.embedded as embedded
     from benchmarks.table1 import policy_id
 
     first, second = tmp_path / "a.pt", tmp_path / "b.pt"
@@ -139,7 +140,10 @@ def test_a_retrained_policy_gets_its_own_episode_cache(
     assert policy_id(row, str(first)) != policy_id(row, str(second))
     monkeypatch.setattr(table1, "acting_mode", lambda: "sample")
     assert policy_id(row, str(first)).endswith("-sample")  # another acting mode, other episodes
-    assert policy_id(BY_KEY["clip-grounding"], None).startswith("encoder-" + DEFAULT_WEIGHTS_SHA256[:12])
+    # CLIP Grounding reads the grounding encoder, so new grounding weights are a new policy
+    assert policy_id(BY_KEY["clip-grounding"], None) == "encoder-" + GROUNDING_WEIGHTS_SHA256[:12]
+    monkeypatch.setattr(embedded, "GROUNDING_WEIGHTS_SHA256", "f" * 64)
+    assert policy_id(BY_KEY["clip-grounding"], None) == "encoder-" + "f" * 12
     assert policy_id(BY_KEY["random"], None) == "no-encoder"
 
 

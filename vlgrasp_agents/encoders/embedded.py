@@ -36,6 +36,14 @@ DEFAULT_WEIGHTS = Path(__file__).with_name("embedded_default.pt")
 #: file that differs (a flipped byte would otherwise load and shift the features). After retraining, rerun
 #: ``python -m vlgrasp_agents.encoders.model_card``, which prints the new value to put here.
 DEFAULT_WEIGHTS_SHA256 = "44d5045cd68fbdd39c163532c2c8eb15c72d2696e2081fbe259f57ea127d0bb1"
+#: The grounding weights: the default encoder's image tower, bit for bit, with its text side fitted again
+#: by the recipe's second stage (``docs/encoder_corpus.md``). They ground instructions better on their own,
+#: so zero-shot users (CLIP Grounding, ``benchmarks.encoder_zeroshot``) read them; policies trained beside
+#: them generalised worse to unseen objects than beside the default weights, so every policy reads those.
+#: Made by ``python -m vlgrasp_agents.encoders.pretrain --stage1-from <the default weights> --out <these>``;
+#: their SHA-256 is pinned the same way.
+GROUNDING_WEIGHTS = Path(__file__).with_name("embedded_grounding.pt")
+GROUNDING_WEIGHTS_SHA256 = "8450143722969f29d8f1fded39b2bc83e06f2dffce316266eefa9544df4aa0f7"
 
 #: A frozen text model: texts -> (T, in_dim) float32. MiniLM by default; tests may pass a stand-in.
 TextBackbone = Callable[[Sequence[str]], torch.Tensor]
@@ -223,10 +231,21 @@ class EmbeddedEncoder(nn.Module):
         :data:`DEFAULT_WEIGHTS_SHA256`."""
         return cls.load(DEFAULT_WEIGHTS, expected_sha256=DEFAULT_WEIGHTS_SHA256)
 
+    @classmethod
+    def grounding(cls) -> EmbeddedEncoder:
+        """The shipped grounding weights (:data:`GROUNDING_WEIGHTS`), checked against
+        :data:`GROUNDING_WEIGHTS_SHA256`: for matching boxes to instructions with no policy on top."""
+        return cls.load(GROUNDING_WEIGHTS, expected_sha256=GROUNDING_WEIGHTS_SHA256)
+
 
 def load_default_encoder() -> EmbeddedEncoder:
     """The shipped embedded encoder, in eval mode. Same as :meth:`EmbeddedEncoder.default`."""
     return EmbeddedEncoder.default()
+
+
+def load_grounding_encoder() -> EmbeddedEncoder:
+    """The shipped grounding encoder, in eval mode. Same as :meth:`EmbeddedEncoder.grounding`."""
+    return EmbeddedEncoder.grounding()
 
 
 class _inference:
