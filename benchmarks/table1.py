@@ -81,7 +81,7 @@ class Row:
     note: str = ""
     #: "rl" (``vlgrasp train`` with ``recipe``) or "cloning" (behaviour cloning of the oracle)
     trainer: str = "rl"
-    #: pretraining flags of the row's own encoder (None: the shipped encoder), made before training
+    #: pretraining flags of the row's own encoder (None: the default encoder), made before training
     encoder_recipe: tuple[str, ...] | None = None
 
 

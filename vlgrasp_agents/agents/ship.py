@@ -117,7 +117,7 @@ def ship(run: Path, evaluation: Path | None) -> dict[str, Any]:
     if summary.get("encoder_sha256") != DEFAULT_WEIGHTS_SHA256:
         raise SystemExit(
             f"{run} was trained with encoder {summary.get('encoder_sha256')!r}, not this package's default "
-            f"encoder {DEFAULT_WEIGHTS_SHA256!r}: a shipped agent must match the shipped encoder; retrain it"
+            f"encoder {DEFAULT_WEIGHTS_SHA256!r}: a shipped agent must match the default encoder; retrain it"
         )
     with atomic_path(DEFAULT_AGENT, suffix=".pt") as temp:  # only once the run is known to fit
         shutil.copyfile(best, temp)

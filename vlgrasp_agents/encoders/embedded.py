@@ -30,9 +30,9 @@ from vlgrasp_agents.encoders.checkpoint import (
 from vlgrasp_agents.encoders.image_tower import CropCNN, ImageTowerConfig
 from vlgrasp_agents.encoders.text_tower import MINILM_DIM, MINILM_SHA256, MiniLMTextTower
 
-#: The shipped weights, next to this module (package data).
+#: The shipped default weights (every policy reads them), next to this module (package data).
 DEFAULT_WEIGHTS = Path(__file__).with_name("embedded_default.pt")
-#: SHA-256 of the shipped weights, as published in MODEL_CARD.md; :meth:`EmbeddedEncoder.default` refuses a
+#: SHA-256 of the default weights, as published in MODEL_CARD.md; :meth:`EmbeddedEncoder.default` refuses a
 #: file that differs (a flipped byte would otherwise load and shift the features). After retraining, rerun
 #: ``python -m vlgrasp_agents.encoders.model_card``, which prints the new value to put here.
 DEFAULT_WEIGHTS_SHA256 = "44d5045cd68fbdd39c163532c2c8eb15c72d2696e2081fbe259f57ea127d0bb1"

@@ -12,8 +12,9 @@
 5. Measure top-1 grounding on the validation scenes and save the checkpoint with the recipe, the data
    description and the metrics in its metadata.
 
-Everything is seeded; the defaults fit in the 60-minute budget on 2 CPU cores. The shipped weights predate
-the second stage: their own command (``--text-refit-steps 0``) is in ``MODEL_CARD.md``.
+Everything is seeded; the defaults fit in the 60-minute budget on 2 CPU cores. The default weights, which
+policies read, are the first stage alone (``--text-refit-steps 0``, ``MODEL_CARD.md``); the grounding
+weights are this recipe's second stage on them (``--stage1-from``, ``MODEL_CARD_grounding.md``).
 """
 
 from __future__ import annotations

@@ -83,7 +83,7 @@ class TrainConfig:
     encoder: str = field(
         default="",
         metadata={
-            "help": "embedded-encoder weights (.pt) to train with; empty: the shipped encoder (the "
+            "help": "embedded-encoder weights (.pt) to train with; empty: the default encoder (the "
             "single-modal ablation passes a classifier-trained one)"
         },
     )
