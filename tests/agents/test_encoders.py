@@ -571,7 +571,7 @@ def test_shipped_default_encoder_loads_offline_and_is_small() -> None:
 
 def test_shipped_weights_match_the_sha256_published_in_their_model_cards() -> None:
     from vlgrasp_agents.encoders import embedded
-    from vlgrasp_agents.encoders.model_card import card_path
+    from vlgrasp_agents.encoders.model_card import shipped
     from vlgrasp_agents.encoders.text_tower import sha256_of
 
     for weights, pinned in (
@@ -579,7 +579,9 @@ def test_shipped_weights_match_the_sha256_published_in_their_model_cards() -> No
         (embedded.GROUNDING_WEIGHTS, embedded.GROUNDING_WEIGHTS_SHA256),
     ):
         assert sha256_of(weights) == pinned, weights
-        assert f"checkpoint SHA-256 `{pinned}`" in card_path(weights).read_text()
+        entry = shipped(weights)
+        assert entry is not None, weights
+        assert f"checkpoint SHA-256 `{pinned}`" in entry.card.read_text()
 
 
 def test_the_encoder_model_cards_are_generated_from_the_weights_and_their_results() -> None:

@@ -84,14 +84,6 @@ def shipped(weights: Path) -> ShippedWeights | None:
     return next((s for s in SHIPPED if s.weights.resolve() == weights.resolve()), None)
 
 
-def card_path(weights: Path) -> Path:
-    """The model card of a shipped weights file."""
-    entry = shipped(weights)
-    if entry is None:
-        raise ValueError(f"{weights} is not a shipped weights file; pass --out for its card")
-    return entry.card
-
-
 def _pct(value: Any) -> str:
     return "n/a" if value is None or value != value else f"{100 * float(value):.1f}"
 
