@@ -27,17 +27,25 @@ adversarial piles made by the test-case generator with other seeds (``python -m
 vlgrasp_env.testcases.generate --split seen --seed 11 --out runs/dev-cases/s11``, seeds 11 to 16 for the
 60 the oracle's rules were chosen on), played with ``--dev FOLDER`` (every ``*.txt`` below it).
 ``--figure`` draws a few failures of each class (top-down view, the grasp's closing line and centre).
+
+Two kinds of option ask what a failure class would take, without changing the env: ``--clear-resting``
+has the oracle first clear a body lying on a target (a pinned target slips out of the pads), and the
+what-if options (``--grip-force``, ``--lift-speed``, ``--lift-accel``, ``--pad-spinning-friction``) set
+the grasp primitive's or the pads' constant for the run. A what-if run measures other physics than the
+env's, and its result says so (``what_if``).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
+import importlib
 import math
 import sys
 import time
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -49,7 +57,7 @@ from tqdm import tqdm
 
 from benchmarks.common import max_clears_option, parse_max_clears, parse_splits, publish, write_result
 from benchmarks.oracle import ScriptedPolicy
-from vlgrasp_agents.baselines.oracle import MAX_CLEARS
+from vlgrasp_agents.baselines.oracle import CLEARING_SCORE, MAX_CLEARS, untried
 from vlgrasp_agents.evaluation import run_episode
 from vlgrasp_env.env import VLGraspClutterEnv
 from vlgrasp_env.testcases import list_test_cases, load_test_case
@@ -78,6 +86,20 @@ NO_GRASP_CAUSES = (
     "too few points",
     "not in the cloud",
 )
+#: What-if options: the primitive's and the gripper's constants a run may set for itself (option, module,
+#: constant). They change the physics the run measures, so its results are not the env's; the result
+#: records them (``what_if``). They answer whether a failure class comes from the grasp primitive (the
+#: grip force and the lift profile) or from the pads' torsional friction, without touching the env.
+WHAT_IF = (
+    ("grip_force", "vlgrasp_env.robots.primitive", "GRIP_FORCE"),
+    ("lift_speed", "vlgrasp_env.robots.primitive", "LIFT_SPEED"),
+    ("lift_accel", "vlgrasp_env.robots.primitive", "LIFT_ACCEL"),
+    ("pad_spinning_friction", "vlgrasp_env.robots.robotiq", "PAD_SPINNING_FRICTION"),
+)
+#: A body lies on a target when its nearest points come this close (m) with the contact normal within
+#: about 45 degrees of vertical (``--clear-resting``).
+RESTING_GAP = 0.002
+RESTING_NORMAL_Z = 0.7
 
 
 def classify(attempt: dict[str, Any]) -> str | None:
@@ -106,11 +128,24 @@ class DiagnosedOracle(ScriptedPolicy):
     """The oracle, recording per attempt the grasp's owner and the robot's report (and a picture)."""
 
     def __init__(
-        self, env: VLGraspClutterEnv, keep_pictures: bool = False, max_clears: int | None = MAX_CLEARS
+        self,
+        env: VLGraspClutterEnv,
+        keep_pictures: bool = False,
+        max_clears: int | None = MAX_CLEARS,
+        clear_resting: bool = False,
     ) -> None:
         super().__init__(env, "oracle", max_clears)
         self.keep_pictures = keep_pictures
+        #: First clear a body lying on a target (with a strong grasp), within the episode's clears.
+        self.clear_resting = clear_resting
         self._extra: dict[str, Any] = {}
+
+    def choose(self, observation: dict[str, Any]) -> tuple[int, str]:
+        if self.clear_resting and (self.max_clears is None or self.cleared < self.max_clears):
+            choice = resting_clear(self.env, self._failed)
+            if choice is not None:
+                return choice, "clear"
+        return super().choose(observation)
 
     def act(self, observation: dict[str, Any], action_mask: np.ndarray) -> int:
         action = super().act(observation, action_mask)
@@ -119,6 +154,8 @@ class DiagnosedOracle(ScriptedPolicy):
         bodies = env.box_bodies.tolist()
         self._extra = {"owner": owner, "on_target": owner in env.target_bodies}
         self._extra.update(grasp_geometry(env, action, owner))
+        in_scene = env.scene is not None and owner in env.scene.bodies
+        self._extra["bodies_on_owner"] = len(resting_on(env, {owner})) if in_scene else None
         self._extra["no_grasp_cause"] = no_grasp_cause(env, observation)
         if self.keep_pictures:
             g = env.grasp_set
@@ -141,6 +178,51 @@ class DiagnosedOracle(ScriptedPolicy):
             blocked=report.blocked,
             touching_after_close=[list(pair) for pair in report.touching_after_close],
         )
+
+
+def resting_on(env: VLGraspClutterEnv, below: Collection[int]) -> set[int]:
+    """The other scene bodies lying on any body in ``below`` (ground truth: the closest points of each
+    pair, the normal on the upper body pointing down into the lower one). A query: nothing is stepped."""
+    bullet, bodies = env.sim.bullet, list(env.scene.bodies) if env.scene else []
+    resting: set[int] = set()
+    for lower in (b for b in bodies if b in below):
+        for other in (b for b in bodies if b not in below):
+            points = bullet.getClosestPoints(bodyA=lower, bodyB=other, distance=RESTING_GAP)
+            if any(point[7][2] < -RESTING_NORMAL_Z for point in points):  # normal on B, towards A
+                resting.add(other)
+    return resting
+
+
+def resting_on_targets(env: VLGraspClutterEnv) -> set[int]:
+    """Non-target bodies lying on a target."""
+    return resting_on(env, env.target_bodies)
+
+
+def resting_clear(env: VLGraspClutterEnv, failed: Sequence[tuple[np.ndarray, np.ndarray]]) -> int | None:
+    """The best untried grasp scoring at least ``CLEARING_SCORE`` on a body lying on a target, if any."""
+    resting = resting_on_targets(env)
+    if not resting:
+        return None
+    g = env.grasp_set
+    strong = np.isin(env.grasp_owners(), list(resting)) & untried(g, failed) & (g.scores >= CLEARING_SCORE)
+    pool = np.flatnonzero(strong)
+    return int(pool[np.argmax(g.scores[pool])]) if pool.size else None
+
+
+@contextlib.contextmanager
+def what_if(values: Mapping[str, float]) -> Iterator[None]:
+    """Set the ``WHAT_IF`` constants named in ``values`` for the duration, then put them back."""
+    saved = []
+    try:
+        for option, module_name, constant in WHAT_IF:
+            if option in values:
+                module = importlib.import_module(module_name)
+                saved.append((module, constant, getattr(module, constant)))
+                setattr(module, constant, float(values[option]))
+        yield
+    finally:
+        for module, constant, value in reversed(saved):
+            setattr(module, constant, value)
 
 
 def grasp_geometry(env: VLGraspClutterEnv, action: int, owner: int) -> dict[str, Any]:
@@ -187,8 +269,9 @@ def run(
     options: dict[str, Any],
     pictures: bool,
     max_clears: int | None = MAX_CLEARS,
+    clear_resting: bool = False,
 ) -> dict[str, Any]:
-    policy = DiagnosedOracle(env, keep_pictures=pictures, max_clears=max_clears)
+    policy = DiagnosedOracle(env, keep_pictures=pictures, max_clears=max_clears, clear_resting=clear_resting)
     result = run_episode(env, policy, seed, options, on_step=policy.on_step)
     for attempt in policy.attempts:
         attempt["class"] = classify(attempt)
@@ -223,6 +306,7 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "failures": {name: classes.get(name, 0) for name in FAILURE_CLASSES},
         "target_lift_by_score": lift_by_score(on_target),
         "target_lift_by_com_offset": lift_by_com_offset(on_target),
+        "target_lift_by_load": lift_by_load(on_target),
         # where they happen: a few arrangements can hold most of the failures
         "failures_by_case": {
             case: dict(sorted(Counter(a["class"] for a in attempts_here).items()))
@@ -245,6 +329,10 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
 SCORE_BANDS = ((0.0, 0.5), (0.5, 0.9), (0.9, 1.0))
 #: Bands of the horizontal distance (m) from the grasp centre to the owner's centre of mass.
 OFFSET_BANDS = ((0.0, 0.02), (0.02, 0.04), (0.04, 0.06), (0.06, math.inf))
+#: Bodies lying on the grasp's owner: none, one or more.
+LOAD_BANDS = ((0.0, 1.0), (1.0, math.inf))
+#: The summary's ``target_lift_by_*`` breakdowns, printed in this order.
+LIFT_BY = ("score", "com_offset", "load")
 
 
 def lift_by_score(on_target: Sequence[dict[str, Any]]) -> dict[str, dict[str, int]]:
@@ -261,6 +349,16 @@ def lift_by_com_offset(on_target: Sequence[dict[str, Any]]) -> dict[str, dict[st
         return f"{100 * low:.0f}+ cm" if math.isinf(high) else f"{100 * low:.0f}-{100 * high:.0f} cm"
 
     return _lift_by(on_target, "com_offset", OFFSET_BANDS, label)
+
+
+def lift_by_load(on_target: Sequence[dict[str, Any]]) -> dict[str, dict[str, int]]:
+    """:func:`lift_by_score` for targets with nothing on them and with a body lying on them: a pinned
+    target has to lift what lies on it, or slide out from under it."""
+
+    def label(low: float, high: float) -> str:
+        return "nothing on it" if low == 0 else "a body on it"
+
+    return _lift_by(on_target, "bodies_on_owner", LOAD_BANDS, label)
 
 
 def _lift_by(
@@ -343,6 +441,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--dev", type=Path, default=None, help="folder of dev arrangements (seen objects)")
     parser.add_argument("--dev-runs", type=int, default=2, help="runs per dev arrangement")
     max_clears_option(parser, MAX_CLEARS)
+    parser.add_argument(
+        "--clear-resting",
+        action="store_true",
+        help="the oracle first clears a body lying on a target (within --max-clears)",
+    )
+    for option, module_name, constant in WHAT_IF:
+        parser.add_argument(
+            "--" + option.replace("_", "-"),
+            type=float,
+            default=None,
+            help=f"what-if: {module_name.rsplit('.', 1)[-1]}.{constant} for this run (not the env's physics)",
+        )
     parser.add_argument("--figure", type=Path, default=None, help="PNG of typical failures")
     parser.add_argument("--name", default="clutter_grasps", help="results file name (benchmarks/results/)")
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
@@ -351,6 +461,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.runs < 0 or args.scenes < 0 or args.dev_runs < 0:
         parser.error("--runs, --scenes and --dev-runs must be >= 0")
     max_clears = parse_max_clears(parser, args.max_clears)
+    overrides = {
+        option: getattr(args, option) for option, _, _ in WHAT_IF if getattr(args, option) is not None
+    }
+    for option, value in overrides.items():
+        if not math.isfinite(value) or value <= 0:
+            parser.error(f"--{option.replace('_', '-')} must be a positive number, got {value}")
     dev_cases = [] if args.dev is None else sorted(args.dev.rglob("*.txt"))
     if args.dev is not None and not dev_cases:
         parser.error(f"--dev: no arrangement files (*.txt) under {args.dev}")
@@ -378,23 +494,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     jobs += [("random", "seen", None, SCENE_SEED_BASE + i) for i in range(args.scenes)]
     jobs += [("dev", "seen", path, seed) for path in dev_cases for seed in range(args.dev_runs)]
     envs: dict[str, VLGraspClutterEnv] = {}
-    try:
-        for group, split, path, seed in tqdm(jobs, desc="clutter grasps", file=sys.stderr):
-            if split not in envs:
-                envs[split] = VLGraspClutterEnv(robot=args.robot, split=split)
-            env = envs[split]
-            options: dict[str, Any] = {"stage": 2}
-            if path is not None:
-                case = load_test_case(path, env.catalog)
-                if group == "dev":  # dev files share the test cases' names: name them by their folder too
-                    name = path.relative_to(args.dev).with_suffix("").as_posix()
-                    case = dataclasses.replace(case, name=name)
-                options = {"test_case": case}
-            collect(env, group, run(env, seed, options, pictures, max_clears))
-        proposer = type(next(iter(envs.values())).proposer).__name__ if envs else None
-    finally:
-        for env in envs.values():
-            env.close()
+    with what_if(overrides):
+        try:
+            for group, split, path, seed in tqdm(jobs, desc="clutter grasps", file=sys.stderr):
+                if split not in envs:
+                    envs[split] = VLGraspClutterEnv(robot=args.robot, split=split)
+                env = envs[split]
+                options: dict[str, Any] = {"stage": 2}
+                if path is not None:
+                    case = load_test_case(path, env.catalog)
+                    if group == "dev":  # dev files share the test cases' names: name them by their folder
+                        name = path.relative_to(args.dev).with_suffix("").as_posix()
+                        case = dataclasses.replace(case, name=name)
+                    options = {"test_case": case}
+                collect(env, group, run(env, seed, options, pictures, max_clears, args.clear_resting))
+            proposer = type(next(iter(envs.values())).proposer).__name__ if envs else None
+        finally:
+            for env in envs.values():
+                env.close()
     result: dict[str, Any] = {
         "benchmark": "clutter_grasps",
         "robot": args.robot,
@@ -403,6 +520,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "scene_seed_base": SCENE_SEED_BASE,
         "dev_arrangements": len(dev_cases),
         "max_clears": max_clears,
+        "clear_resting": args.clear_resting,
+        "what_if": overrides,
         "proposer": proposer,
         "summary": {group: summarise(eps) for group, eps in groups.items()},
         "episodes": groups,
@@ -416,11 +535,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     path = write_result(args.name, result)
     for group, summary in result["summary"].items():
-        apart = ("failures", "failures_by_case", "target_lift_by_score", "target_lift_by_com_offset")
+        apart = ("failures", "failures_by_case", *(f"target_lift_by_{by}" for by in LIFT_BY))
         shown = {k: v for k, v in summary.items() if k not in apart}
         print(f"{group:7s} " + "  ".join(f"{k} {v}" for k, v in shown.items()))
         print("        failures: " + ", ".join(f"{k} {v}" for k, v in summary["failures"].items()))
-        for by in ("score", "com_offset"):
+        for by in LIFT_BY:
             bands = summary[f"target_lift_by_{by}"].items()
             print(
                 f"        target grasps by {by.replace('_', ' ')}: "

@@ -65,15 +65,23 @@ class ScriptedPolicy:
         self._rng = np.random.default_rng([0 if seed is None else seed, 7])
         self.attempts, self._failed, self._pending = [], [], {}
 
-    def act(self, observation: dict[str, Any], action_mask: np.ndarray) -> int:
+    @property
+    def cleared(self) -> int:
+        """Clearing grasps made so far in this episode."""
+        return sum(a["rule"] == "clear" for a in self.attempts)
+
+    def choose(self, observation: dict[str, Any]) -> tuple[int, str]:
+        """The grasp index and the rule that chose it (subclasses try rules of their own first)."""
         env = self.env
         if self.kind == "oracle":
-            cleared = sum(a["rule"] == "clear" for a in self.attempts)
-            action, rule = oracle_action(
-                env, observation, self._failed, cleared=cleared, max_clears=self.max_clears
+            return oracle_action(
+                env, observation, self._failed, cleared=self.cleared, max_clears=self.max_clears
             )
-        else:
-            action, rule = int(self._rng.integers(len(env.grasp_set))), "random"
+        return int(self._rng.integers(len(env.grasp_set))), "random"
+
+    def act(self, observation: dict[str, Any], action_mask: np.ndarray) -> int:
+        env = self.env
+        action, rule = self.choose(observation)
         rows = [i for i, b in enumerate(env.box_bodies) if b in env.target_bodies]
         assigned = int(np.asarray(observation["box_grasp_map"])[rows].any(axis=0).sum()) if rows else 0
         self._pending = {

@@ -211,3 +211,78 @@ def test_a_negative_clearing_limit_other_than_minus_one_is_refused(capsys: Any) 
     with pytest.raises(SystemExit):
         main(["--runs", "0", "--scenes", "0", "--max-clears", "-2"])
     assert "--max-clears must be >= 0, or -1 for no limit, got -2" in capsys.readouterr().err
+
+
+def test_what_if_values_hold_for_the_run_only() -> None:
+    from benchmarks.clutter_grasps import what_if
+    from vlgrasp_env.robots import primitive, robotiq
+
+    force, spin = primitive.GRIP_FORCE, robotiq.PAD_SPINNING_FRICTION
+    with pytest.raises(RuntimeError), what_if({"grip_force": 2 * force, "pad_spinning_friction": 0.5}):
+        assert primitive.GRIP_FORCE == 2 * force and robotiq.PAD_SPINNING_FRICTION == 0.5
+        raise RuntimeError("the run failed")
+    assert primitive.GRIP_FORCE == force and robotiq.PAD_SPINNING_FRICTION == spin
+
+
+def test_a_what_if_value_must_be_positive(capsys: Any) -> None:
+    from benchmarks.clutter_grasps import main
+
+    with pytest.raises(SystemExit):
+        main(["--runs", "0", "--scenes", "0", "--grip-force", "0"])
+    assert "--grip-force must be a positive number, got 0.0" in capsys.readouterr().err
+
+
+def test_a_run_records_its_what_if_values_and_the_resting_rule(tmp_path: Any, monkeypatch: Any) -> None:
+    import json
+
+    import benchmarks.common
+    from benchmarks.clutter_grasps import main
+    from vlgrasp_env.robots import primitive
+
+    force = primitive.GRIP_FORCE
+    monkeypatch.setattr(benchmarks.common, "RESULTS", tmp_path)
+    argv = ["--runs", "0", "--scenes", "1", "--grip-force", "35", "--clear-resting", "--name", "what_if"]
+    assert main(argv) == 0
+    result = json.loads((tmp_path / "what_if.json").read_text(encoding="utf-8"))
+    assert result["what_if"] == {"grip_force": 35.0} and result["clear_resting"] is True
+    assert primitive.GRIP_FORCE == force
+
+
+def test_a_body_settled_on_a_target_is_found_resting_on_it() -> None:
+    from benchmarks.clutter_grasps import resting_on_targets
+    from vlgrasp_env.env import VLGraspClutterEnv
+
+    env = VLGraspClutterEnv()
+    try:
+        env.reset(seed=3, options={"stage": 2})
+        bullet = env.sim.bullet
+        target = next(iter(env.target_bodies))
+        other = next(b for b in env.scene.bodies if b not in env.target_bodies)  # type: ignore[union-attr]
+        quaternion = (0.0, 0.0, 0.0, 1.0)
+        bullet.resetBasePositionAndOrientation(other, (0.3, 0.2, 0.3), quaternion)  # off the pile, in the air
+        assert other not in resting_on_targets(env)
+        top = bullet.getAABB(target)[1][2]
+        x, y, _ = env.body_position(target)
+        bullet.resetBasePositionAndOrientation(other, (x, y, top + 0.05), quaternion)
+        # the env leaves a settled pile asleep: wake the dropped body so that it falls
+        bullet.changeDynamics(other, -1, activationState=bullet.ACTIVATION_STATE_WAKE_UP)
+        for _ in range(240):  # let it fall and come to rest
+            bullet.stepSimulation()
+        assert other in resting_on_targets(env)
+    finally:
+        env.close()
+
+
+def test_target_grasps_are_counted_with_and_without_a_body_lying_on_the_target() -> None:
+    from benchmarks.clutter_grasps import lift_by_load
+
+    attempts = [
+        attempt(bodies_on_owner=0, outcome="target", **{"class": None}),
+        attempt(bodies_on_owner=1, outcome="failed", **{"class": "slip during lift"}),
+        attempt(bodies_on_owner=3, outcome="target", **{"class": None}),
+        attempt(bodies_on_owner=None, outcome="target", **{"class": None}),  # owner not in the scene
+    ]
+    assert lift_by_load(attempts) == {
+        "nothing on it": {"attempts": 1, "lifted_target": 1, "slips": 0},
+        "a body on it": {"attempts": 2, "lifted_target": 1, "slips": 1},
+    }
