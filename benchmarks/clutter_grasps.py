@@ -17,6 +17,8 @@ cloud point nearest the grasp centre):
 - ``slip during lift``: the owner was held between both pads after closing, yet not lifted;
 - ``lifted the wrong object``: a grasp on a target lifted another object.
 
+Each attempt also notes how many bodies lay on the grasp's owner (``bodies_on_owner``), and the summary
+splits a target's lifts and slips by score, by distance from its centre of mass and by that load.
 Observations are counted too: a target hidden from the top camera, a visible target without any proposed
 grasp on it, and a visible target whose box owns none of the grasps (the box-grasp map a policy sees),
 with the cause (``NO_GRASP_CAUSES``: the proposer's ``diagnose`` tries every contact on the target and names
@@ -96,8 +98,8 @@ WHAT_IF = (
     ("lift_accel", "vlgrasp_env.robots.primitive", "LIFT_ACCEL"),
     ("pad_spinning_friction", "vlgrasp_env.robots.robotiq", "PAD_SPINNING_FRICTION"),
 )
-#: A body lies on a target when its nearest points come this close (m) with the contact normal within
-#: about 45 degrees of vertical (``--clear-resting``).
+#: A body lies on another when their nearest points come this close (m) with the contact normal within
+#: about 45 degrees of vertical (each attempt's ``bodies_on_owner``, and ``--clear-resting``).
 RESTING_GAP = 0.002
 RESTING_NORMAL_Z = 0.7
 
