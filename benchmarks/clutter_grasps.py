@@ -195,14 +195,9 @@ def resting_on(env: VLGraspClutterEnv, below: Collection[int]) -> set[int]:
     return resting
 
 
-def resting_on_targets(env: VLGraspClutterEnv) -> set[int]:
-    """Non-target bodies lying on a target."""
-    return resting_on(env, env.target_bodies)
-
-
 def resting_clear(env: VLGraspClutterEnv, failed: Sequence[tuple[np.ndarray, np.ndarray]]) -> int | None:
     """The best untried grasp scoring at least ``CLEARING_SCORE`` on a body lying on a target, if any."""
-    resting = resting_on_targets(env)
+    resting = resting_on(env, env.target_bodies)
     if not resting:
         return None
     g = env.grasp_set

@@ -249,7 +249,7 @@ def test_a_run_records_its_what_if_values_and_the_resting_rule(tmp_path: Any, mo
 
 
 def test_a_body_settled_on_a_target_is_found_resting_on_it() -> None:
-    from benchmarks.clutter_grasps import resting_on_targets
+    from benchmarks.clutter_grasps import resting_on
     from vlgrasp_env.env import VLGraspClutterEnv
 
     env = VLGraspClutterEnv()
@@ -260,7 +260,7 @@ def test_a_body_settled_on_a_target_is_found_resting_on_it() -> None:
         other = next(b for b in env.scene.bodies if b not in env.target_bodies)  # type: ignore[union-attr]
         quaternion = (0.0, 0.0, 0.0, 1.0)
         bullet.resetBasePositionAndOrientation(other, (0.3, 0.2, 0.3), quaternion)  # off the pile, in the air
-        assert other not in resting_on_targets(env)
+        assert other not in resting_on(env, env.target_bodies)
         top = bullet.getAABB(target)[1][2]
         x, y, _ = env.body_position(target)
         bullet.resetBasePositionAndOrientation(other, (x, y, top + 0.05), quaternion)
@@ -268,7 +268,7 @@ def test_a_body_settled_on_a_target_is_found_resting_on_it() -> None:
         bullet.changeDynamics(other, -1, activationState=bullet.ACTIVATION_STATE_WAKE_UP)
         for _ in range(240):  # let it fall and come to rest
             bullet.stepSimulation()
-        assert other in resting_on_targets(env)
+        assert other in resting_on(env, env.target_bodies)
     finally:
         env.close()
 
