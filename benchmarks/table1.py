@@ -217,14 +217,9 @@ def _load_average() -> float | None:
 
 def policy_encoder(path: Path) -> tuple[str | None, str]:
     """The encoder SHA-256 a policy file records (None when it records none) and its weights path."""
-    import pickle
+    from vlgrasp_agents.common.torch_files import load_torch_file
 
-    import torch
-
-    try:
-        payload = torch.load(path, map_location="cpu", weights_only=False)
-    except (OSError, RuntimeError, EOFError, pickle.UnpicklingError) as error:
-        raise ValueError(f"{path} is not a readable policy file ({error})") from error
+    payload = load_torch_file(path, ValueError, "policy file")  # verified; only its metadata is read here
     metadata = payload.get("metadata", {}) if isinstance(payload, dict) else {}
     value = metadata.get("encoder_sha256")
     return (None if value is None else str(value)), str(metadata.get("config", {}).get("encoder") or "")

@@ -35,6 +35,8 @@ class EpisodeResult:
     targets: tuple[str, ...]
     grasped: tuple[str | None, ...]
     total_reward: float
+    #: Why it ended (``vlgrasp_env.env.END_REASONS``); "" in records written before it was kept.
+    end_reason: str = ""
 
 
 @dataclass
@@ -121,9 +123,11 @@ def run_episode(
     grasped: list[str | None] = []
     total_reward = 0.0
     terminated = truncated = False
+    end_reason = ""
     while not (terminated or truncated):
         mask = env.unwrapped.action_masks()
         if not mask.any():
+            end_reason = "no grasp proposed"
             break
         action = policy.act(observation, mask)
         observation, reward, terminated, truncated, info = env.step(action)
@@ -142,6 +146,7 @@ def run_episode(
         targets=targets,
         grasped=tuple(grasped),
         total_reward=total_reward,
+        end_reason=str(info.get("end_reason", end_reason)),
     )
 
 

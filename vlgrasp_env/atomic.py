@@ -3,6 +3,10 @@
 Everything the project writes goes through :func:`atomic_path`: the writer fills a temporary file in the
 target's own folder (same file system, so the final ``os.replace`` is atomic), and the target appears only
 once the writer has finished without an exception.
+
+A process killed mid-write (SIGKILL, power cut) cannot delete its temporary file, which may be as large as
+the target. Temporary names carry the writer's process id (``.NAME.<pid>.XXXXXXXX.tmp``), so the next write
+into that folder removes those whose writer is no longer running; a live writer's file is never touched.
 """
 
 from __future__ import annotations
@@ -10,6 +14,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -27,7 +32,8 @@ def atomic_path(path: str | os.PathLike[str], suffix: str = ".tmp") -> Iterator[
     """
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    handle, name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=suffix)
+    remove_orphaned_temps(target.parent)
+    handle, name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.{os.getpid()}.", suffix=suffix)
     os.close(handle)
     temp = Path(name)
     try:
@@ -38,6 +44,46 @@ def atomic_path(path: str | os.PathLike[str], suffix: str = ".tmp") -> Iterator[
         _fsync(target.parent)
     finally:
         temp.unlink(missing_ok=True)
+
+
+#: ``.NAME.<pid>.<8 random characters from mkstemp><suffix>``: a temporary file of :func:`atomic_path`.
+_TEMP_NAME = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.[a-z0-9_]{8}(?:\.[^/]*)?$")
+
+
+def process_running(pid: int) -> bool:
+    """Whether a process with this id exists (one we may not signal exists too)."""
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True
+    return True
+
+
+def remove_orphaned_temps(folder: str | os.PathLike[str]) -> list[Path]:
+    """Delete the temporary files in ``folder`` left by writers that were killed; returns what went.
+
+    Only names of :func:`atomic_path`'s pattern are considered, and only those whose process id no longer
+    runs on this machine: another process writing into the folder at the same time keeps its file.
+    """
+    removed: list[Path] = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        match = _TEMP_NAME.match(entry.name)
+        if match is None or process_running(int(match["pid"])) or not entry.is_file(follow_symlinks=False):
+            continue
+        try:
+            os.unlink(entry.path)
+        except OSError:
+            continue  # another writer's cleanup won the race, or the folder is read-only
+        removed.append(Path(entry.path))
+    return removed
 
 
 def _fsync(path: Path) -> None:

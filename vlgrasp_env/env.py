@@ -29,6 +29,7 @@ world set-up lives in :mod:`vlgrasp_env.world`, perception and grasping in their
 
 from __future__ import annotations
 
+import numbers
 import re
 import string
 import time
@@ -61,12 +62,19 @@ STAGE_OBJECTS = {k: stage.objects for k, stage in STAGES.items()}
 STAGE_MAX_GRASPS = {k: stage.max_grasps for k, stage in STAGES.items()}
 #: Reward of a grasp that lifts nothing.
 FAILURE_REWARD = -1.0
+#: ``info["end_reason"]`` on an episode's last step: a target was lifted; every target left the table
+#: (pushed off, or lifted with another object); the grasp budget is used up; no grasp is proposed any more.
+END_REASONS = ("target grasped", "no target left on the table", "grasp budget spent", "no grasp proposed")
 RESET_OPTIONS = ("stage", "num_objects", "test_case", "instruction", "assets", "max_grasps")
 #: Trailing characters an instruction may end with that the templates do not hold ("... banana!!").
 _TRAILING = re.compile(r"[\s.!?,;:]+$")
 #: Reset redraws a random scene (bounded) when no target survived the drop or nothing can be grasped.
 MAX_DROP_TRIES = 4
 SETTLE_AFTER_GRASP = 240
+
+
+class UnwinnableResetError(ValueError):
+    """A reset whose episode could not be won (no target on the table, or no grasp at all)."""
 
 
 class GraspIndexSpace(spaces.Discrete):
@@ -221,11 +229,14 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         rng = self.np_random
         test_case = options.get("test_case")
         budget = options.get("max_grasps")
-        if budget is not None and (isinstance(budget, bool) or not isinstance(budget, int) or budget < 1):
+        if budget is not None and (
+            isinstance(budget, bool | np.bool_) or not isinstance(budget, numbers.Integral) or budget < 1
+        ):
             raise ValueError(
                 f"options['max_grasps'] = {budget!r}: the grasp budget of the episode must be an int >= 1 "
                 "(leave it out for the stage's budget: 5 in stage I, 8 in stage II and test cases)"
             )
+        budget = None if budget is None else int(budget)  # numpy ints become ints
         try:
             if test_case is not None:
                 ignored = [key for key in ("stage", "num_objects") if key in options]
@@ -252,6 +263,13 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
                 self._observe()
                 if self._targets_present() and len(self._grasps) > 0:
                     break
+            else:
+                assert self._episode is not None
+                lacking = "no target stayed on the table" if not self._targets_present() else "no grasp"
+                raise UnwinnableResetError(
+                    f"random scene for {self._episode.instruction!r} (stage {stage}, {n} objects): {lacking} "
+                    f"in {MAX_DROP_TRIES} drops; reset with another seed or more objects"
+                )
             return self._finish_reset()
         except BaseException as exc:
             self._forget_episode()
@@ -386,6 +404,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
             self._check_text(instruction)
         if isinstance(test_case, TestCase):
             case = test_case
+            case.check_poses(self.workspace)  # a file's poses were checked when it was read
         else:
             case = load_test_case(test_case, self.catalog, assets=assets, workspace=self.workspace)
         scene = self._build_world()
@@ -393,6 +412,11 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
             objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
         target_bodies = {objs[i].body for i in case.targets}
         scene.remove_fallen()
+        if not target_bodies & set(scene.bodies):
+            raise UnwinnableResetError(
+                f"test case {case.name or case.path or ''!r}: no target is on the table after the drop "
+                "(every target fell off); move the targets' poses inside the workspace"
+            )
         self._add_robot()
         text = case.instruction if instruction is None else instruction
         keyword, keyword_type = case.keyword(self.catalog)
@@ -529,7 +553,20 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         ep.done = terminated or truncated
         info = self._info(grasped_obj.name if grasped_obj else None, reason, int(outcome.physics_steps))
         info["settle_steps"] = settle.steps
+        if ep.done:
+            info["end_reason"] = self._end_reason(terminated)
         return self._observation(), float(reward), bool(terminated), bool(truncated), info
+
+    def _end_reason(self, terminated: bool) -> str:
+        """Why the episode ended, one of :data:`END_REASONS` (the first that holds, in that order)."""
+        assert self._episode is not None
+        if terminated:
+            return "target grasped"
+        if not self._targets_present():
+            return "no target left on the table"
+        if self._episode.num_grasps >= self._episode.max_grasps:
+            return "grasp budget spent"
+        return "no grasp proposed"
 
     def record_failed_attempt(self) -> tuple[bool, dict[str, Any]]:
         """Count one grasp that did not happen (a padded index, see ``PaddedActionAsFailure``).

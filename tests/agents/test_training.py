@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.agents._damage import RunsCode, flip_byte_in_largest_member
 from vlgrasp_agents.cli import main
 from vlgrasp_agents.training import CheckpointError, ConfigError, TrainConfig, load_config, train
 from vlgrasp_agents.training.config import add_config_arguments, config_from_args
@@ -189,8 +190,80 @@ def test_resume_refuses_a_damaged_or_missing_checkpoint(uninterrupted: Path, tmp
     (run / "checkpoint.pt").write_bytes(data[: len(data) // 2])
     with pytest.raises(CheckpointError, match="damaged"):
         train(None, run, resume=True, progress=False)
+    member = flip_byte_in_largest_member(uninterrupted / "checkpoint.pt", run / "checkpoint.pt")
+    with pytest.raises(CheckpointError, match=rf"checkpoint\.pt is damaged.*{member}.*CRC"):
+        train(None, run, resume=True, progress=False)
+    marker = tmp_path / "ran"
+    import torch
+
+    torch.save({"format": "vlgrasp-train-checkpoint/1", "progress": RunsCode(marker)}, run / "checkpoint.pt")
+    with pytest.raises(CheckpointError, match=r"posix\.system"):
+        train(None, run, resume=True, progress=False)
+    assert not marker.exists()
     with pytest.raises(FileExistsError, match="--resume"):
         train(load_config("smoke"), run, progress=False)
+
+
+def _copy_run(source: Path, target: Path) -> Path:
+    import shutil
+
+    shutil.copytree(source, target, ignore=shutil.ignore_patterns("tb", ".lock"))
+    return target
+
+
+def test_resume_refuses_logs_that_lost_rows_the_checkpoint_has_written(
+    uninterrupted: Path, tmp_path: Path
+) -> None:
+    cut = _copy_run(uninterrupted, tmp_path / "cut")
+    text = (cut / "episodes.csv").read_text()
+    third_row = text.index("\n", text.index("\n", text.index("\n") + 1) + 1)  # after episodes 0 and 1
+    (cut / "episodes.csv").write_text(text[: third_row + 5])  # episode 2's row cut mid-row, 3's gone
+    with pytest.raises(CheckpointError, match=r"episodes\.csv lacks the rows of episodes 2, 3"):
+        train(None, cut, resume=True, progress=False)
+    assert (cut / "episodes.csv").read_text() == text[: third_row + 5]  # refused: nothing rewritten
+    gone = _copy_run(uninterrupted, tmp_path / "gone")
+    (gone / "episodes.csv").unlink()
+    with pytest.raises(CheckpointError, match=r"episodes\.csv is missing"):
+        train(None, gone, resume=True, progress=False)
+    garbage = _copy_run(uninterrupted, tmp_path / "garbage")
+    (garbage / "config.json").write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(ConfigError, match=r"config\.json is not UTF-8"):
+        train(None, garbage, resume=True, progress=False)
+    (garbage / "config.json").write_text("[1, 2]")
+    with pytest.raises(ConfigError, match=r"config\.json must hold a table"):
+        train(None, garbage, resume=True, progress=False)
+
+
+def test_a_second_training_on_a_folder_in_use_is_refused_naming_the_holder(tmp_path: Path) -> None:
+    from vlgrasp_agents.training.run_lock import RunFolderLocked, run_folder_lock
+
+    run = tmp_path / "run"
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys, time\n"
+            "from vlgrasp_agents.training.run_lock import run_folder_lock\n"
+            f"with run_folder_lock({str(run)!r}):\n"
+            "    print('held', flush=True)\n"
+            "    time.sleep(120)\n",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout is not None and holder.stdout.readline().strip() == "held"
+        with pytest.raises(RunFolderLocked, match=rf"in use by pid {holder.pid} "):
+            train(load_config("smoke", **SMOKE), run, progress=False)
+        assert sorted(p.name for p in run.iterdir()) == [".lock"]  # the refused run wrote nothing
+        (run / "config.json").write_text(json.dumps(load_config("smoke", **SMOKE).to_dict()))
+        with pytest.raises(RunFolderLocked, match=rf"in use by pid {holder.pid} "):  # a --resume too
+            train(None, run, resume=True, progress=False)
+    finally:
+        holder.kill()
+        holder.wait(timeout=30)
+    with run_folder_lock(run):  # its holder was killed: the lock is free again (the file stays)
+        assert (run / ".lock").read_text().startswith('{"pid": ' + str(os.getpid()))
 
 
 def test_plot_draws_the_curves_of_runs(uninterrupted: Path, tmp_path: Path) -> None:

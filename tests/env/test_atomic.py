@@ -74,3 +74,34 @@ def test_allow_nan_cannot_be_switched_back_on(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="JSON compliant"):
         write_json_atomic(target, {"x": Odd()}, allow_nan=True, default=lambda _: float("nan"))
     assert not target.exists()
+
+
+def _dead_pid() -> int:
+    """A process id that is not running: a child that has exited and been reaped."""
+    import subprocess
+    import sys
+
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child.wait()
+    return child.pid
+
+
+def test_a_killed_writers_temp_file_is_removed_by_the_next_write(tmp_path: Path) -> None:
+    dead = _dead_pid()
+    orphan = tmp_path / f".checkpoint.pt.{dead}.k3j9x_2a.pt"
+    orphan.write_bytes(b"x" * 1000)
+    live = tmp_path / f".episodes.csv.{__import__('os').getpid()}.abcdefgh.tmp"  # this process: still writing
+    live.write_text("row")
+    unrelated = tmp_path / ".hidden"
+    unrelated.write_text("kept")
+    write_text_atomic(tmp_path / "summary.json", "{}")
+    assert not orphan.exists()
+    assert live.exists() and unrelated.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([live.name, ".hidden", "summary.json"])
+
+
+def test_temp_names_carry_the_writers_pid(tmp_path: Path) -> None:
+    import os
+
+    with atomic_path(tmp_path / "w.bin", suffix=".bin") as temp:
+        assert temp.name.startswith(f".w.bin.{os.getpid()}.") and temp.name.endswith(".bin")

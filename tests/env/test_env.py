@@ -15,6 +15,7 @@ from gymnasium.utils.env_checker import check_env
 import vlgrasp_env
 from vlgrasp_env.env import VLGraspClutterEnv
 from vlgrasp_env.grasping.base import GraspSet, PointCloud
+from vlgrasp_env.scene import Pose
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
 HAS_UR5E = importlib.util.find_spec("vlgrasp_env.robots.ur5e") is not None
@@ -304,3 +305,46 @@ def test_every_wait_is_bounded(env: VLGraspClutterEnv) -> None:
         assert 0 < info["settle_steps"] <= SETTLE_AFTER_GRASP
         if term or trunc:
             break
+
+
+def test_a_reset_that_cannot_give_a_winnable_episode_raises(monkeypatch: pytest.MonkeyPatch) -> None:
+    from vlgrasp_env.env import UnwinnableResetError
+    from vlgrasp_env.testcases import make_test_case
+
+    env = make()
+    inner = env.unwrapped
+    drop = inner.world.drop
+
+    def everything_falls(names: list[str], rng: np.random.Generator, layout: str) -> list[object]:
+        drop(names, rng, layout)
+        for obj in list(inner.world.scene.objects):
+            inner.world.scene.remove_object(obj)
+        return []
+
+    monkeypatch.setattr(inner.world, "drop", everything_falls)
+    with pytest.raises(UnwinnableResetError, match="no target stayed on the table in 4 drops"):
+        env.reset(seed=0)
+    monkeypatch.undo()
+    off = make_test_case("give me the banana", [0], [("banana", Pose(0.5, 2.0, 0.05))], name="off")
+    with pytest.raises(ValueError, match="lies off the table"):
+        env.reset(seed=0, options={"test_case": off})
+    _, info = env.reset(seed=0, options={"max_grasps": np.int64(3)})  # numpy ints are ints
+    assert info["max_grasps"] == 3 and type(info["max_grasps"]) is int
+    env.close()
+
+
+def test_the_last_step_says_why_the_episode_ended() -> None:
+    env = make()
+    env.reset(seed=1, options={"stage": 2, "max_grasps": 1})
+    _, _, terminated, truncated, info = env.step(0)
+    assert truncated or terminated
+    if terminated:
+        assert info["end_reason"] == "target grasped"
+    elif not info["targets"]:
+        assert info["end_reason"] == "no target left on the table"
+    else:
+        assert info["end_reason"] == "grasp budget spent"
+    _, info = env.reset(seed=1, options={"stage": 2})
+    _, _, terminated, truncated, info = env.step(0)
+    assert "end_reason" not in info or terminated or truncated  # only the last step says it
+    env.close()

@@ -11,6 +11,7 @@ import pytest
 from vlgrasp_env.language import satisfies
 from vlgrasp_env.scene import Pose
 from vlgrasp_env.testcases import (
+    TestCase,
     TestCaseError,
     list_test_cases,
     load_test_case,
@@ -218,7 +219,8 @@ def test_vlg_files_load_through_the_id_table() -> None:
     thera = load_test_case(VLG_DIR / "case08-thera_med.txt", catalog)
     assert thera.instruction == "give me the toothpaste"
     assert thera.original_instruction == "give me the thera_med"
-    assert load_test_case(VLG_DIR / "case09-pear.txt").original_instruction == ""
+    pear = load_test_case(VLG_DIR / "case09-pear.txt")
+    assert pear.original_instruction == pear.instruction  # nothing was rewritten
 
 
 @pytest.mark.parametrize("layout", ["assets", "parent", "other_name"])
@@ -412,3 +414,16 @@ def test_reset_and_the_cli_pass_the_assets_folder_through(tmp_path: Path) -> Non
         main(
             ["evaluate", "random", "--cases", str(path), "--runs", "1", "--assets", str(tmp_path / "nowhere")]
         )
+
+
+def test_cases_built_in_code_are_checked_like_files() -> None:
+    banana = ("banana", Pose(0.5, 0.0, 0.05))
+    with pytest.raises(TestCaseError, match=r"object 1 \('banana'\) has a non-finite pose"):
+        make_test_case("give me the banana", [0], [banana, ("banana", Pose(0.5, float("nan"), 0.05))])
+    with pytest.raises(TestCaseError, match="41 objects, more than 40"):
+        make_test_case("give me the banana", [0], [banana] * 41)
+    with pytest.raises(TestCaseError, match="no objects"):
+        TestCase("give me the banana", (0,), ())
+    off_table = make_test_case("give me the banana", [0], [("banana", Pose(3.0, 0.0, 0.05))], name="off")
+    with pytest.raises(TestCaseError, match="lies off the table"):
+        off_table.check_poses()

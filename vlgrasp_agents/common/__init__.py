@@ -1,8 +1,7 @@
-"""Helpers shared by the agents: action masks, positional encoding, job executors, synthetic grounding."""
+"""Helpers shared by the agents: action masks, positional encoding, job executors, synthetic grounding.
+
+Each lives in its own module and is imported from there; this package imports nothing itself, so the
+torch-free helpers (``dataclass_cli``, ``processes``) load without torch.
+"""
 
 from __future__ import annotations
-
-from vlgrasp_agents.common.masks import masked_categorical, sample_valid_indices
-from vlgrasp_agents.common.positional import NeRFPositionalEncoding
-
-__all__ = ["NeRFPositionalEncoding", "masked_categorical", "sample_valid_indices"]

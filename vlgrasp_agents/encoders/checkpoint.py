@@ -15,6 +15,7 @@ from typing import Any
 
 import torch
 
+from vlgrasp_agents.common.torch_files import verify_archive
 from vlgrasp_agents.encoders.text_tower import WeightsChecksumError, sha256_of
 from vlgrasp_env.atomic import atomic_path
 
@@ -92,6 +93,12 @@ def read_checkpoint(path: str | Path, expected_sha256: str | None = None) -> dic
         raise FileNotFoundError(f"encoder checkpoint not found: {source}")
     if expected_sha256 is not None:
         verify_checkpoint_sha256(source, expected_sha256)
+    damaged = verify_archive(source) if zipfile.is_zipfile(source) else None  # else: _why_unreadable says
+    if damaged is not None:
+        raise CheckpointError(
+            f"{source}: not a readable encoder checkpoint: {damaged}; restore the file or write it again "
+            "with EmbeddedEncoder.save"
+        )
     try:
         payload = torch.load(source, map_location="cpu", weights_only=True)
     except Exception as error:  # torch raises several types for damaged files

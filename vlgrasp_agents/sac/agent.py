@@ -25,6 +25,7 @@ import torch as th
 from numpy.typing import NDArray
 
 from vlgrasp_agents.common.masks import masked_argmax, masked_categorical
+from vlgrasp_agents.common.torch_files import load_torch_file
 from vlgrasp_agents.encoders.base import VisionLanguageEncoder
 from vlgrasp_agents.encoders.observation import ObservationTransform, as_transform
 from vlgrasp_agents.sac.policies import DiscreteSACPolicy
@@ -135,6 +136,35 @@ def _is_sb3_zip(path: Path) -> bool:
             return "data" in archive.namelist()
     except zipfile.BadZipFile:
         return False
+
+
+#: The fields every policy file holds, and the types they must have.
+POLICY_FIELDS: dict[str, type | tuple[type, ...]] = {
+    "policy": dict,
+    "state_dict": dict,
+    "max_boxes": int,
+    "max_grasps": int,
+}
+
+
+def read_policy_file(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """A policy file's payload, verified (CRCs, allow-listed unpickling, format and fields); every failure
+    is an :class:`AgentFileError` that names the file."""
+    file = Path(path)
+    payload = load_torch_file(file, AgentFileError, "policy file")
+    if not isinstance(payload, dict) or payload.get("format") != POLICY_FORMAT:
+        raise AgentFileError(f"{file} is not a {POLICY_FORMAT} file")
+    for name, kind in POLICY_FIELDS.items():
+        if name not in payload:
+            raise AgentFileError(f"{file} is a {POLICY_FORMAT} file without the field {name!r}: damaged")
+        if not isinstance(payload[name], kind) or isinstance(payload[name], bool):
+            raise AgentFileError(
+                f"{file}: field {name!r} is a {type(payload[name]).__name__}, not a "
+                f"{getattr(kind, '__name__', kind)}"
+            )
+    if not isinstance(payload.get("metadata", {}), dict):
+        raise AgentFileError(f"{file}: field 'metadata' is not a dict")
+    return payload
 
 
 class SACGraspAgent:
@@ -315,19 +345,15 @@ class SACGraspAgent:
             agent = cls._from_sb3_zip(file, encoder, max_grasps, deterministic, seed)
             agent.avoid_failed = bool(avoid_failed)
             return agent
-        try:
-            payload = th.load(file, map_location="cpu", weights_only=False)
-        except Exception as error:
-            raise AgentFileError(
-                f"{file} is not a readable policy file (damaged or another format): {error}"
-            ) from error
-        if not isinstance(payload, dict) or payload.get("format") != POLICY_FORMAT:
-            raise AgentFileError(f"{file} is not a {POLICY_FORMAT} file")
+        payload = read_policy_file(file)
         if encoder is None:
             encoder = _recorded_encoder(file, dict(payload.get("metadata", {})), encoder_weights)
         kwargs = dict(payload["policy"])
         kwargs.pop("normalize_images", None)  # written by files saved before the policy dropped it
-        policy = DiscreteSACPolicy(**kwargs)
+        try:
+            policy = DiscreteSACPolicy(**kwargs)
+        except (TypeError, ValueError, KeyError, AttributeError) as error:
+            raise AgentFileError(f"{file}: field 'policy' does not describe a policy ({error})") from error
         try:
             policy.load_state_dict(payload["state_dict"])
         except RuntimeError as error:
@@ -357,9 +383,30 @@ class SACGraspAgent:
         deterministic: bool,
         seed: int,
     ) -> SACGraspAgent:
+        from gymnasium import spaces
+
         from vlgrasp_agents.sac.sac import DiscreteSAC
 
-        model = DiscreteSAC.load(file, device="cpu")
+        try:  # DiscreteSAC.load checks the archive's CRCs first (check_model_archive)
+            model = DiscreteSAC.load(file, device="cpu")
+        except Exception as error:  # SB3 raises many types for zips of other algorithms and versions
+            raise AgentFileError(
+                f"{file} is an SB3 .zip that does not load as a DiscreteSAC ({type(error).__name__}: "
+                f"{str(error)[:200]})"
+            ) from error
+        obs_space, action_space = model.observation_space, model.action_space
+        needed = ("box_mask", "grasps", "grasp_mask")
+        if not isinstance(obs_space, spaces.Dict) or any(key not in obs_space.spaces for key in needed):
+            raise AgentFileError(
+                f"{file} is a DiscreteSAC trained on another task: its observation space {obs_space} lacks "
+                f"the padded grasping layout ({', '.join(needed)}; vlgrasp_env.wrappers.PadObservation)"
+            )
+        k = int(obs_space["grasps"].shape[0])  # type: ignore[index]
+        if not isinstance(action_space, spaces.Discrete) or int(action_space.n) != k:
+            raise AgentFileError(
+                f"{file} is a DiscreteSAC trained on another task: its action space {action_space} is not "
+                f"one action per grasp (Discrete({k}))"
+            )
         if encoder is None and not model.policy.reads_pixels:
             from vlgrasp_agents.encoders import load_default_encoder
 

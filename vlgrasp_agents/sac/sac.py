@@ -23,7 +23,6 @@ import os
 import pathlib
 import warnings
 import zipfile
-import zlib
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any, ClassVar, TypeVar
@@ -40,6 +39,7 @@ from stable_baselines3.common.utils import get_parameters_by_name, polyak_update
 from torch.nn import functional as F
 
 from vlgrasp_agents.common.masks import masked_categorical, sample_valid_indices
+from vlgrasp_agents.common.torch_files import verify_archive
 from vlgrasp_agents.sac.policies import DiscreteSACPolicy, GraspActor, GraspCritic
 from vlgrasp_agents.sac.prior import (
     PriorSource,
@@ -105,19 +105,11 @@ def check_model_archive(path: str | os.PathLike[str]) -> None:
             f"{source}: the saved model file is damaged: {kind} ({size} bytes), but SB3 models are zip "
             f"archives with an end record; {fix}"
         )
-    try:
-        with zipfile.ZipFile(source) as archive:
-            bad_member = archive.testzip()
-            names = set(archive.namelist())
-    except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, NotImplementedError) as error:
-        raise DamagedModelFileError(
-            f"{source}: the saved model file is damaged: the zip archive cannot be read "
-            f"({type(error).__name__}: {error}); {fix}"
-        ) from error
-    if bad_member is not None:
-        raise DamagedModelFileError(
-            f"{source}: the saved model file is damaged: member {bad_member!r} fails its CRC check; {fix}"
-        )
+    reason = verify_archive(source)
+    if reason is not None:
+        raise DamagedModelFileError(f"{source}: the saved model file is damaged: {reason}; {fix}")
+    with zipfile.ZipFile(source) as archive:
+        names = set(archive.namelist())
     missing = [name for name in REQUIRED_ARCHIVE_MEMBERS if name not in names]
     if missing:
         raise DamagedModelFileError(

@@ -6,20 +6,21 @@ algorithm's warm-up generator, torch), the curriculum position and the counters.
 not needed: every episode is reset with its own seed, derived from the run seed and the episode index.
 
 It is written through :func:`vlgrasp_env.atomic.atomic_path` (temp file, fsync, rename), so a run killed
-mid-save keeps its previous checkpoint; a damaged or foreign file is reported with its name.
+mid-save keeps its previous checkpoint; a damaged or foreign file is reported with its name (every member's
+CRC is checked, and the pickle is read with ``weights_only=True``: :mod:`vlgrasp_agents.common.torch_files`).
 """
 
 from __future__ import annotations
 
 import os
 import random
-import zipfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch as th
 
+from vlgrasp_agents.common.torch_files import load_torch_file
 from vlgrasp_agents.sac.sac import DiscreteSAC
 from vlgrasp_env.atomic import atomic_path
 
@@ -98,14 +99,7 @@ def read_checkpoint(path: str | os.PathLike[str]) -> dict[str, Any]:
             f"no checkpoint at {file}: the run has not written one yet (nothing to resume), or the file was "
             "removed; start a new run instead of --resume"
         )
-    if not zipfile.is_zipfile(file):
-        raise CheckpointError(
-            f"checkpoint {file} is damaged (not a complete torch archive); it cannot be resumed"
-        )
-    try:
-        payload = th.load(file, map_location="cpu", weights_only=False)
-    except Exception as error:
-        raise CheckpointError(f"checkpoint {file} is damaged and cannot be read: {error}") from error
+    payload = load_torch_file(file, CheckpointError, "training checkpoint")
     if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
         raise CheckpointError(f"{file} is not a {CHECKPOINT_FORMAT} training checkpoint")
     return payload

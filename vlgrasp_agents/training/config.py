@@ -352,13 +352,16 @@ def load_config(spec: str | os.PathLike[str] | None = None, **overrides: Any) ->
             path = Path(name)
             if not path.is_file():
                 raise ConfigError(f"--config {name!r} is neither a preset ({', '.join(PRESETS)}) nor a file")
-            base = _read_file(path)
+            base = read_config_file(path)
     return TrainConfig(**_coerce({**base, **overrides}))
 
 
-def _read_file(path: Path) -> dict[str, Any]:
+def read_config_file(path: Path) -> dict[str, Any]:
+    """A JSON or TOML config file as a dict; :class:`ConfigError` names the file when it is not one."""
     try:
         text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"config file {path} does not exist") from None
     except UnicodeDecodeError as error:
         raise ConfigError(f"config file {path} is not UTF-8 text") from error
     try:

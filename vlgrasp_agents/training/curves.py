@@ -6,9 +6,9 @@ stage change is marked with a dashed line, and validation success (``validation.
 
 from __future__ import annotations
 
-import csv
 import json
 import os
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -16,17 +16,18 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from vlgrasp_agents.training.logs import read_log
 from vlgrasp_env.atomic import atomic_path
 
 
 def read_episodes(run_dir: str | os.PathLike[str]) -> dict[str, NDArray[np.float64]]:
-    """Columns of a run's ``episodes.csv`` as arrays (episode, stage, reward, success, grasps)."""
+    """Columns of a run's ``episodes.csv`` as arrays (episode, stage, reward, success, grasps); a row that
+    is not whole (a run killed mid-write) is left out with a warning."""
+    keys = ("episode", "stage", "reward", "success", "grasps")
     path = Path(run_dir) / "episodes.csv"
     if not path.is_file():
         raise FileNotFoundError(f"{run_dir} has no episodes.csv: not a training run folder (vlgrasp train)")
-    with path.open(newline="", encoding="utf-8") as handle:
-        rows = list(csv.DictReader(handle))
-    keys = ("episode", "stage", "reward", "success", "grasps")
+    rows = _whole_rows(path, ("episode", *keys[1:]), keys)
     return {k: np.array([float(r[k]) for r in rows], dtype=np.float64) for k in keys}
 
 
@@ -34,8 +35,17 @@ def read_validation(run_dir: str | os.PathLike[str]) -> list[dict[str, Any]]:
     path = Path(run_dir) / "validation.csv"
     if not path.is_file():
         return []
-    with path.open(newline="", encoding="utf-8") as handle:
-        return list(csv.DictReader(handle))
+    return list(_whole_rows(path, ("episode", "success_rate"), ("episode", "success_rate")))
+
+
+def _whole_rows(path: Path, columns: tuple[str, ...], numeric: tuple[str, ...]) -> list[dict[str, str]]:
+    log = read_log(path, columns, numeric)
+    if log.broken_lines:
+        warnings.warn(
+            f"{path}: left out line(s) {log.broken_lines[:5]}, which are not whole rows (cut by a crash?)",
+            stacklevel=3,
+        )
+    return [row for row in log.rows if all(row[k] != "" for k in numeric)]
 
 
 def moving_average(values: NDArray[np.float64], window: int) -> NDArray[np.float64]:

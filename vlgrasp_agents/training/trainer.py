@@ -30,11 +30,10 @@ from __future__ import annotations
 import copy
 import csv
 import io
-import json
 import os
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -73,7 +72,10 @@ from vlgrasp_agents.training.config import (
     TrainConfig,
     env_options,
     load_config,
+    read_config_file,
 )
+from vlgrasp_agents.training.logs import EPISODE_COLUMNS, VALIDATION_COLUMNS, RunLogError, read_log
+from vlgrasp_agents.training.run_lock import run_folder_lock
 from vlgrasp_env.atomic import atomic_path, write_json_atomic
 from vlgrasp_env.fingerprint import env_fingerprint
 from vlgrasp_env.wrappers import FixedSizeObservation
@@ -81,19 +83,6 @@ from vlgrasp_env.wrappers import FixedSizeObservation
 #: Validation scenes are seeded from here; training episodes use seed * EPISODE_STRIDE + episode.
 VALIDATION_SEED_BASE = 2_000_000_000
 EPISODE_STRIDE = 1_000_000
-EPISODE_COLUMNS = (
-    "episode",
-    "stage",
-    "seed",
-    "instruction",
-    "keyword",
-    "keyword_type",
-    "grasps",
-    "reward",
-    "success",
-    "timesteps",
-)
-VALIDATION_COLUMNS = ("episode", "timesteps", "success_rate", "motion_number", "scenes")
 
 
 def episode_seed(config: TrainConfig, episode: int) -> int:
@@ -250,6 +239,11 @@ def _load_average() -> float | None:
         return None
 
 
+def _span(episodes: list[int]) -> str:
+    shown = ", ".join(str(e) for e in episodes[:5])
+    return shown + (f" and {len(episodes) - 5} more" if len(episodes) > 5 else "")
+
+
 class Trainer:
     """One run: builds env and model, runs the curriculum, logs, validates and checkpoints."""
 
@@ -310,15 +304,24 @@ class Trainer:
             )
             self._actor_weights = progress.get("actor_weights")
             self._pending = list(progress.get("pending_validations", []))
-            self._truncate_log("episodes.csv", EPISODE_COLUMNS, self.episode)
+            self._truncate_log("episodes.csv", EPISODE_COLUMNS, self.episode, expected=range(self.episode))
             # validations answered by the checkpoint (those of its own episode included) stay; pending
             # ones are run again
             pending = {int(p["episode"]) for p in self._pending}
+            cfg = self.config
+            answered = [
+                e
+                for e in range(1, self.episode + 1)
+                if cfg.validation_every
+                and (e % cfg.validation_every == 0 or e == cfg.total_episodes)
+                and e not in pending
+            ]
             self._truncate_log(
                 "validation.csv",
                 VALIDATION_COLUMNS,
                 self.episode + 1,
                 lambda row: int(row["episode"]) not in pending,
+                expected=answered,
             )
         else:
             write_json_atomic(self.run_dir / "config.json", self.config.to_dict())
@@ -332,22 +335,35 @@ class Trainer:
         columns: tuple[str, ...],
         episode: int,
         keep: Callable[[dict[str, str]], bool] | None = None,
+        expected: Iterable[int] = (),
     ) -> None:
-        """Drop rows written after the checkpoint: the resumed run writes them again, identically."""
-        path = self.run_dir / name
-        rows = []
-        if path.is_file():
-            with path.open(newline="", encoding="utf-8") as handle:
-                rows = [
-                    row
-                    for row in csv.DictReader(handle)
-                    if int(row["episode"]) < episode and (keep is None or keep(row))
-                ]
+        """Drop rows written after the checkpoint: the resumed run writes them again, identically.
+
+        The rows the checkpoint has seen written (``expected``, by episode) must all be there, whole and
+        once each: a log that lost rows cannot be rebuilt, so resume refuses it rather than go on with a
+        history that no longer matches the weights."""
+        try:
+            log = read_log(self.run_dir / name, columns)
+        except RunLogError as error:
+            raise CheckpointError(str(error)) from None
+        # a row cut short by the kill is dropped: if the checkpoint had seen it written, it is missed below
+        rows = [row for row in log.rows if int(row["episode"]) < episode and (keep is None or keep(row))]
+        logged = [int(row["episode"]) for row in rows]
+        wanted = list(expected)
+        if logged != wanted:
+            lost = sorted(set(wanted) - set(logged))
+            twice = sorted({e for e in logged if logged.count(e) > 1})
+            what = f"lacks the rows of episodes {_span(lost)}" if lost else f"repeats episodes {_span(twice)}"
+            raise CheckpointError(
+                f"{self.run_dir / name} {what}, which the checkpoint (episode {self.episode}) has written: "
+                "the log was cut or edited and the run cannot be resumed with a complete history; restore "
+                "the file or start a new run"
+            )
         buffer = io.StringIO()
-        writer = csv.DictWriter(buffer, fieldnames=list(columns), lineterminator="\n")
+        writer = csv.DictWriter(buffer, fieldnames=list(columns), lineterminator="\n", extrasaction="ignore")
         writer.writeheader()
         writer.writerows(rows)
-        with atomic_path(path) as temp:
+        with atomic_path(self.run_dir / name) as temp:
             temp.write_text(buffer.getvalue(), encoding="utf-8")
 
     # -- the loop -------------------------------------------------------------------------------------
@@ -735,22 +751,34 @@ def train(
     ``config``: a :class:`TrainConfig`, a preset name or a config file (None: the default preset). On
     resume the run's own ``config.json`` is used, and ``config`` must be None or equal to it.
     """
+    if resume and run_dir is None:
+        raise ValueError("resume needs the run folder")
+    if not resume and not isinstance(config, TrainConfig):
+        config = load_config(config)
+    if run_dir is None:
+        assert isinstance(config, TrainConfig)
+        run_dir = Path("runs") / f"{config.method}-seed{config.seed}-{time.strftime('%Y%m%d-%H%M%S')}"
+    if resume and not (Path(run_dir) / "config.json").is_file():
+        raise CheckpointError(f"{run_dir} has no config.json: it is not a training run folder")
+    with run_folder_lock(run_dir):  # one process per folder, held until the run has written everything
+        return _train_locked(config, Path(run_dir), resume, encoder, progress)
+
+
+def _train_locked(
+    config: TrainConfig | str | None,
+    run_dir: Path,
+    resume: bool,
+    encoder: VisionLanguageEncoder | ObservationTransform | None,
+    progress: bool,
+) -> Path:
     if resume:
-        if run_dir is None:
-            raise ValueError("resume needs the run folder")
-        saved = Path(run_dir) / "config.json"
-        if not saved.is_file():
-            raise CheckpointError(f"{run_dir} has no config.json: it is not a training run folder")
-        stored = load_config(None, **{**FIELDS_ADDED_LATER, **json.loads(saved.read_text(encoding="utf-8"))})
+        stored = load_config(None, **{**FIELDS_ADDED_LATER, **read_config_file(run_dir / "config.json")})
         if isinstance(config, TrainConfig) and config != stored:
             raise ValueError(
                 f"the config differs from the one {run_dir} was started with; resume uses its own"
             )
         config = stored
-    elif not isinstance(config, TrainConfig):
-        config = load_config(config)
-    if run_dir is None:
-        run_dir = Path("runs") / f"{config.method}-seed{config.seed}-{time.strftime('%Y%m%d-%H%M%S')}"
-    if not resume and (Path(run_dir) / "checkpoint.pt").exists():
+    assert isinstance(config, TrainConfig)
+    if not resume and (run_dir / "checkpoint.pt").exists():
         raise FileExistsError(f"{run_dir} already holds a run; use --resume {run_dir} or another folder")
     return Trainer(config, run_dir, encoder=encoder, progress=progress).run(resume=resume)

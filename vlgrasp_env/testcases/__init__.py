@@ -79,13 +79,30 @@ class TestCase:
     objects: tuple[ArrangedObject, ...]
     name: str = ""
     path: Path | None = field(default=None, compare=False)
-    #: The file's instruction when loading rewrote it for the id table's objects ("" otherwise).
+    #: The file's instruction: differs from ``instruction`` when loading rewrote it for the id table's
+    #: objects, equal to it otherwise (left empty, it is set to ``instruction``).
     original_instruction: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
+        # a case built in code gets the checks a file gets: what fails here would give an unwinnable episode
         where = str(self.path or self.name or "test case")
         if not self.instruction.strip():
             raise TestCaseError(f"{where}: the instruction is empty")
+        if not self.original_instruction:
+            object.__setattr__(self, "original_instruction", self.instruction)
+        if not self.objects:
+            raise TestCaseError(f"{where}: no objects")
+        if len(self.objects) > MAX_OBJECTS:
+            raise TestCaseError(
+                f"{where}: {len(self.objects)} objects, more than {MAX_OBJECTS}, the most an environment "
+                "scene holds"
+            )
+        for index, obj in enumerate(self.objects):
+            values = [float(v) for v in (*obj.pose.position, obj.pose.roll, obj.pose.pitch, obj.pose.yaw)]
+            if not all(math.isfinite(v) for v in values):
+                raise TestCaseError(
+                    f"{where}: object {index} ({obj.reference!r}) has a non-finite pose {values}"
+                )
         if not self.targets:
             raise TestCaseError(f"{where}: no target index")
         twice = sorted({t for t in self.targets if self.targets.count(t) > 1})
@@ -94,6 +111,13 @@ class TestCase:
         for t in self.targets:
             if not 0 <= t < len(self.objects):
                 raise TestCaseError(f"{where}: target index {t} outside [0, {len(self.objects) - 1}]")
+
+    def check_poses(self, workspace: Workspace = DEFAULT_WORKSPACE) -> None:
+        """Raise :class:`TestCaseError` if a drop pose lies off ``workspace``'s table, under or above it."""
+        where = self.path or Path(self.name or "test case")
+        for index, obj in enumerate(self.objects):
+            pose = obj.pose
+            _check_pose(where, index + 3, obj.reference, [pose.x, pose.y, pose.z], workspace)
 
     @property
     def target_references(self) -> tuple[str, ...]:
