@@ -7,6 +7,7 @@ budget (8 for test cases). The motion number is the mean number of grasps over t
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import json
 import os
 from collections.abc import Callable, Sequence
@@ -167,16 +168,50 @@ def novel_instruction(
 @dataclass(frozen=True)
 class PolicySpec:
     """A policy by registry name (:mod:`vlgrasp_agents.registry`): what a worker process builds its own
-    copy from. ``options`` are the factory's keyword options as (name, value) pairs."""
+    copy from. ``options`` are the factory's keyword options as (name, value) pairs; ``modules`` are
+    imported first (those that register users' policies, ``vlgrasp evaluate --policy-module``).
+
+    A policy registered by the script that runs the evaluation (its ``__main__``) does not exist in a
+    worker, which imports the script without running its ``if __name__ == "__main__"`` block:
+    :meth:`for_workers` carries such a factory along by reference, or refuses one that cannot travel."""
 
     name: str
     seed: int = 0
     options: tuple[tuple[str, Any], ...] = ()
+    modules: tuple[str, ...] = ()
+    factory: Any = None
 
     def build(self) -> NativePolicy:
-        from vlgrasp_agents.registry import make_policy
+        import importlib
 
+        from vlgrasp_agents.registry import make_policy, register_policy
+
+        for module in self.modules:
+            importlib.import_module(module)
+        if self.factory is not None:
+            register_policy(self.name, self.factory, overwrite=True)
         return make_policy(self.name, self.seed, **dict(self.options))
+
+    def for_workers(self) -> PolicySpec:
+        """This spec, with its factory attached when the running script registered it (see above)."""
+        import pickle
+
+        from vlgrasp_agents.registry import registered_factory
+
+        for module in self.modules:
+            __import__(module)
+        factory = registered_factory(self.name)
+        if getattr(factory, "__module__", None) != "__main__":
+            return self
+        try:
+            pickle.dumps(factory)
+        except (pickle.PicklingError, AttributeError, TypeError) as error:
+            raise TypeError(
+                f"policy {self.name!r} is registered by the running script with a factory that cannot be "
+                f"sent to worker processes ({error}); define the factory at the top level of a module (then "
+                "--policy-module MODULE), or evaluate with workers=1"
+            ) from error
+        return dataclasses.replace(self, factory=factory)
 
 
 def make_eval_env(**kwargs: Any) -> Any:
@@ -302,14 +337,39 @@ def evaluate(
                 if owned:
                     environment.close()
         elif todo:
+            assert isinstance(policy, PolicySpec)
+            spec = policy.for_workers()
             with contextlib.nullcontext() if pool is executor else pool:  # one made here is closed here
                 for position, result in pool.run(
-                    _worker_job, [jobs[i] for i in todo], _init_worker, (env, policy)
+                    _worker_job, [jobs[i] for i in todo], _init_worker, (env, spec)
                 ):
                     finished(todo[position], result)
     finally:
         bar.close()
-    return EvaluationReport([results[i] for i in range(len(jobs))])
+    keys = case_keys([job[0] for job in jobs])
+    return EvaluationReport(
+        [dataclasses.replace(results[i], case=keys[jobs[i][0]]) for i in range(len(jobs))]
+    )
+
+
+def case_keys(cases: Sequence[str]) -> dict[str, str]:
+    """The name each case file is reported under: its stem (``00_round_a``), unless two different files
+    share one; then those files are named by their path relative to their common folder (``a/h00``), so
+    that no two files' runs merge under one key."""
+    unique = list(dict.fromkeys(cases))
+    stems = [Path(case).stem for case in unique]
+    keys = {}
+    for case, stem in zip(unique, stems, strict=True):
+        if stems.count(stem) == 1:
+            keys[case] = stem
+            continue
+        twins = {Path(c).resolve() for c, s in zip(unique, stems, strict=True) if s == stem}
+        if len(twins) == 1:  # one file given by two spellings of its path
+            keys[case] = stem
+            continue
+        common = Path(os.path.commonpath(twins))
+        keys[case] = Path(case).resolve().relative_to(common).with_suffix("").as_posix()
+    return keys
 
 
 def _job_file(job: Job) -> str:

@@ -9,6 +9,11 @@ A factory takes ``seed`` and keyword options (``checkpoint`` for learned agents)
 
 >>> register_policy("mine", lambda seed, **options: MyPolicy(seed))
 >>> make_policy("mine", seed=0)
+
+Users' policies reach ``vlgrasp evaluate`` two ways: a module that calls :func:`register_policy` when
+imported (``--policy-module MODULE``; worker processes import it too), or an installed package's entry
+point in the group ``vlgrasp.policies`` (``mine = "my_package.policies:make_mine"``), registered on first
+lookup. docs/policies.md has a worked example.
 """
 
 from __future__ import annotations
@@ -36,15 +41,66 @@ def register_policy(name: str, factory: PolicyFactory, overwrite: bool = False) 
     _REGISTRY[name] = factory
 
 
+def registered_factory(name: str) -> PolicyFactory:
+    """The factory registered as ``name`` (entry points of installed packages included)."""
+    _load_entry_points()
+    if name not in _REGISTRY:
+        raise UnknownPolicyError(
+            f"unknown policy {name!r}; registered: {', '.join(policy_names())}. Register your own with "
+            "register_policy in a module and pass it with --policy-module MODULE, or declare an entry "
+            f"point in the group {ENTRY_POINT_GROUP!r}"
+        )
+    return _REGISTRY[name]
+
+
 def policy_names() -> tuple[str, ...]:
+    _load_entry_points()
     return tuple(sorted(_REGISTRY))
 
 
 def make_policy(name: str, seed: int = 0, **options: Any) -> NativePolicy:
     """The policy registered as ``name``; options a factory does not take are an error naming them."""
-    if name not in _REGISTRY:
-        raise UnknownPolicyError(f"unknown policy {name!r}; registered: {', '.join(policy_names())}")
-    return _REGISTRY[name](seed=seed, **options)
+    return registered_factory(name)(seed=seed, **options)
+
+
+#: The entry-point group of installed packages' policies: ``name = "package.module:factory"``.
+ENTRY_POINT_GROUP = "vlgrasp.policies"
+_ENTRY_POINTS_LOADED = False
+
+
+def _load_entry_points() -> None:
+    """Register every ``vlgrasp.policies`` entry point once, by name; a factory's module is imported only
+    when that policy is made (a broken plugin does not break the others)."""
+    global _ENTRY_POINTS_LOADED
+    if _ENTRY_POINTS_LOADED:
+        return
+    _ENTRY_POINTS_LOADED = True
+    from importlib.metadata import entry_points
+
+    for point in entry_points(group=ENTRY_POINT_GROUP):
+        if point.name not in _REGISTRY:
+            _REGISTRY[point.name] = _LazyFactory(point.name, point.value)
+
+
+class _LazyFactory:
+    """An entry point's factory, loaded on first call; a load error names the entry point."""
+
+    def __init__(self, name: str, value: str) -> None:
+        self.name, self.value = name, value
+        self.__module__ = value.split(":", 1)[0]
+
+    def __call__(self, **options: Any) -> NativePolicy:
+        from importlib.metadata import EntryPoint
+
+        try:
+            factory = EntryPoint(self.name, self.value, ENTRY_POINT_GROUP).load()
+        except (ImportError, AttributeError) as error:
+            raise UnknownPolicyError(
+                f"policy {self.name!r}: its entry point {self.value!r} ({ENTRY_POINT_GROUP}) cannot be "
+                f"loaded: {error}"
+            ) from error
+        policy: NativePolicy = factory(**options)
+        return policy
 
 
 def _random(seed: int = 0) -> NativePolicy:
@@ -70,11 +126,23 @@ def _vlg(
     deterministic: bool | None = None,
     avoid_failed: bool | None = None,
     encoder: str | None = None,
+    acting: str | None = None,
 ) -> NativePolicy:
-    """The shipped agent in its recorded acting mode, or a trained file (greedy unless told otherwise);
-    ``encoder``: the embedded-encoder weights the file was trained beside, when they are not the default."""
-    from vlgrasp_agents.sac.agent import SACGraspAgent
+    """The shipped agent in its recorded acting mode, or a trained file in the mode its file records
+    (greedy when it records none); ``acting`` names another mode (``ACTING_MODES``). ``encoder``: the
+    embedded-encoder weights the file was trained beside, when they are not the default."""
+    from vlgrasp_agents.sac.agent import ACTING_MODES, SACGraspAgent, recorded_acting_mode
 
+    if acting is not None:
+        if acting not in ACTING_MODES:
+            raise ValueError(f"acting mode {acting!r} is not one of {', '.join(ACTING_MODES)}")
+        if deterministic is not None or avoid_failed is not None:
+            raise ValueError("pass acting= or deterministic= / avoid_failed=, not both")
+        deterministic, avoid_failed = (ACTING_MODES[acting][k] for k in ("deterministic", "avoid_failed"))
+    elif checkpoint is not None and deterministic is None and avoid_failed is None:
+        mode = recorded_acting_mode(checkpoint)
+        if mode is not None:
+            deterministic, avoid_failed = (ACTING_MODES[mode][k] for k in ("deterministic", "avoid_failed"))
     if checkpoint is None:
         if encoder is not None:
             raise ValueError("encoder= is for a trained file (checkpoint=); the shipped agent has its own")

@@ -71,3 +71,119 @@ def test_clip_grounding_takes_other_encoder_weights_and_other_policies_refuse_th
         main(["evaluate", "random", "--cases", case, "--runs", "1", "--encoder", str(DEFAULT_WEIGHTS)])
     with pytest.raises(SystemExit, match=r"missing\.pt"):
         main([*common, "--encoder", str(tmp_path / "missing.pt")])
+
+
+def test_a_policy_module_evaluates_with_two_workers(tmp_path: Path) -> None:
+    out = tmp_path / "highest.json"
+    case = str(resolve_cases(["seen"])[0])
+    args = ["evaluate", "highest", "--policy-module", "examples.highest_grasp", "--cases", case]
+    assert main([*args, "--runs", "2", "--workers", "2", "--out", str(out)]) == 0
+    result = json.loads(out.read_text())
+    assert result["policy"] == "highest" and len(result["runs"]) == 2
+    assert all(run["end_reason"] for run in result["runs"])  # every episode says why it ended
+    with pytest.raises(SystemExit, match="--policy-module no_such_module: cannot import it"):
+        main(["evaluate", "highest", "--policy-module", "no_such_module", "--cases", case])
+
+
+def test_an_entry_point_policy_evaluates_with_two_workers(tmp_path: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parents[2]
+    dist = tmp_path / "site" / "highest_plugin-1.0.dist-info"
+    dist.mkdir(parents=True)
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: highest-plugin\nVersion: 1.0\n")
+    (dist / "entry_points.txt").write_text("[vlgrasp.policies]\nhigh = examples.highest_grasp:make_highest\n")
+    out = tmp_path / "high.json"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path / "site"), str(root)])}
+    case = str(resolve_cases(["seen"])[0])
+    command = [sys.executable, "-m", "vlgrasp_agents.cli", "evaluate", "high", "--cases", case]
+    done = subprocess.run(
+        [*command, "--runs", "2", "--workers", "2", "--out", str(out)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert json.loads(out.read_text())["policy"] == "high"
+
+
+def test_user_errors_are_one_line_and_bad_flags_are_refused_first(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    case = str(resolve_cases(["seen"])[0])
+    for runs in ("0", "-1"):
+        with pytest.raises(SystemExit) as refused:
+            main(["evaluate", "random", "--cases", case, "--runs", runs])
+        assert refused.value.code == 2
+    assert "must be >= 1" in capsys.readouterr().err
+    with pytest.raises(SystemExit, match="is a folder; give a file name"):
+        main(["evaluate", "random", "--cases", case, "--runs", "1", "--out", str(tmp_path)])
+    (tmp_path / "config.json").write_bytes(b"\xff\xfe garbage")
+    assert main(["train", "--resume", str(tmp_path), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "config.json is not UTF-8" in err and "Traceback" not in err
+    with pytest.raises(SystemExit, match=r"config\.json is damaged, not a readable policy file"):
+        main(["evaluate", "vlg", "--checkpoint", str(tmp_path / "config.json"), "--cases", case])
+
+
+def test_help_and_version_do_not_import_torch() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from vlgrasp_agents.cli import main\n"
+        "for argv in (['--help'], ['--version'], ['train', '--help'], ['evaluate', '--help']):\n"
+        "    try:\n"
+        "        main(argv)\n"
+        "    except SystemExit:\n"
+        "        pass\n"
+        "heavy = ('torch', 'open3d', 'numba', 'stable_baselines3', 'pybullet')\n"
+        "heavy = [m for m in heavy if m in sys.modules]\n"
+        "assert not heavy, heavy\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "vlgrasp " in done.stdout and "--policy-module" in done.stdout
+
+
+def test_without_the_agents_extra_a_command_says_which_extra_to_install() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "sys.modules['torch'] = None  # as if torch were not installed\n"
+        "from vlgrasp_agents.cli import main\n"
+        "sys.exit(main(['evaluate', 'random', '--cases', 'seen', '--runs', '1', '--workers', '1']))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2, done.stderr[-2000:]
+    assert "pip install 'vlgrasp[agents]'" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_same_named_files_of_two_folders_keep_their_own_runs(tmp_path: Path) -> None:
+    import shutil
+
+    source = resolve_cases(["seen"])[0]
+    for folder in ("a", "b"):
+        (tmp_path / folder).mkdir()
+        shutil.copy(source, tmp_path / folder / "h00.txt")
+    out = tmp_path / "both.json"
+    cases = [str(tmp_path / "a" / "h00.txt"), str(tmp_path / "b" / "h00.txt")]
+    assert (
+        main(["evaluate", "random", "--cases", *cases, "--runs", "1", "--workers", "1", "--out", str(out)])
+        == 0
+    )
+    per_case = json.loads(out.read_text())["splits"]["seen"]["per_case"]
+    assert sorted(per_case) == ["a/h00", "b/h00"] and all(row["runs"] == 1 for row in per_case.values())
+
+
+def test_the_cli_knows_every_acting_mode() -> None:
+    from vlgrasp_agents.cli import ACTING_MODES
+    from vlgrasp_agents.sac.agent import ACTING_MODES as AGENT_MODES
+
+    assert ACTING_MODES == tuple(AGENT_MODES)

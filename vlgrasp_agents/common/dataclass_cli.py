@@ -2,7 +2,8 @@
 
 Each field ``some_name`` becomes ``--some-name`` of the field's type (``tuple[int, ...]`` takes several
 values); its default is None ("not given"), so a caller can layer flags over a preset or a file. Help text
-comes from ``field(metadata={"help": ...})`` when there is one.
+comes from ``field(metadata={"help": ...})`` when there is one, and the allowed values from
+``metadata={"choices": (...)}``.
 """
 
 from __future__ import annotations
@@ -24,14 +25,16 @@ def add_dataclass_arguments(
             continue
         flag = "--" + f.name.replace("_", "-")
         default = f.default if f.default is not dataclasses.MISSING else None
-        help_text = f"{f.metadata.get('help', '')} (default: {default})".strip()
+        shown = "" if default in ("", None) else f" (default: {default})"  # an empty default: "not set"
+        help_text = f"{f.metadata.get('help', '')}{shown}".strip()
+        choices = f.metadata.get("choices")
         want = types[f.name]
         if want == tuple[int, ...]:
             parser.add_argument(flag, type=int, nargs="+", default=None, help=help_text, dest=f.name)
         elif want is bool:
             parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=None, help=help_text)
         else:
-            parser.add_argument(flag, type=want, default=None, help=help_text, dest=f.name)
+            parser.add_argument(flag, type=want, default=None, help=help_text, dest=f.name, choices=choices)
         added.append(f.name)
     return added
 

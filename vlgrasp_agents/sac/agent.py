@@ -43,6 +43,31 @@ ACTING_MODES: dict[str, dict[str, bool]] = {
 }
 
 
+def acting_mode_of(deterministic: bool, avoid_failed: bool) -> str:
+    """The :data:`ACTING_MODES` name of a pair of flags."""
+    return next(
+        name
+        for name, flags in ACTING_MODES.items()
+        if flags == {"deterministic": bool(deterministic), "avoid_failed": bool(avoid_failed)}
+    )
+
+
+def recorded_acting_mode(path: str | os.PathLike[str]) -> str | None:
+    """The acting mode a policy file was selected in (its metadata's ``acting_mode``), or None (an SB3
+    zip, or a file that records none)."""
+    file = Path(path)
+    if not file.is_file() or _is_sb3_zip(file):
+        return None
+    mode = read_policy_file(file).get("metadata", {}).get("acting_mode")
+    if mode is None:
+        return None
+    if mode not in ACTING_MODES:
+        raise AgentFileError(
+            f"{file}: metadata 'acting_mode' {mode!r} is not one of {', '.join(ACTING_MODES)}"
+        )
+    return str(mode)
+
+
 class AgentFileError(ValueError):
     """A policy file is missing, damaged or of another format; the message names the file."""
 
@@ -211,6 +236,11 @@ class SACGraspAgent:
         self.metadata = dict(metadata or {})
         self.last_attention: NDArray[np.float32] | None = None
         self.last_probs: NDArray[np.float32] | None = None
+
+    @property
+    def acting_mode(self) -> str:
+        """How it acts, as an :data:`ACTING_MODES` name (evaluation reports record it)."""
+        return acting_mode_of(self.deterministic, self.avoid_failed)
 
     # -- NativePolicy ---------------------------------------------------------------------------------
     def reset(self, seed: int | None = None) -> None:

@@ -70,16 +70,27 @@ class TrainConfig:
 
     method: str = field(
         default="vlg-prior",
-        metadata={"help": f"one of {', '.join(METHODS)} (vlg-prior: chosen on held-out random scenes)"},
+        metadata={
+            "help": "the policy to train (vlg-prior: chosen on held-out random scenes)",
+            "choices": tuple(METHODS),
+        },
     )
     stage1_episodes: int = field(default=250, metadata={"help": "stage I: 8 scattered objects, <= 5 grasps"})
     stage2_episodes: int = field(
         default=750, metadata={"help": "stage II: 15 cluttered objects, <= 8 grasps"}
     )
     seed: int = field(default=0, metadata={"help": "seeds episodes, network init and sampling"})
-    split: str = field(default="seen", metadata={"help": "object split trained on"})
-    templates: str = field(default="train", metadata={"help": "instruction templates trained on"})
-    robot: str = field(default="floating", metadata={"help": "floating or ur5e"})
+    split: str = field(
+        default="seen", metadata={"help": "object split trained on", "choices": ("seen", "unseen")}
+    )
+    templates: str = field(
+        default="train",
+        metadata={"help": "instruction templates trained on", "choices": ("train", "novel", "all")},
+    )
+    robot: str = field(
+        default="floating",
+        metadata={"help": "the gripper: a floating Robotiq or a UR5e arm", "choices": ("floating", "ur5e")},
+    )
     encoder: str = field(
         default="",
         metadata={
@@ -98,7 +109,8 @@ class TrainConfig:
         default="boxes",
         metadata={
             "help": "what the policy sees: boxes (one crop per visible object, Ours), image (one "
-            "whole-image crop, the Raw Image baseline) or grid (3 x 3 image cells, Raw Image Grids)"
+            "whole-image crop, the Raw Image baseline) or grid (3 x 3 image cells, Raw Image Grids)",
+            "choices": ("boxes", "image", "grid"),  # vlgrasp_env.perception.CROP_SOURCES
         },
     )
     action_cells: int = field(

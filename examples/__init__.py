@@ -1,0 +1,1 @@
+"""Worked examples of extending vlgrasp (tested by tests/agents/test_cli.py)."""
