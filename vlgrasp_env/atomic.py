@@ -11,10 +11,12 @@ into that folder removes those whose writer is no longer running; a live writer'
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
 import re
+import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -37,13 +39,48 @@ def atomic_path(path: str | os.PathLike[str], suffix: str = ".tmp") -> Iterator[
     os.close(handle)
     temp = Path(name)
     try:
-        yield temp
-        os.chmod(temp, 0o644)  # mkstemp makes 0600 files; results and assets are meant to be shared
-        _fsync(temp)  # the bytes reach the disk before the name points at them (a power cut keeps the old)
+        try:
+            yield temp
+            os.chmod(temp, 0o644)  # mkstemp makes 0600 files; results and assets are meant to be shared
+            _fsync(
+                temp
+            )  # the bytes reach the disk before the name points at them (a power cut keeps the old)
+        except Exception as error:
+            full = _disk_full(target.parent, error)
+            if full is not None:
+                raise full from error
+            raise
         os.replace(temp, target)
         _fsync(target.parent)
     finally:
         temp.unlink(missing_ok=True)
+
+
+class DiskFullError(OSError):
+    """A write failed because the disk is full; the previous file, if any, is kept."""
+
+
+#: Below this many free bytes a failed write is reported as a full disk (writers such as torch.save
+#: report it in their own words, e.g. "unexpected pos", rather than as ENOSPC).
+_NEARLY_FULL = 1 << 20
+
+
+def _disk_full(folder: Path, error: BaseException) -> DiskFullError | None:
+    """A :class:`DiskFullError` naming ``folder`` when ``error`` came from a full disk, else None."""
+    nospace = isinstance(error, OSError) and error.errno == errno.ENOSPC
+    try:
+        free = shutil.disk_usage(folder).free
+    except OSError:
+        free = None
+    if not nospace and (free is None or free >= _NEARLY_FULL):
+        return None
+    left = "" if free is None else f" ({free} bytes free)"
+    return DiskFullError(
+        errno.ENOSPC,
+        f"no space left on the disk of {folder}{left}: the write failed ({type(error).__name__}: "
+        f"{str(error)[:120]}) and the previous file is kept; free some space and run again (a training "
+        "run continues with --resume)",
+    )
 
 
 #: ``.NAME.<pid>.<8 random characters from mkstemp><suffix>``: a temporary file of :func:`atomic_path`.

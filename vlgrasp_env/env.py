@@ -196,6 +196,8 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         self._episode: _Episode | None = None
         self._grasps = GraspSet()
         self._owners = np.zeros(0, dtype=np.int64)
+        self._cloud: PointCloud | None = None  # of the last observation; None before the first reset
+        self._top_image: Any = None
         self._detections: Detections | None = None
         self.last_timings: dict[str, float] = {}
         self.last_grasp_outcome: GraspOutcome | None = None
@@ -648,6 +650,8 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     def point_cloud(self) -> PointCloud:
         """The fused, segmented cloud of the last observation: what the grasp proposer was given."""
         self._require_open("point_cloud")
+        if self._cloud is None:
+            raise ResetNeeded("no observation yet: call reset() before reading point_cloud")
         return self._cloud
 
     def grasp_owners(self) -> NDArray[np.int64]:
@@ -664,7 +668,10 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     def top_view(self) -> NDArray[np.uint8]:
         """RGB of the last top-down render, the image boxes and crops were cut from (figures, videos)."""
         self._require_open("top_view")
-        return self._top_image.rgb
+        if self._top_image is None:
+            raise ResetNeeded("no observation yet: call reset() before reading top_view")
+        rgb: NDArray[np.uint8] = self._top_image.rgb
+        return rgb
 
     @property
     def box_pixels(self) -> NDArray[np.int64]:

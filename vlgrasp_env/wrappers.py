@@ -28,6 +28,23 @@ from vlgrasp_env.env import FAILURE_REWARD, GraspIndexSpace, VLGraspClutterEnv, 
 INSTRUCTION_BYTES = 128
 
 
+def action_masks(env: gym.Env[Any, Any]) -> NDArray[np.bool_]:
+    """The valid-grasp mask of ``env`` through any wrappers (sb3-contrib's convention), typed.
+
+    ``env.unwrapped.action_masks()`` reads the base env's mask, which is not the padded one of a
+    ``FixedSizeObservation``, and does not type-check (``Env`` has no ``action_masks``); this asks the
+    outermost wrapper that has one. ``ActionMasker(env, lambda e: action_masks(e))`` works for MaskablePPO.
+    """
+    try:
+        method = env.get_wrapper_attr("action_masks")
+    except AttributeError:
+        raise TypeError(
+            f"{env} has no action_masks(): it is not a vlgrasp env (or a wrapper of one)"
+        ) from None
+    masks = np.asarray(method(), dtype=bool)
+    return masks
+
+
 def encode_instruction(text: str, length: int = INSTRUCTION_BYTES) -> NDArray[np.uint8]:
     """UTF-8 bytes of ``text``, cut to ``length`` (never inside a character) and zero padded."""
     data = text.encode("utf-8")[:length]

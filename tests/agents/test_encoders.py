@@ -695,3 +695,21 @@ def test_truncated_weights_say_the_archive_is_damaged(tmp_path: Path) -> None:
     path.write_bytes(path.read_bytes()[:-100])
     with pytest.raises(CheckpointError, match=re.escape(str(path)) + ".*cut short"):
         EmbeddedEncoder.load(path, text_backbone=HashTextBackbone())
+
+
+def test_an_encoded_env_gives_the_wrapped_mask_to_an_action_masker() -> None:
+    from sb3_contrib.common.wrappers import ActionMasker
+
+    from vlgrasp_env.wrappers import action_masks
+
+    class MaskedPaddedEnv(PaddedEnv):
+        def action_masks(self) -> np.ndarray:
+            return np.arange(K_MAX) < 3
+
+    env = EncodeObservation(MaskedPaddedEnv(), small_encoder())
+    assert env.action_masks().tolist() == [True] * 3 + [False] * (K_MAX - 3)
+    masked = ActionMasker(env, lambda e: e.action_masks())  # the usual sb3-contrib idiom
+    assert masked.action_masks().sum() == 3
+    assert action_masks(masked).sum() == 3  # the typed helper, through any wrappers
+    with pytest.raises(TypeError, match="has no action_masks"):
+        action_masks(PaddedEnv())

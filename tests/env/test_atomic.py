@@ -105,3 +105,29 @@ def test_temp_names_carry_the_writers_pid(tmp_path: Path) -> None:
 
     with atomic_path(tmp_path / "w.bin", suffix=".bin") as temp:
         assert temp.name.startswith(f".w.bin.{os.getpid()}.") and temp.name.endswith(".bin")
+
+
+def test_a_write_that_fails_on_a_full_disk_says_so_and_keeps_the_old_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import shutil
+    from collections import namedtuple
+
+    from vlgrasp_env.atomic import DiskFullError
+
+    target = write_text_atomic(tmp_path / "checkpoint.pt", "old")
+    usage = namedtuple("usage", "total used free")
+    monkeypatch.setattr(shutil, "disk_usage", lambda _: usage(100, 100, 0))
+    with pytest.raises(
+        DiskFullError, match=r"no space left on the disk of .*\(0 bytes free\).*previous file"
+    ):
+        with atomic_path(target) as temp:
+            temp.write_text("half")
+            raise RuntimeError("PytorchStreamWriter failed writing file data/0: unexpected pos 64")
+    assert target.read_text() == "old"
+    monkeypatch.undo()
+    with pytest.raises(
+        RuntimeError, match="unexpected pos"
+    ):  # with room on the disk, the error is the writer's
+        with atomic_path(target) as temp:
+            raise RuntimeError("unexpected pos")

@@ -348,3 +348,11 @@ def test_the_last_step_says_why_the_episode_ended() -> None:
     _, _, terminated, truncated, info = env.step(0)
     assert "end_reason" not in info or terminated or truncated  # only the last step says it
     env.close()
+
+
+def test_observation_accessors_before_the_first_reset_say_to_reset() -> None:
+    env = make().unwrapped
+    for read in (lambda: env.point_cloud, lambda: env.top_view):
+        with pytest.raises(ResetNeeded, match="call reset"):
+            read()
+    env.close()

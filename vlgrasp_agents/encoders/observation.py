@@ -169,3 +169,10 @@ class EncodeObservation(gym.ObservationWrapper):
 
     def observation(self, observation: Mapping[str, Any]) -> dict[str, Any]:
         return self.encoder.encode_batch([observation])[0]
+
+    def action_masks(self) -> NDArray[np.bool_]:
+        """The wrapped env's mask (encoding leaves the grasps as they are), so ``ActionMasker(env,
+        lambda e: e.action_masks())`` works on an encoded env as on the others."""
+        from vlgrasp_env.wrappers import action_masks
+
+        return action_masks(self.env)
