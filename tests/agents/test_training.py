@@ -234,6 +234,15 @@ def test_resume_refuses_logs_that_lost_rows_the_checkpoint_has_written(
         train(None, garbage, resume=True, progress=False)
 
 
+def test_plot_draws_a_log_cut_mid_row_and_says_what_it_left_out(uninterrupted: Path, tmp_path: Path) -> None:
+    cut = _copy_run(uninterrupted, tmp_path / "cut")
+    text = (cut / "episodes.csv").read_text()
+    (cut / "episodes.csv").write_text(text[:-7])  # the last row loses its end: a kill mid-write
+    with pytest.warns(UserWarning, match=r"left out line\(s\) \[5\]"):
+        out = plot_runs([cut], tmp_path / "cut.png", window=2)
+    assert out.stat().st_size > 5_000
+
+
 def test_a_second_training_on_a_folder_in_use_is_refused_naming_the_holder(tmp_path: Path) -> None:
     from vlgrasp_agents.training.run_lock import RunFolderLocked, run_folder_lock
 

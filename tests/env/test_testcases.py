@@ -396,7 +396,9 @@ def test_a_folder_is_not_an_arrangement_file(tmp_path: Path) -> None:
         load_test_case(tmp_path)
 
 
-def test_reset_and_the_cli_pass_the_assets_folder_through(tmp_path: Path) -> None:
+def test_reset_and_the_cli_pass_the_assets_folder_through(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     import gymnasium as gym
 
     from vlgrasp_agents.cli import main
@@ -410,10 +412,9 @@ def test_reset_and_the_cli_pass_the_assets_folder_through(tmp_path: Path) -> Non
             env.reset(options={"assets": str(tmp_path)})
     finally:
         env.close()
-    with pytest.raises(TestCaseError, match="assets folder does not exist"):
-        main(
-            ["evaluate", "random", "--cases", str(path), "--runs", "1", "--assets", str(tmp_path / "nowhere")]
-        )
+    args = ["evaluate", "random", "--cases", str(path), "--runs", "1", "--assets", str(tmp_path / "nowhere")]
+    assert main(args) == 2  # the CLI reports the user's error in one line
+    assert "assets folder does not exist" in capsys.readouterr().err
 
 
 def test_cases_built_in_code_are_checked_like_files() -> None:

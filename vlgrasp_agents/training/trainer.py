@@ -645,6 +645,7 @@ class Trainer:
             metadata={
                 "config": self.config.to_dict(),
                 "encoder_sha256": None if self._encoder_given else training_encoder_sha256(self.config),
+                "acting_mode": "greedy",  # how validation chose it; vlgrasp evaluate acts so by default
             },
         )
 
