@@ -53,7 +53,7 @@ from vlgrasp_agents.common.executors import (
 from vlgrasp_agents.evaluation import EvaluationReport, PolicySpec, evaluate, make_eval_env
 from vlgrasp_agents.training.config import GRID_METHOD
 from vlgrasp_env.atomic import atomic_path, write_json_atomic, write_text_atomic
-from vlgrasp_env.fingerprint import env_fingerprint, env_fingerprints
+from vlgrasp_env.fingerprint import env_fingerprint, env_fingerprints, platform_fingerprint
 from vlgrasp_env.testcases import HEAVY_MAX_GRASPS, list_test_cases
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -231,9 +231,11 @@ def row_robot(row: Row) -> str:
 
 
 def cache_folder(cache: Path, row: Row, identity: str, templates: str) -> Path:
-    """Where a row's episodes are cached: per policy and per env as its robot runs it now (see
-    ``env_fingerprint``), so episodes played by another policy or on another env are never reused."""
-    return cache / row.key / identity / ("env-" + env_fingerprint(row_robot(row))[:12]) / templates
+    """Where a row's episodes are cached: per policy, per env as its robot runs it now (see
+    ``env_fingerprint``) and per platform (CPU architecture and numerical libraries,
+    ``platform_fingerprint``), so episodes played by another policy, env or platform are never reused."""
+    env = "env-" + env_fingerprint(row_robot(row))[:12]
+    return cache / row.key / identity / env / ("platform-" + platform_fingerprint()[:8]) / templates
 
 
 def acting_mode() -> str:

@@ -33,18 +33,27 @@ class _SpecKwargs(dict[str, Any]):
     ``AsyncVectorEnv`` defaults to ``shared_memory=True``, which cannot hold ``Sequence`` spaces. A spec
     cannot carry vector kwargs for one mode only (sync envs reject ``shared_memory``, and ``gym.make``
     would pass them to the env), so this mapping adds ``shared_memory=False`` to the vector kwargs that
-    ``make_vec`` takes from it, after it took an async ``vectorization_mode``; a ``shared_memory`` the
-    caller passes wins. ``gym.make`` never pops, so for it these are the plain kwargs.
+    ``make_vec`` takes from it once it knows the mode is async; a ``shared_memory`` the caller passes wins.
+    The order of the two pops does not matter: vector kwargs taken before the mode are a copy that the
+    mode's pop completes in place (the caller's own dict is never changed). ``gym.make`` never pops, so for
+    it these are the plain kwargs. An id registered elsewhere with the same entry point has plain kwargs
+    (docs/gymnasium.md).
     """
 
     _mode: Any = None
+    _vector_kwargs: dict[str, Any] | None = None
 
     def pop(self, key: str, *default: Any) -> Any:
         value = super().pop(key, *default)
         if key == "vectorization_mode":
             self._mode = value
-        elif key == "vector_kwargs" and _is_async(self._mode):
-            value = {"shared_memory": False, **(value or {})}
+            if _is_async(value) and self._vector_kwargs is not None:
+                self._vector_kwargs.setdefault("shared_memory", False)
+        elif key == "vector_kwargs":
+            value = dict(value or {})
+            if _is_async(self._mode):
+                value.setdefault("shared_memory", False)
+            self._vector_kwargs = value
         return value
 
 

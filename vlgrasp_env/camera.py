@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from vlgrasp_env.fixed_order import rotate, vector_norm
 from vlgrasp_env.grasping.base import PointCloud
 from vlgrasp_env.sim.bullet import bullet_math
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
@@ -88,9 +89,9 @@ class Camera:
     def extrinsics(self) -> NDArray[np.float64]:
         """4x4 world_from_camera transform (OpenCV camera axes)."""
         forward = np.subtract(self.target, self.eye).astype(np.float64)
-        forward /= np.linalg.norm(forward)
+        forward /= vector_norm(forward)
         right = np.cross(forward, self.up)
-        right /= np.linalg.norm(right)
+        right /= vector_norm(right)
         down = np.cross(forward, right)
         pose = np.eye(4)
         pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = right, down, forward, self.eye
@@ -99,8 +100,8 @@ class Camera:
     def project(self, points: NDArray[np.floating]) -> NDArray[np.float64]:
         """World points (M, 3) -> pixel coordinates (M, 2) as (column, row), continuous."""
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-        cam_from_world = np.linalg.inv(self.extrinsics)
-        p = pts @ cam_from_world[:3, :3].T + cam_from_world[:3, 3]
+        world_from_camera = self.extrinsics  # a rotation: its inverse is its transpose
+        p = rotate(pts - world_from_camera[:3, 3], world_from_camera[:3, :3].T)
         k = self.intrinsics
         uv = (p[:, :2] / p[:, 2:3]) * np.array([k[0, 0], k[1, 1]]) + k[:2, 2]
         return uv - 0.5  # pixel centres sit at integer coordinates
@@ -161,7 +162,7 @@ def deproject(
     y = (rows + 0.5 - k[1, 2]) / k[1, 1] * zs
     pose = camera.extrinsics
     cam_pts = np.stack([x, y, zs], axis=1)
-    return cam_pts @ pose[:3, :3].T + pose[:3, 3], flat
+    return rotate(cam_pts, pose[:3, :3]) + pose[:3, 3], flat
 
 
 def point_cloud_from_images(

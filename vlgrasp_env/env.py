@@ -45,6 +45,7 @@ from gymnasium.error import ClosedEnvironmentError, ResetNeeded
 from numpy.typing import NDArray
 
 from vlgrasp_env import camera as cam
+from vlgrasp_env.fixed_order import vector_norm
 from vlgrasp_env.grasping.assignment import grasp_owners
 from vlgrasp_env.grasping.base import GraspProposer, GraspSet, PointCloud
 from vlgrasp_env.perception import CROP_SOURCES, Detections, box_grasp_map, detect
@@ -603,7 +604,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         targets = [before[b] for b in ep.target_bodies if b in before and b != grasped.body]
         if not targets:
             return -1.0, "other"
-        dist = min(float(np.linalg.norm(before[grasped.body] - t)) for t in targets)
+        dist = min(vector_norm(before[grasped.body] - t) for t in targets)
         return -dist / self.workspace.diagonal, "other"
 
     # -- rendering and closing ------------------------------------------------------------------------

@@ -75,6 +75,28 @@ def _left_out(robot: str) -> set[str]:
     return {SELF} | {path for kind, paths in ROBOT_ONLY.items() if kind != robot for path in paths}
 
 
+#: The libraries the observation's numbers come from (besides PyBullet, which the env digest names).
+NUMERIC_LIBRARIES = ("numpy", "scipy", "open3d", "numba")
+
+
+def platform_fingerprint() -> str:
+    """A short digest of what episodes may still depend on beyond the env's files: the CPU architecture
+    and the numerical libraries' versions. Between CPUs of one architecture episodes are identical (the
+    observation path avoids CPU-dependent BLAS kernels: :mod:`vlgrasp_env.fixed_order`, checked by
+    ``tests/env/test_recorded_episode.py`` under another BLAS core, numba target and numpy SIMD level);
+    across architectures, or another build of open3d, the last bits may not be, so caches of played
+    episodes are kept apart by this digest."""
+    import platform
+
+    parts = [platform.machine()]
+    for name in NUMERIC_LIBRARIES:
+        try:
+            parts.append(f"{name} {version(name)}")
+        except PackageNotFoundError:
+            parts.append(f"{name} unknown")
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()
+
+
 def env_fingerprints() -> dict[str, str]:
     """Every robot kind's :func:`env_fingerprint`."""
     return {robot: env_fingerprint(robot) for robot in ROBOT_ONLY}

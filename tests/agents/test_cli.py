@@ -187,3 +187,20 @@ def test_the_cli_knows_every_acting_mode() -> None:
     from vlgrasp_agents.sac.agent import ACTING_MODES as AGENT_MODES
 
     assert ACTING_MODES == tuple(AGENT_MODES)
+
+
+def test_a_policy_file_acts_in_its_recorded_mode_unless_told_otherwise(tmp_path: Path) -> None:
+    from vlgrasp_agents.agents import DEFAULT_AGENT
+    from vlgrasp_agents.registry import make_policy
+    from vlgrasp_agents.sac.agent import SACGraspAgent
+
+    selected = SACGraspAgent.load(DEFAULT_AGENT).save(tmp_path / "p.pt", acting_mode="greedy-avoid")
+    assert make_policy("vlg", checkpoint=str(selected)).acting_mode == "greedy-avoid"
+    assert make_policy("vlg", checkpoint=str(selected), acting="sample").acting_mode == "sample"
+    with pytest.raises(ValueError, match="acting= or deterministic="):
+        make_policy("vlg", checkpoint=str(selected), acting="sample", deterministic=True)
+    out = tmp_path / "r.json"
+    case = str(resolve_cases(["seen"])[0])
+    args = ["evaluate", "vlg", "--checkpoint", str(selected), "--acting", "sample", "--cases", case]
+    assert main([*args, "--runs", "1", "--workers", "1", "--out", str(out)]) == 0
+    assert json.loads(out.read_text())["acting"] == "sample"

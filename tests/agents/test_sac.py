@@ -338,3 +338,23 @@ def test_a_custom_fusion_class_plugs_in_without_a_new_algorithm() -> None:
     assert isinstance(model.policy.fusion, FiLMOnly) and model.policy.fusion.mode == "film"
     model.learn(12)
     assert model.policy._get_constructor_parameters()["fusion_class"] is FiLMOnly
+
+
+def test_a_zip_of_another_task_is_refused_when_loaded_not_when_acting(
+    saved_model: Path, tmp_path: Path
+) -> None:
+    from vlgrasp_agents.sac.agent import AgentFileError, SACGraspAgent
+
+    with pytest.raises(
+        AgentFileError, match=r"sac\.zip was trained on 8-dimensional features, but the encoder"
+    ):
+        SACGraspAgent.load(saved_model)  # 8-d synthetic features against the default encoder's
+    bare = tmp_path / "other.zip"
+    with zipfile.ZipFile(bare, "w") as archive:
+        archive.writestr("data", "{}")
+        archive.writestr("policy.pth", b"")
+        archive.writestr("pytorch_variables.pth", b"")
+    with pytest.raises(
+        AgentFileError, match=r"other\.zip is an SB3 \.zip that does not load as a DiscreteSAC"
+    ):
+        SACGraspAgent.load(bare)

@@ -374,10 +374,12 @@ def test_the_episode_cache_is_kept_apart_per_env(tmp_path: Path, monkeypatch: py
 
     ours, arm = table1.BY_KEY["ours"], table1.BY_KEY["ours-ur5e"]
     before = table1.cache_folder(tmp_path, ours, "shipped-abc", "train")
-    assert table1.cache_folder(tmp_path, arm, "shipped-abc", "train").parent.name != before.parent.name
+    assert table1.cache_folder(tmp_path, arm, "shipped-abc", "train").parents[1] != before.parents[1]
     monkeypatch.setattr(table1, "env_fingerprint", lambda robot: robot[0] * 64)
+    monkeypatch.setattr(table1, "platform_fingerprint", lambda: "a" * 64)
     after = table1.cache_folder(tmp_path, ours, "shipped-abc", "train")
-    assert before != after and after == tmp_path / "ours" / "shipped-abc" / ("env-" + "f" * 12) / "train"
+    env = tmp_path / "ours" / "shipped-abc" / ("env-" + "f" * 12)
+    assert before != after and after == env / ("platform-" + "a" * 8) / "train"
 
 
 def test_fig4_draws_the_rows_whose_logs_are_here_and_keeps_the_figure_otherwise(tmp_path: Path) -> None:

@@ -48,6 +48,19 @@ def test_async_keeps_the_callers_vector_kwargs() -> None:
         envs.close()
 
 
+def test_the_async_default_does_not_depend_on_the_order_gymnasium_pops_in() -> None:
+    from vlgrasp_env import _SpecKwargs
+
+    for order in (("vectorization_mode", "vector_kwargs"), ("vector_kwargs", "vectorization_mode")):
+        given = {"copy": False}
+        kwargs = _SpecKwargs(stage=2)
+        popped = {key: kwargs.pop(key, "async" if key == "vectorization_mode" else given) for key in order}
+        assert popped["vector_kwargs"] == {"copy": False, "shared_memory": False}, order
+        assert given == {"copy": False}  # the caller's dict is left as it was
+    sync = _SpecKwargs(stage=2)
+    assert sync.pop("vector_kwargs", {}) == {} and sync.pop("vectorization_mode", "sync") == "sync"
+
+
 def test_make_and_spec_kwargs_are_unchanged_by_the_vector_defaults() -> None:
     assert gym.spec("VLGraspClutterPile-v0").kwargs == {"stage": 2}
     env = gym.make("VLGraspClutterPile-v0", proposer=TopDownProposer())

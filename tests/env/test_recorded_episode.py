@@ -1,14 +1,13 @@
-"""Same seed, same episodes: episodes recorded once are replayed and must match.
+"""Same seed, same episodes, on any CPU: episodes recorded once are replayed and must match whole.
 
-A refactor of the env (world, task, observer) must not change what a seed produces. The recording is
-compared up to and including the first grasp: the scene, the instruction, the boxes, the grasps and what
-the first grasp did. Past a grasp that pushes objects around, the last bits of the floats decide where they
-come to rest, and those can differ between machines and builds (a fresh install on an AMD EPYC played the
-stage-I episode's first grasp as recorded, then its second grasp left 100 grasps where the recording left
-93; the numba kernels are compiled for the host CPU).
-So the whole episode is compared with a second play on the same machine instead. To re-record after a
-deliberate change of behaviour: ``python -m tests.env.test_recorded_episode --record`` (and say why in
-the commit).
+A refactor of the env (world, task, observer) must not change what a seed produces, and neither may the
+machine. Episodes used to part ways between CPUs after a grasp that pushed a pile: OpenBLAS picks a
+kernel per CPU type, and the matrix products of the cloud and the proposer rounded differently
+(``OPENBLAS_CORETYPE=Sandybridge`` reproduced it here). The observation path now computes them in a fixed
+order (:mod:`vlgrasp_env.fixed_order`), so the whole recording is compared, and a second test replays it
+with another BLAS core, numba compiled for a generic CPU and numpy's AVX2/FMA routines turned off. To
+re-record after a deliberate change of behaviour: ``python -m tests.env.test_recorded_episode --record``
+(and say why in the commit).
 """
 
 from __future__ import annotations
@@ -62,13 +61,41 @@ def play(seed: int, options: dict[str, Any]) -> dict[str, Any]:
         env.close()
 
 
-def test_recorded_episodes_start_exactly_as_recorded_and_replay_exactly() -> None:
+def test_recorded_episodes_replay_exactly_as_recorded() -> None:
     recorded = json.loads(RECORD.read_text(encoding="utf-8"))
     for spec, expected in zip(EPISODES, recorded, strict=True):
         played = play(spec["seed"], spec["options"])
-        assert {**played, "steps": played["steps"][:1]} == {**expected, "steps": expected["steps"][:1]}, spec
-        assert len(played["steps"]) >= 1, spec
-        assert play(spec["seed"], spec["options"]) == played, spec
+        assert played == expected, spec
+        assert len(played["steps"]) >= 2, spec  # past a grasp that moved the pile
+
+
+#: What another machine may differ in: OpenBLAS's kernel, numba's target CPU, numpy's SIMD routines.
+OTHER_CPU = {
+    "OPENBLAS_CORETYPE": "Prescott",
+    "NUMBA_CPU_NAME": "generic",
+    "NPY_DISABLE_CPU_FEATURES": "X86_V3",
+    "ATEN_CPU_CAPABILITY": "default",
+    "OMP_NUM_THREADS": "1",
+}
+
+
+def test_recorded_episodes_replay_exactly_as_another_cpu(tmp_path: Path) -> None:
+    import os
+    import subprocess
+
+    environment = {**os.environ, **OTHER_CPU, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    out = tmp_path / "played.json"
+    code = (
+        "import json, sys\n"
+        "from tests.env.test_recorded_episode import EPISODES, play\n"
+        "json.dump([play(e['seed'], e['options']) for e in EPISODES], open(sys.argv[1], 'w'))\n"
+    )
+    root = Path(__file__).resolve().parents[2]
+    done = subprocess.run(
+        [sys.executable, "-c", code, str(out)], cwd=root, env=environment, capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert json.loads(out.read_text()) == json.loads(RECORD.read_text(encoding="utf-8"))
 
 
 if __name__ == "__main__" and "--record" in sys.argv:

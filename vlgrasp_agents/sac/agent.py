@@ -441,6 +441,13 @@ class SACGraspAgent:
             from vlgrasp_agents.encoders import load_default_encoder
 
             encoder = load_default_encoder()
+        features = obs_space.spaces.get("text_feature")
+        dim = getattr(encoder, "dim", None)
+        if features is not None and features.shape and dim is not None and features.shape[-1] != dim:
+            raise AgentFileError(
+                f"{file} was trained on {features.shape[-1]}-dimensional features, but the encoder gives "
+                f"{dim}: it comes from another task or encoder; pass the encoder it was trained with"
+            )
         n_max = int(model.observation_space["box_mask"].shape[0])  # type: ignore[index]
         k_max = int(model.observation_space["grasps"].shape[0])  # type: ignore[index]
         return cls(

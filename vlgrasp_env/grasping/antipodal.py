@@ -27,6 +27,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
+from vlgrasp_env.fixed_order import half_turn_bins, minor_axes_2x2, pairwise_cosines, row_dot
 from vlgrasp_env.grasping import kernels
 from vlgrasp_env.grasping.base import GraspSet, PointCloud
 from vlgrasp_env.grasping.cloud import clean_points, downsample_with_normals, orient_outwards
@@ -249,8 +250,8 @@ class AntipodalGraspProposer:
         xy = np.where(valid[..., None], points[np.minimum(foot, len(points) - 1), :2], 0.0)
         count = np.maximum(valid.sum(axis=1), 1)[:, None]
         centred = np.where(valid[..., None], xy - xy.sum(axis=1)[:, None] / count[:, None], 0.0)
-        _, vecs = np.linalg.eigh(np.einsum("ski,skj->sij", centred, centred) + 1e-12 * np.eye(2))
-        minor = np.c_[vecs[:, :, 0], np.zeros(len(samples))]  # narrowest direction of the footprint
+        scatter = np.einsum("ski,skj->sij", centred, centred) + 1e-12 * np.eye(2)
+        minor = np.c_[minor_axes_2x2(scatter), np.zeros(len(samples))]  # narrowest direction of the footprint
         into = -horizontal / np.maximum(h_norm, 1e-12)[:, None]
         has_into = h_norm > 0.5
         contacts, axes = [samples[has_into]], [into[has_into]]
@@ -329,7 +330,7 @@ class AntipodalGraspProposer:
         pts32, nrm32 = points.astype(np.float32), normals.astype(np.float32)
         grid = _Grid.build(pts32, nrm32)
         down = np.array([0.0, 0.0, -1.0])
-        approach = down - (axes @ down)[:, None] * axes
+        approach = down - row_dot(axes, down)[:, None] * axes
         out: list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]] = []
         # chunks of nearby contacts, so each chunk only needs the cloud around it
         cells = np.floor(points[contacts, :2] / 0.04).astype(np.int64)
@@ -488,7 +489,7 @@ class AntipodalGraspProposer:
                 n_local = np.einsum("pj,pjm->pm", normals[r, k], frame[r].astype(np.float32))
                 # the pads slide along the approach, so on a convex side they touch where the surface
                 # is parallel to the approach: judge the normal's component across the approach only
-                across = np.hypot(n_local[:, 0], n_local[:, 1])
+                across = np.sqrt(n_local[:, 0] * n_local[:, 0] + n_local[:, 1] * n_local[:, 1])
                 side = across > 0.3
                 seen[r[side]] = True
                 if self.compiled:
@@ -563,7 +564,7 @@ class AntipodalGraspProposer:
         by_score = np.argsort(-score, kind="stable")
         p, x = pos[by_score], rot[by_score][:, :, 0]
         close = np.linalg.norm(p[:, None] - p[None], axis=2) < self.suppression_radius
-        close &= np.abs(x @ x.T) > math.cos(math.radians(20.0))
+        close &= np.abs(pairwise_cosines(x)) > math.cos(math.radians(20.0))
         suppressed = np.zeros(len(p), dtype=bool)
         kept: list[int] = []
         for n in range(len(p)):
@@ -595,9 +596,8 @@ def _first_of_duplicates(
     idx = np.flatnonzero(ok)
     if idx.size == 0:
         return keep
-    yaw = np.mod(np.arctan2(axis[idx, 1], axis[idx, 0]), np.pi)
     key = np.c_[
-        np.floor(centre[idx] / 0.01).astype(np.int64), np.floor(yaw / math.radians(15.0)).astype(np.int64)
+        np.floor(centre[idx] / 0.01).astype(np.int64), half_turn_bins(axis[idx, 0], axis[idx, 1], 15.0)
     ]
     order = np.argsort(-quality[idx], kind="stable")
     _, first = np.unique(key[order], axis=0, return_index=True)

@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from vlgrasp_env.fixed_order import row_dot, vector_norm
 from vlgrasp_env.grasping._open3d import import_open3d
 from vlgrasp_env.grasping.base import PointCloud
 from vlgrasp_env.workspace import Workspace
@@ -70,14 +71,14 @@ def visible_from(
     dist = np.linalg.norm(rays, axis=1)
     unit = rays / np.maximum(dist[:, None], 1e-12)
     axis = unit.mean(axis=0)
-    axis /= np.linalg.norm(axis)
+    axis /= vector_norm(axis)
     helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     e1 = np.cross(axis, helper)
-    e1 /= np.linalg.norm(e1)
+    e1 /= vector_norm(e1)
     e2 = np.cross(axis, e1)
-    forward = np.maximum(unit @ axis, 1e-6)
-    a = np.floor((unit @ e1) / forward / bin_size).astype(np.int64)
-    b = np.floor((unit @ e2) / forward / bin_size).astype(np.int64)
+    forward = np.maximum(row_dot(unit, axis), 1e-6)
+    a = np.floor(row_dot(unit, e1) / forward / bin_size).astype(np.int64)
+    b = np.floor(row_dot(unit, e2) / forward / bin_size).astype(np.int64)
     keys = (a - a.min()) * (b.max() - b.min() + 1) + (b - b.min())
     nearest = np.full(int(keys.max()) + 1, np.inf)
     np.minimum.at(nearest, keys, dist)

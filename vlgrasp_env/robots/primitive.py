@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from vlgrasp_env.fixed_order import vector_dot, vector_norm
 from vlgrasp_env.robots.base import GraspOutcome, as_vector
 from vlgrasp_env.robots.motion import trapezoid_profile
 from vlgrasp_env.robots.physics import TIME_STEP
@@ -75,7 +76,7 @@ def validate_grasp(position: ArrayLike, quaternion: ArrayLike, width: float) -> 
     """Check a grasp request; returns (position, unit quaternion) and the width, or raises ValueError."""
     pos = as_vector(position, 3, "position")
     quat = as_vector(quaternion, 4, "quaternion (x, y, z, w)")
-    norm = float(np.linalg.norm(quat))
+    norm = vector_norm(quat)
     if norm < 1e-6:
         raise ValueError(f"quaternion (x, y, z, w) must be non-zero, got {quaternion!r}")
     w = float(width)
@@ -174,11 +175,11 @@ class GripperPrimitive(ABC):
             self._command(target, quat)
             self._step()
             steps += 1
-            if float(np.dot(target - self._base_position(), approach)) > BLOCKED_LAG:
+            if vector_dot(target - self._base_position(), approach) > BLOCKED_LAG:
                 blocked = True
                 break
         for _ in range(0 if blocked else SETTLE_STEPS):
-            if float(np.dot(grasp_base - self._base_position(), approach)) < ARRIVED_LAG:
+            if vector_dot(grasp_base - self._base_position(), approach) < ARRIVED_LAG:
                 break
             self._step()
             steps += 1

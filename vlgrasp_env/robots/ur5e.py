@@ -17,6 +17,7 @@ import airo_models
 import numpy as np
 from numpy.typing import NDArray
 
+from vlgrasp_env.fixed_order import vector_dot, vector_norm
 from vlgrasp_env.robots.primitive import GripperPrimitive
 from vlgrasp_env.robots.quiet import quiet_stdout
 from vlgrasp_env.robots.robotiq import DRIVER_OPEN, Robotiq2F85
@@ -148,8 +149,8 @@ class UR5eGripper(GripperPrimitive):
         """Put the gripper on the tool where the arm now stands, hold the arm there, and tell whether the
         tool reached the pose (``REACH_TOLERANCE``, ``ANGLE_TOLERANCE``)."""
         pos, orn = self._tool_pose()
-        error = float(np.linalg.norm(pos - position))
-        dot = abs(float(np.dot(orn, orientation)))
+        error = vector_norm(pos - position)
+        dot = abs(vector_dot(orn, orientation))
         angle = 2.0 * float(np.arccos(min(1.0, dot)))
         self.sim.bullet.resetBasePositionAndOrientation(self.gripper.body, pos.tolist(), orn.tolist())
         self.sim.bullet.resetBaseVelocity(self.gripper.body, (0, 0, 0), (0, 0, 0))
