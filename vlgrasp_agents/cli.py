@@ -254,6 +254,9 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
+    from vlgrasp_agents.common.reproducible import pin_cpu_kernels
+
+    pin_cpu_kernels()  # before torch loads: the same weights on any AVX2 CPU
     from vlgrasp_agents.common.dataclass_cli import given_arguments
     from vlgrasp_agents.training import TrainConfig, train
     from vlgrasp_agents.training.config import config_from_args

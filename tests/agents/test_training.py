@@ -396,3 +396,27 @@ def test_avoid_failed_passes_over_a_grasp_that_lifted_nothing(uninterrupted: Pat
     assert agent.act(observation, mask) == first  # a new episode forgets
     greedy = SACGraspAgent.load(uninterrupted / "final_policy.pt")
     assert greedy.act(observation, mask) == greedy.act(observation, mask) == first
+
+
+def test_training_pins_torch_and_mkl_to_avx2_kernels_before_torch_loads() -> None:
+    from vlgrasp_agents.common.reproducible import _has_avx2
+
+    if not _has_avx2():
+        pytest.skip("pinning needs a CPU with AVX2")
+    code = (
+        "import json, os, sys\n"
+        "os.environ['MKL_CBWR'] = 'COMPATIBLE'  # the user's own setting is kept\n"
+        "os.environ.pop('ATEN_CPU_CAPABILITY', None)\n"
+        "from vlgrasp_agents.common.reproducible import kernel_settings, pin_cpu_kernels\n"
+        "print(json.dumps([pin_cpu_kernels(), kernel_settings()]))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    pinned, settings = json.loads(done.stdout.strip().splitlines()[-1])
+    assert pinned == {"MKL_CBWR": "COMPATIBLE", "ATEN_CPU_CAPABILITY": "avx2"}
+    assert settings == {"torch_cpu_capability": "AVX2", "mkl_cbwr": "COMPATIBLE"}
+
+
+def test_a_run_records_the_kernels_it_trained_with(uninterrupted: Path) -> None:
+    summary = json.loads((uninterrupted / "summary.json").read_text())
+    assert summary["torch_cpu_capability"] and "mkl_cbwr" in summary

@@ -45,6 +45,7 @@ from stable_baselines3.common.logger import configure
 from tqdm.auto import tqdm
 
 from vlgrasp_agents.common.masks import sample_valid_indices
+from vlgrasp_agents.common.reproducible import kernel_settings
 from vlgrasp_agents.encoders.base import VisionLanguageEncoder
 from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS_SHA256, EmbeddedEncoderConfig
 from vlgrasp_agents.encoders.observation import EncodeObservation, ObservationTransform
@@ -728,6 +729,7 @@ class Trainer:
             "load_average_end": _load_average(),
             "cpu_count": os.cpu_count(),
             "torch_threads": th.get_num_threads(),
+            **kernel_settings(),  # another capability or MKL path trains other weights from the same seed
             # the policy is only valid beside the encoder it was trained with
             "encoder_sha256": None if self._encoder_given else training_encoder_sha256(self.config),
             # ... and it learnt the grasps and physics of this env version
