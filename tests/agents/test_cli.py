@@ -148,6 +148,7 @@ def test_help_and_version_do_not_import_torch() -> None:
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr[-2000:]
     assert "vlgrasp " in done.stdout and "--policy-module" in done.stdout
+    assert "(default: )" not in done.stdout and "{floating,ur5e}" in done.stdout
 
 
 def test_without_the_agents_extra_a_command_says_which_extra_to_install() -> None:
@@ -204,3 +205,36 @@ def test_a_policy_file_acts_in_its_recorded_mode_unless_told_otherwise(tmp_path:
     args = ["evaluate", "vlg", "--checkpoint", str(selected), "--acting", "sample", "--cases", case]
     assert main([*args, "--runs", "1", "--workers", "1", "--out", str(out)]) == 0
     assert json.loads(out.read_text())["acting"] == "sample"
+
+
+def test_a_policy_registered_under_the_main_guard_reaches_the_workers(tmp_path: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    script = tmp_path / "my_eval.py"
+    case = str(resolve_cases(["seen"])[0])
+    script.write_text(
+        "import functools, sys\n"
+        "from examples.highest_grasp import HighestGrasp\n"
+        "from vlgrasp_agents.evaluation import PolicySpec, evaluate, make_eval_env\n"
+        "from vlgrasp_agents.registry import register_policy\n"
+        "def make_mine(seed=0):\n"
+        "    return HighestGrasp()\n"
+        "if __name__ == '__main__':\n"
+        "    register_policy('mine', make_mine)\n"
+        "    env = functools.partial(make_eval_env, split='seen')\n"
+        f"    report = evaluate(env, PolicySpec('mine'), [{case!r}], runs=2, workers=2, progress=False)\n"
+        "    print('episodes', len(report.episodes))\n"
+        "    register_policy('lambda', lambda seed=0: HighestGrasp())\n"
+        "    try:\n"
+        f"        evaluate(env, PolicySpec('lambda'), [{case!r}], runs=2, workers=2, progress=False)\n"
+        "    except TypeError as error:\n"
+        "        print('refused', error)\n"
+    )
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    done = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "episodes 2" in done.stdout
+    assert "refused policy 'lambda' is registered by the running script" in done.stdout
