@@ -3,9 +3,11 @@
     python -m benchmarks.env_speed --json
 
 A step is one grasp attempt, the settling after it and the next observation (renders, point cloud,
-grasp proposal, boxes and crops). Episodes use a uniformly random valid grasp, seeds 0..episodes-1, in
-stage I (8 objects) and stage II (15 objects). Timings are wall-clock medians on this machine; they move
-with the load of other processes, so compare them only within one run.
+grasp proposal, boxes and crops); ``step_split_s`` gives the median of each part (grasp, settle, observe,
+and observe's render, cloud, propose and boxes), with the load average beside them. Episodes use a
+uniformly random valid grasp, seeds 0..episodes-1, in stage I (8 objects) and stage II (15 objects).
+Timings are wall-clock medians on this machine; they move with the load of other processes, so compare
+them only within one run.
 """
 
 from __future__ import annotations
@@ -34,7 +36,10 @@ def measure(robot: str, episodes: int, stages: Sequence[int]) -> dict[str, Any]:
     env = VLGraspClutterEnv(robot=robot)
     resets: dict[int, list[float]] = {s: [] for s in stages}
     steps: list[float] = []
-    split: dict[str, list[float]] = {"grasp_s": [], "settle_s": [], "observe_s": []}
+    # a step = grasp + settle + observe; observe = render + cloud + propose + boxes (crops, map)
+    split: dict[str, list[float]] = {
+        key: [] for key in ("grasp_s", "settle_s", "observe_s", "render_s", "cloud_s", "propose_s", "boxes_s")
+    }
     grasp_steps: list[int] = []
     settle_steps: list[int] = []
     env.reset(seed=10_000)  # warm-up: URDF cache, first imports

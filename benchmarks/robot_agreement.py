@@ -41,7 +41,7 @@ TARGET_AGREEMENT = 0.90
 ROBOTS = ("floating", "ur5e")
 
 
-def _build_scene(world: World, spec: tuple[Any, ...]) -> tuple[Scene, set[int]]:
+def build_scene(world: World, spec: tuple[Any, ...]) -> tuple[Scene, set[int]]:
     """A fresh world holding one scene and then its robot, as the env builds it (the robot after the
     objects): each robot gets a world of its own, since what else a world holds changes how PyBullet
     resolves a grasp (``benchmarks.arm_isolation``). Returns the scene and its target bodies."""
@@ -116,7 +116,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             chosen = list(rng.choice(names, size=STAGES[2 if clutter else 1].objects, replace=False))
             spec = ("drop", chosen, clutter, int(rng.integers(2**31)))
         scene_index += 1
-        built = {kind: _build_scene(world, spec) for kind, world in worlds.items()}
+        built = {kind: build_scene(world, spec) for kind, world in worlds.items()}
         scene, targets = built["floating"]
         poses = {kind: [p.position for _, p in b[0].poses()] for kind, b in built.items()}
         if not np.array_equal(poses["floating"], poses["ur5e"]):

@@ -198,6 +198,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         self._grasps = GraspSet()
         self._owners = np.zeros(0, dtype=np.int64)
         self._cloud: PointCloud | None = None  # of the last observation; None before the first reset
+        self.last_observe_timings: dict[str, float] = {}
         self._top_image: Any = None
         self._detections: Detections | None = None
         self.last_timings: dict[str, float] = {}
@@ -435,10 +436,16 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
     def _observe(self) -> None:
         assert self.scene is not None
         bodies = self.scene.bodies
+        t0 = time.perf_counter()
         views = self.world.render_views()
         top = views[0]
+        t1 = time.perf_counter()
         cloud = cam.point_cloud_from_images(views, self.workspace, only_bodies=bodies)
+        t2 = time.perf_counter()
         grasps = self.proposer.propose(cloud, self.workspace, self.np_random) if len(cloud) else GraspSet()
+        t3 = time.perf_counter()
+        # wall-clock parts of an observation, for the speed benchmark only (never in info)
+        self.last_observe_timings = {"render_s": t1 - t0, "cloud_s": t2 - t1, "propose_s": t3 - t2}
         if len(grasps) > self.max_grasp_candidates:
             grasps = grasps.subset(slice(0, self.max_grasp_candidates))
         self._grasps = grasps
@@ -453,6 +460,7 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         )
         self._map = box_grasp_map(self._detections, grasps.positions, top, owners=self._owners)
         self.action_space.valid_count = len(grasps)
+        self.last_observe_timings["boxes_s"] = time.perf_counter() - t3
 
     def _observation(self) -> dict[str, Any]:
         assert self._detections is not None and self._episode is not None
@@ -548,7 +556,12 @@ class VLGraspClutterEnv(gym.Env[dict[str, Any], np.int64]):
         self._observe()
         t3 = time.perf_counter()
         # wall-clock split of the step, for the speed benchmark only (never in info: info is reproducible)
-        self.last_timings = {"grasp_s": t1 - t0, "settle_s": t2 - t1, "observe_s": t3 - t2}
+        self.last_timings = {
+            "grasp_s": t1 - t0,
+            "settle_s": t2 - t1,
+            "observe_s": t3 - t2,
+            **self.last_observe_timings,
+        }
         terminated = reason == "target"
         truncated = not terminated and (
             ep.num_grasps >= ep.max_grasps or not self._targets_present() or len(self._grasps) == 0

@@ -52,7 +52,7 @@ def test_first_attempts_are_compared_only_where_choice_and_contacts_match() -> N
 def test_each_robot_gets_a_world_of_its_own_holding_the_same_scene() -> None:
     import numpy as np
 
-    from benchmarks.robot_agreement import ROBOTS, _build_scene
+    from benchmarks.robot_agreement import ROBOTS, build_scene
     from vlgrasp_env.objects import ObjectCatalog
     from vlgrasp_env.world import World
 
@@ -60,7 +60,7 @@ def test_each_robot_gets_a_world_of_its_own_holding_the_same_scene() -> None:
     spec = ("drop", catalog.names("seen")[:4], False, 7)
     worlds = [World(catalog, robot=kind) for kind in ROBOTS]
     try:
-        built = [_build_scene(world, spec) for world in worlds]
+        built = [build_scene(world, spec) for world in worlds]
         poses = [[pose.position for _, pose in scene.poses()] for scene, _ in built]
         assert len(poses[0]) == 4
         assert np.array_equal(poses[0], poses[1])  # the same drop settles the same in both worlds

@@ -98,6 +98,12 @@ def test_a_miss_reports_empty_within_the_step_bound(sim: Sim, gripper: FloatingG
     assert outcome.grasped_body is None
     assert outcome.reason == "empty" and outcome.touching_after_close == ()
     assert outcome.physics_steps <= max_grasp_steps()
+    gripper.reset()
+    gripper.early_exit = False  # every phase played: the empty gripper lifted to the top
+    full = gripper.execute_grasp((0.65, 0.15, 0.03), TOP_DOWN, width, [body])
+    gripper.early_exit = True
+    assert full.grasped_body is None and full.reason == "empty"
+    assert outcome.physics_steps < full.physics_steps - 100  # a closure on nothing skips the lift
 
 
 def test_a_grasp_into_the_table_ends_within_the_step_bound(sim: Sim, gripper: FloatingGripper) -> None:

@@ -780,8 +780,9 @@ def _trimmed(
     width = max(int(counts.max()) if len(counts) else 0, 1)
     mask = np.arange(width)[None, :] < counts[:, None]
     local, lane_nrm = out[:, :width].copy(), out_nrm[:, :width].copy()
-    local[~mask] = 1.0e3  # far outside every test
-    lane_nrm[~mask] = 0.0
+    padding = ~mask[:, :, None]  # copyto with a broadcast mask: half the time of boolean indexing
+    np.copyto(local, np.float32(1.0e3), where=padding)  # far outside every test
+    np.copyto(lane_nrm, np.float32(0.0), where=padding)
     return local, lane_nrm, mask
 
 

@@ -61,6 +61,11 @@ SETTLE_STEPS = 6
 CONTACT_FORCE = 1.0
 #: A body counts as lifted once it has risen this fraction of the lift height.
 LIFTED_FRACTION = 0.5
+#: During the lift the pads are checked every this many steps; an attempt in which no object touches a
+#: pad at two checks in a row has dropped (or never held) its object and ends there, since what is not
+#: between the pads cannot be reported held at the end (``benchmarks.early_exit`` compares outcomes with
+#: and without this on the same saved states).
+DROP_CHECK_STEPS = 6
 
 Pose = tuple[NDArray[np.float64], NDArray[np.float64]]
 
@@ -97,6 +102,9 @@ class GripperPrimitive(ABC):
     #: Called with the phase name ("pre-grasp", "descended", "closed", "lifted") during a grasp; for
     #: figures and videos only (it must not touch the simulation).
     on_phase: Callable[[str], None] | None = None
+    #: End an attempt as soon as no object is between the pads (nothing closed on, or dropped in the
+    #: lift), instead of lifting an empty gripper to the top; False plays every phase to its end.
+    early_exit: bool = True
 
     def __init__(self, sim: Sim, gripper: Robotiq2F85) -> None:
         self.sim = sim
@@ -200,13 +208,23 @@ class GripperPrimitive(ABC):
             steps += 1
         touching_after_close = tuple(sorted(g.bodies_touching_pads().items()))
         self._phase("closed")
+        objects = set(object_bodies)
+        if self.early_exit and not objects & {body for body, _ in touching_after_close}:
+            self._phase("lifted")  # closed on nothing: an empty gripper would lift nothing
+            return GraspOutcome(None, steps, "empty", blocked, touching_after_close)
         # lift straight up in the world
         held_pos = self._base_position()
-        for s in trapezoid_profile(LIFT_HEIGHT, LIFT_SPEED, LIFT_ACCEL, TIME_STEP):
+        misses = 0
+        for i, s in enumerate(trapezoid_profile(LIFT_HEIGHT, LIFT_SPEED, LIFT_ACCEL, TIME_STEP)):
             self._command(held_pos + np.array([0.0, 0.0, s]), quat)
             self._regulate_grip()
             self._step()
             steps += 1
+            if self.early_exit and (i + 1) % DROP_CHECK_STEPS == 0:
+                misses = 0 if objects & set(g.bodies_touching_pads()) else misses + 1
+                if misses >= 2:
+                    self._phase("lifted")  # dropped: nothing between the pads any more
+                    return GraspOutcome(None, steps, "empty", blocked, touching_after_close)
         for _ in range(SETTLE_STEPS):
             self._regulate_grip()
             self._step()
