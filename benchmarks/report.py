@@ -252,6 +252,16 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
         [
             ("floating robot: median reset (s)", "env_speed", "floating.reset_s", num(".2f"), "<= 1.0 s"),
             ("floating robot: median step (s)", "env_speed", "floating.step_s", num(".2f"), "<= 0.35 s"),
+            *(
+                (f"floating: median {label}", "env_speed", f"floating.step_split_s.{key}", ms, "")
+                for label, key in (
+                    ("grasp", "grasp_s"),
+                    ("settle", "settle_s"),
+                    ("observe", "observe_s"),
+                    ("proposal in the observation", "propose_s"),
+                    ("renders in the observation", "render_s"),
+                )
+            ),
             (
                 "floating: physics steps per grasp",
                 "env_speed",
