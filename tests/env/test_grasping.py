@@ -380,3 +380,19 @@ def test_diagnose_names_the_stage_at_which_an_object_has_no_grasp(world: World) 
     assert proposer.diagnose(cut, world.bodies[0]) == "too few points"
     with pytest.raises(ValueError, match="segmented"):
         proposer.diagnose(_without_segments(world.cloud), world.bodies[0])
+
+
+def test_packed_rows_give_the_unique_rows_of_numpy_in_its_order() -> None:
+    from vlgrasp_env.grasping.antipodal import _packed_rows
+
+    rng = np.random.default_rng(0)
+    for keys in (
+        rng.integers(-40, 40, (3000, 3)),
+        rng.integers(0, 5, (50, 4)),
+        np.array([[2**40, -(2**40)]] * 3),
+    ):
+        expected = np.unique(keys, axis=0, return_index=True, return_inverse=True, return_counts=True)[1:]
+        packed = np.unique(_packed_rows(keys), return_index=True, return_inverse=True, return_counts=True)[1:]
+        assert all(np.array_equal(np.ravel(a), np.ravel(b)) for a, b in zip(expected, packed, strict=True))
+    wide = np.array([[0, 0], [2**40, 2**40], [-(2**40), 5]])  # spans that would overflow one int64
+    assert np.array_equal(np.unique(_packed_rows(wide), return_inverse=True)[1].ravel(), [1, 2, 0])

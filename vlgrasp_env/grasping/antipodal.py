@@ -219,8 +219,7 @@ class AntipodalGraspProposer:
     def _sample_order(self, points: NDArray[np.float64], rng: np.random.Generator) -> NDArray[np.intp]:
         """Point indices, one random point per 1.5 cm cell first: small objects get sampled too."""
         cells = np.floor(points / 0.015).astype(np.int64)
-        _, cell_id = np.unique(cells, axis=0, return_inverse=True)
-        cell_id = cell_id.reshape(-1)
+        cell_id = _row_inverse(cells)
         perm = rng.permutation(len(points))
         by_cell = perm[np.argsort(cell_id[perm], kind="stable")]
         sorted_cells = cell_id[by_cell]
@@ -336,10 +335,7 @@ class AntipodalGraspProposer:
         cells = np.floor(points[contacts, :2] / 0.04).astype(np.int64)
         todo = np.lexsort((cells[:, 1], cells[:, 0]))
         # a region that already has a grasp needs no retries: only uncovered regions pay for tilting
-        region = np.unique(
-            np.floor(points[contacts] / RETRY_REGION).astype(np.int64), axis=0, return_inverse=True
-        )[1]
-        region = region.reshape(-1)
+        region = _row_inverse(np.floor(points[contacts] / RETRY_REGION).astype(np.int64))
         covered = np.zeros(int(region.max()) + 1 if len(region) else 0, dtype=bool)
         # the gripper's grid box within this distance of the grasp centre, seen from above
         grid_radius = math.hypot(GRID_UPPER[0] - GRID_LOWER[0], GRID_UPPER[1] - GRID_LOWER[1]) / 2 + 1e-3
@@ -600,7 +596,7 @@ def _first_of_duplicates(
         np.floor(centre[idx] / 0.01).astype(np.int64), half_turn_bins(axis[idx, 0], axis[idx, 1], 15.0)
     ]
     order = np.argsort(-quality[idx], kind="stable")
-    _, first = np.unique(key[order], axis=0, return_index=True)
+    _, first = np.unique(_packed_rows(key[order]), return_index=True)
     keep[idx[order[first]]] = True
     return keep
 
@@ -814,10 +810,32 @@ def _product(points: NDArray[np.float32], matrix: NDArray[np.float32]) -> NDArra
 def _voxel_centres(points: NDArray[np.float64], voxel: float) -> NDArray[np.float64]:
     """One point (the mean) per occupied voxel."""
     keys = np.floor(points / voxel).astype(np.int64)
-    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
-    sums = np.zeros((len(counts), 3))
-    np.add.at(sums, inverse.reshape(-1), points)
+    _, inverse, counts = np.unique(_packed_rows(keys), return_inverse=True, return_counts=True)
+    # bincount adds in index order, as np.add.at does: the same sums, several times faster
+    sums = np.stack([np.bincount(inverse, weights=points[:, j], minlength=len(counts)) for j in range(3)], 1)
     return sums / counts[:, None]
+
+
+def _packed_rows(keys: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Integer rows as one int64 each, in the same lexicographic order: ``np.unique`` of these equals
+    ``np.unique(keys, axis=0)`` (inverse, first index and counts) at a fraction of its cost. Rows whose
+    ranges would overflow fall back to a dense rank of the rows (the same order, slower)."""
+    keys = np.asarray(keys, dtype=np.int64)
+    if len(keys) == 0:
+        return np.zeros(0, dtype=np.int64)
+    low = keys.min(axis=0)
+    spans = keys.max(axis=0) - low + 1
+    if float(np.prod(spans.astype(np.float64))) >= 2.0**62:
+        return np.unique(keys, axis=0, return_inverse=True)[1].reshape(-1).astype(np.int64)
+    flat = np.zeros(len(keys), dtype=np.int64)
+    for j in range(keys.shape[1]):
+        flat = flat * spans[j] + (keys[:, j] - low[j])
+    return flat
+
+
+def _row_inverse(keys: NDArray[np.int64]) -> NDArray[np.intp]:
+    """``np.unique(keys, axis=0, return_inverse=True)[1]`` as a flat array (see :func:`_packed_rows`)."""
+    return np.unique(_packed_rows(keys), return_inverse=True)[1].reshape(-1)
 
 
 def _frames(axes: NDArray[np.float64], approach: NDArray[np.float64], tilt: float) -> NDArray[np.float64]:
