@@ -30,8 +30,7 @@ from tqdm import tqdm
 
 from benchmarks.clutter_grasps import SCENE_SEED_BASE
 from benchmarks.common import publish
-from benchmarks.robot_agreement import GRASPS_PER_SCENE, build_scene
-from vlgrasp_env import camera as cam
+from benchmarks.robot_agreement import build_scene, proposed_picks
 from vlgrasp_env.grasping import AntipodalGraspProposer
 from vlgrasp_env.objects import ObjectCatalog
 from vlgrasp_env.testcases import load_test_case
@@ -47,8 +46,9 @@ def _specs(scenes: int, dev: Path | None, catalog: ObjectCatalog) -> list[tuple[
         rng = np.random.default_rng(SCENE_SEED_BASE + i)
         chosen = list(rng.choice(names, size=STAGES[2].objects, replace=False))
         specs.append((f"pile{i}", ("drop", chosen, True, int(rng.integers(2**31)))))
-    for path in sorted(dev.rglob("*.txt")) if dev is not None else []:
-        specs.append((str(path.relative_to(dev)), ("case", load_test_case(path, catalog))))
+    if dev is not None:
+        for path in sorted(dev.rglob("*.txt")):
+            specs.append((str(path.relative_to(dev)), ("case", load_test_case(path, catalog))))
     return specs
 
 
@@ -61,13 +61,7 @@ def compare(scenes: int, dev: Path | None, seed: int = 0, robot: str = "floating
     specs = _specs(scenes, dev, catalog)
     for name, spec in tqdm(specs, desc="scenes", file=sys.stderr, disable=not sys.stderr.isatty()):
         scene, _ = build_scene(world, spec)
-        images = [cam.render(c, world.sim, rgb=False) for c in world.cloud_cameras]
-        cloud = cam.point_cloud_from_images(images, DEFAULT_WORKSPACE, only_bodies=scene.bodies)
-        grasps = proposer.propose(cloud, DEFAULT_WORKSPACE, rng)
-        if len(grasps) == 0:
-            continue
-        pool = min(20, len(grasps))
-        picks = [0, *rng.choice(np.arange(1, pool), size=min(GRASPS_PER_SCENE - 1, pool - 1), replace=False)]
+        grasps, picks = proposed_picks(world, scene, proposer, rng)
         for k in picks:
             played: dict[bool, tuple[int | None, int, float, str]] = {}
             for early in (False, True):

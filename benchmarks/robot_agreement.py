@@ -31,6 +31,7 @@ from tqdm import tqdm
 from benchmarks.common import publish
 from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping import AntipodalGraspProposer
+from vlgrasp_env.grasping.base import GraspSet
 from vlgrasp_env.objects import ObjectCatalog
 from vlgrasp_env.scene import Pose, Scene
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
@@ -58,6 +59,21 @@ def build_scene(world: World, spec: tuple[Any, ...]) -> tuple[Scene, set[int]]:
     scene.remove_fallen()
     world.add_robot()
     return scene, targets
+
+
+def proposed_picks(
+    world: World, scene: Scene, proposer: AntipodalGraspProposer, rng: np.random.Generator
+) -> tuple[GraspSet, list[int]]:
+    """The scene's proposals from the world's cloud cameras, and which to execute: the best one and
+    random others among the top 20 (``GRASPS_PER_SCENE`` in all; none when nothing is proposed)."""
+    images = [cam.render(c, world.sim, rgb=False) for c in world.cloud_cameras]
+    cloud = cam.point_cloud_from_images(images, DEFAULT_WORKSPACE, only_bodies=scene.bodies)
+    grasps = proposer.propose(cloud, DEFAULT_WORKSPACE, rng)
+    if len(grasps) == 0:
+        return grasps, []
+    pool = min(20, len(grasps))
+    others = rng.choice(np.arange(1, pool), size=min(GRASPS_PER_SCENE - 1, pool - 1), replace=False)
+    return grasps, [0, *(int(k) for k in others)]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -121,14 +137,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         poses = {kind: [p.position for _, p in b[0].poses()] for kind, b in built.items()}
         if not np.array_equal(poses["floating"], poses["ur5e"]):
             scenes_differing += 1  # the same drop settled differently: compare anyway, but say so
-        sim = worlds["floating"].sim
-        images = [cam.render(c, sim, rgb=False) for c in worlds["floating"].cloud_cameras]
-        cloud = cam.point_cloud_from_images(images, DEFAULT_WORKSPACE, only_bodies=scene.bodies)
-        grasps = proposer.propose(cloud, DEFAULT_WORKSPACE, rng)
-        if len(grasps) == 0:
+        grasps, picks = proposed_picks(worlds["floating"], scene, proposer, rng)
+        if not picks:
             continue
-        pool = min(20, len(grasps))
-        picks = [0, *rng.choice(np.arange(1, pool), size=min(GRASPS_PER_SCENE - 1, pool - 1), replace=False)]
         states = {kind: world.sim.save() for kind, world in worlds.items()}
         for k in picks:
             if len(records) >= args.grasps:

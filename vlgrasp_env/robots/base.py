@@ -33,6 +33,9 @@ class GraspOutcome:
 class GraspPrimitive(Protocol):
     """A robot that can attempt a grasp given in the convention of :mod:`vlgrasp_env.grasping.base`."""
 
+    #: End an attempt once its outcome is decided empty (see ``GripperPrimitive.early_exit``).
+    early_exit: bool
+
     def execute_grasp(
         self, position: ArrayLike, quaternion: ArrayLike, width: float, object_bodies: list[int]
     ) -> GraspOutcome:
