@@ -110,21 +110,13 @@ def compare(scenes: int, dev: Path | None, seed: int = 0, robot: str = "floating
         "same_outcome": float(np.mean(same)) if records else None,
         "differing": [r for r, ok in zip(records, same, strict=True) if not ok],
         "empty_attempts": len(empty),
-        "median_steps": {
-            "full": float(np.median([r["full_steps"] for r in records])) if records else None,
-            "early_exit": float(np.median([r["early_steps"] for r in records])) if records else None,
-        },
-        "mean_steps": {
-            "full": float(np.mean([r["full_steps"] for r in records])) if records else None,
-            "early_exit": float(np.mean([r["early_steps"] for r in records])) if records else None,
-        },
-        "median_grasp_s": {
-            "full": float(np.median([r["full_s"] for r in records])) if records else None,
-            "early_exit": float(np.median([r["early_s"] for r in records])) if records else None,
-        },
-        "mean_grasp_s": {
-            "full": float(np.mean([r["full_s"] for r in records])) if records else None,
-            "early_exit": float(np.mean([r["early_s"] for r in records])) if records else None,
+        **{
+            f"{stat.__name__}_{what}": {
+                "full": float(stat([r[f"full_{field}"] for r in records])) if records else None,
+                "early_exit": float(stat([r[f"early_{field}"] for r in records])) if records else None,
+            }
+            for stat in (np.median, np.mean)
+            for what, field in (("steps", "steps"), ("grasp_s", "s"))
         },
         "load_average_1min": round(os.getloadavg()[0], 2),
     }

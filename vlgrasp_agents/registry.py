@@ -131,7 +131,7 @@ def _vlg(
     """The shipped agent in its recorded acting mode, or a trained file in the mode its file records
     (greedy when it records none); ``acting`` names another mode (``ACTING_MODES``). ``encoder``: the
     embedded-encoder weights the file was trained beside, when they are not the default."""
-    from vlgrasp_agents.sac.agent import ACTING_MODES, SACGraspAgent, recorded_acting_mode
+    from vlgrasp_agents.sac.agent import ACTING_MODES, SACGraspAgent
 
     if acting is not None:
         if acting not in ACTING_MODES:
@@ -139,10 +139,6 @@ def _vlg(
         if deterministic is not None or avoid_failed is not None:
             raise ValueError("pass acting= or deterministic= / avoid_failed=, not both")
         deterministic, avoid_failed = (ACTING_MODES[acting][k] for k in ("deterministic", "avoid_failed"))
-    elif checkpoint is not None and deterministic is None and avoid_failed is None:
-        mode = recorded_acting_mode(checkpoint)
-        if mode is not None:
-            deterministic, avoid_failed = (ACTING_MODES[mode][k] for k in ("deterministic", "avoid_failed"))
     if checkpoint is None:
         if encoder is not None:
             raise ValueError("encoder= is for a trained file (checkpoint=); the shipped agent has its own")
@@ -155,7 +151,7 @@ def _vlg(
         checkpoint,
         seed=seed,
         max_grasps=max_grasps,
-        deterministic=True if deterministic is None else deterministic,
+        deterministic=deterministic,  # None: the mode the file records
         avoid_failed=avoid_failed,
         encoder_weights=encoder,
     )

@@ -52,22 +52,6 @@ def acting_mode_of(deterministic: bool, avoid_failed: bool) -> str:
     )
 
 
-def recorded_acting_mode(path: str | os.PathLike[str]) -> str | None:
-    """The acting mode a policy file was selected in (its metadata's ``acting_mode``), or None (an SB3
-    zip, or a file that records none)."""
-    file = Path(path)
-    if not file.is_file() or _is_sb3_zip(file):
-        return None
-    mode = read_policy_file(file).get("metadata", {}).get("acting_mode")
-    if mode is None:
-        return None
-    if mode not in ACTING_MODES:
-        raise AgentFileError(
-            f"{file}: metadata 'acting_mode' {mode!r} is not one of {', '.join(ACTING_MODES)}"
-        )
-    return str(mode)
-
-
 class AgentFileError(ValueError):
     """A policy file is missing, damaged or of another format; the message names the file."""
 
@@ -340,7 +324,7 @@ class SACGraspAgent:
         encoder: VisionLanguageEncoder | None = None,
         sha256: str | None = None,
         max_grasps: int | None = None,
-        deterministic: bool = True,
+        deterministic: bool | None = None,
         seed: int = 0,
         avoid_failed: bool | None = None,
         encoder_weights: str | os.PathLike[str] | None = None,
@@ -350,8 +334,9 @@ class SACGraspAgent:
         ``sha256``, when given, must match the file (the shipped agent's model card publishes it). When
         ``encoder`` is None, the encoder is the one the file records: ``encoder_weights`` (embedded-encoder
         weights, refused unless they are the bytes the policy trained beside), else the weights its config
-        names, else the shipped default. ``avoid_failed`` None takes the value stored in the file's metadata
-        (False when absent).
+        names, else the shipped default. ``deterministic`` and ``avoid_failed`` None take the mode the file's
+        metadata records (``acting_mode``; for ``avoid_failed`` also its older ``avoid_failed`` field), else
+        greedy without avoiding failed grasps.
         """
         if encoder is not None and encoder_weights is not None:
             raise ValueError("pass encoder= or encoder_weights=, not both")
@@ -372,12 +357,23 @@ class SACGraspAgent:
                 from vlgrasp_agents.encoders.embedded import EmbeddedEncoder
 
                 encoder = EmbeddedEncoder.load(Path(encoder_weights))
-            agent = cls._from_sb3_zip(file, encoder, max_grasps, deterministic, seed)
+            agent = cls._from_sb3_zip(file, encoder, max_grasps, deterministic is not False, seed)
             agent.avoid_failed = bool(avoid_failed)
             return agent
         payload = read_policy_file(file)
+        metadata = dict(payload.get("metadata", {}))
+        mode = metadata.get("acting_mode")
+        if mode is not None and mode not in ACTING_MODES:
+            raise AgentFileError(
+                f"{file}: metadata 'acting_mode' {mode!r} is not one of {', '.join(ACTING_MODES)}"
+            )
+        recorded = ACTING_MODES[mode] if mode is not None else {}
+        if deterministic is None:
+            deterministic = recorded.get("deterministic", True)
+        if avoid_failed is None:
+            avoid_failed = bool(recorded.get("avoid_failed", metadata.get("avoid_failed", False)))
         if encoder is None:
-            encoder = _recorded_encoder(file, dict(payload.get("metadata", {})), encoder_weights)
+            encoder = _recorded_encoder(file, metadata, encoder_weights)
         kwargs = dict(payload["policy"])
         kwargs.pop("normalize_images", None)  # written by files saved before the policy dropped it
         try:
@@ -398,10 +394,8 @@ class SACGraspAgent:
             crop_size=int(payload.get("crop_size", 64)),
             deterministic=deterministic,
             seed=seed,
-            metadata=dict(payload.get("metadata", {})),
-            avoid_failed=bool(payload.get("metadata", {}).get("avoid_failed", False))
-            if avoid_failed is None
-            else avoid_failed,
+            metadata=metadata,
+            avoid_failed=avoid_failed,
         )
 
     @classmethod

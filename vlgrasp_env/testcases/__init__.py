@@ -114,10 +114,11 @@ class TestCase:
 
     def check_poses(self, workspace: Workspace = DEFAULT_WORKSPACE) -> None:
         """Raise :class:`TestCaseError` if a drop pose lies off ``workspace``'s table, under or above it."""
-        where = self.path or Path(self.name or "test case")
+        where = str(self.path or self.name or "test case")
         for index, obj in enumerate(self.objects):
-            pose = obj.pose
-            _check_pose(where, index + 3, obj.reference, [pose.x, pose.y, pose.z], workspace)
+            problem = _pose_problem(obj.reference, [obj.pose.x, obj.pose.y, obj.pose.z], workspace)
+            if problem is not None:
+                raise TestCaseError(f"{where}: object {index}: {problem}")
 
     @property
     def target_references(self) -> tuple[str, ...]:
@@ -176,21 +177,21 @@ def _fail(path: Path, line: int, message: str) -> TestCaseError:
     return TestCaseError(f"{path}:{line}: {message}")
 
 
-def _check_pose(path: Path, line: int, ref: str, values: list[float], ws: Workspace) -> None:
-    """Reject drop poses that cannot give a winnable episode: off the table, under it, or far above it."""
+def _pose_problem(ref: str, values: list[float], ws: Workspace) -> str | None:
+    """What makes a drop pose unable to give a winnable episode (off the table, under it, far above it),
+    or None."""
     x, y, z = values[:3]
     if z < ws.z[0]:
-        raise _fail(path, line, f"{ref!r} at z = {z:.4f} m is below the table top (z >= {ws.z[0]} m)")
+        return f"{ref!r} at z = {z:.4f} m is below the table top (z >= {ws.z[0]} m)"
     if z > ws.z[1]:
-        raise _fail(path, line, f"{ref!r} at z = {z:.4f} m is above the workspace (z <= {ws.z[1]} m)")
+        return f"{ref!r} at z = {z:.4f} m is above the workspace (z <= {ws.z[1]} m)"
     m = POSE_MARGIN
     if not (ws.x[0] - m <= x <= ws.x[1] + m and ws.y[0] - m <= y <= ws.y[1] + m):
-        raise _fail(
-            path,
-            line,
+        return (
             f"{ref!r} at (x, y) = ({x:.4f}, {y:.4f}) m lies off the table: the workspace is x in "
-            f"[{ws.x[0]}, {ws.x[1]}], y in [{ws.y[0]}, {ws.y[1]}] m, plus {m} m",
+            f"[{ws.x[0]}, {ws.x[1]}], y in [{ws.y[0]}, {ws.y[1]}] m, plus {m} m"
         )
+    return None
 
 
 def _candidates(ref: str, path: Path, assets: Path | None) -> list[Path]:
@@ -371,7 +372,9 @@ def parse_test_case(
             ) from None
         if not all(math.isfinite(v) for v in values):
             raise _fail(path, number, f"pose of {ref!r} holds a non-finite number")
-        _check_pose(path, number, ref, values, workspace)
+        problem = _pose_problem(ref, values, workspace)
+        if problem is not None:
+            raise _fail(path, number, problem)
         if len(objects) == MAX_OBJECTS:
             raise _fail(path, number, f"more than {MAX_OBJECTS} objects, the most an environment scene holds")
         pose = Pose(*values)
