@@ -48,10 +48,15 @@ def vector_dot(a: ArrayLike, b: ArrayLike) -> float:
     return sum((float(u) * float(v) for u, v in zip(x, y, strict=True)), 0.0)
 
 
+def cross_dots(a: NDArray[np.floating], b: NDArray[np.floating]) -> NDArray[np.float64]:
+    """``a @ b.T`` for (N, 3) and (M, 3) rows: the (N, M) dot products of every pair, summed in order."""
+    u, v = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    return u[:, None, 0] * v[None, :, 0] + u[:, None, 1] * v[None, :, 1] + u[:, None, 2] * v[None, :, 2]
+
+
 def pairwise_cosines(units: NDArray[np.floating]) -> NDArray[np.float64]:
     """``units @ units.T`` for (N, 3) rows: the (N, N) dot products of every pair."""
-    u = np.asarray(units, dtype=np.float64)
-    return u[:, None, 0] * u[None, :, 0] + u[:, None, 1] * u[None, :, 1] + u[:, None, 2] * u[None, :, 2]
+    return cross_dots(units, units)
 
 
 def minor_axes_2x2(matrices: NDArray[np.floating]) -> NDArray[np.float64]:

@@ -358,6 +358,73 @@ def test_the_compiled_collision_check_matches_the_numpy_check(world: World, vert
     np.testing.assert_array_equal(expected, got)
 
 
+@pytest.mark.parametrize("vertical", [True, False])
+def test_the_compiled_fit_matches_the_numpy_fit(world: World, vertical: bool) -> None:
+    from vlgrasp_env.grasping import antipodal
+
+    proposer = AntipodalGraspProposer()
+    prepared = proposer._prepare(world.cloud, DEFAULT_WORKSPACE)
+    assert prepared is not None
+    points, normals, _, _, table_z, _ = prepared
+    pts, nrm = points.astype(np.float32), normals.astype(np.float32)
+    rng = np.random.default_rng(5)
+    at = points[rng.choice(len(points), 48, replace=False)]
+    at[-8:, 0] += 0.3  # in the air beside the objects: nothing to fit
+    frames = _vertical_frames(48, rng) if vertical else _tilted_frames(48, rng)
+    rot = frames.astype(np.float32)
+    for below_top in (0.016, 0.008):
+        lanes = antipodal._lane_points(pts, nrm, at.astype(np.float32), rot, proposer.max_width)
+        buffers = antipodal._lane_buffers(pts, nrm, at.astype(np.float32), rot, proposer.max_width)
+        expected = proposer._fit(at, frames, *lanes, table_z, below_top)
+        got = proposer._fit_compiled(at, frames, *buffers, table_z, below_top)
+        ok = expected[3]
+        assert ok.sum() >= 5 and not ok.all()  # both outcomes are tested
+        np.testing.assert_array_equal(got[3], ok)
+        for a, b in zip(expected[:3], got[:3], strict=True):
+            np.testing.assert_array_equal(a[ok], b[ok])  # bit for bit where the fit holds
+
+
+def test_the_compiled_duplicate_check_keeps_what_the_numpy_check_keeps() -> None:
+    from vlgrasp_env.fixed_order import half_turn_bins
+    from vlgrasp_env.grasping import antipodal, kernels
+
+    rng = np.random.default_rng(3)
+    centre = rng.integers(0, 3, (64, 3)) * 0.01 + 0.005 + rng.uniform(-0.004, 0.004, (64, 3))
+    yaw = rng.choice([0.1, 0.15, 1.2], 64)
+    axis = np.c_[np.cos(yaw), np.sin(yaw), np.zeros(64)]
+    quality = rng.choice([0.5, 0.85, 0.9, 1.0], 64)  # ties too
+    ok = rng.random(64) < 0.8
+    expected = antipodal._first_of_duplicates(centre, axis, quality, ok)
+    bins = half_turn_bins(axis[:, 0], axis[:, 1], antipodal.DUPLICATE_AXIS_BIN_DEG)
+    got = kernels.first_of_duplicates(centre, bins, quality, ok, antipodal.DUPLICATE_CELL)
+    assert 5 < expected.sum() < ok.sum()  # some are dropped, some kept
+    np.testing.assert_array_equal(got, expected)
+
+
+@pytest.mark.parametrize("vertical", [True, False])
+def test_the_compiled_collision_path_frees_what_the_numpy_path_frees(world: World, vertical: bool) -> None:
+    from vlgrasp_env.grasping import antipodal
+
+    compiled, reference = AntipodalGraspProposer(), AntipodalGraspProposer(compiled=False)
+    pts = world.cloud.points.astype(np.float32)
+    rng = np.random.default_rng(8)
+    n = 80
+    centre = pts[rng.choice(len(pts), n)].astype(np.float64) + rng.uniform(-0.03, 0.03, (n, 3))
+    frames = _vertical_frames(n, rng) if vertical else _tilted_frames(n, rng)
+    width = rng.uniform(0.01, 0.08, n)
+    table_z = float(DEFAULT_WORKSPACE.z[0])
+    reach = (
+        float(np.hypot(*(antipodal.GRID_UPPER[:2] - antipodal.GRID_LOWER[:2]))) / 2 + 1e-3
+        if vertical
+        else None
+    )
+    cells = antipodal._Grid.build(pts, cell=0.02) if vertical else None
+    expected = reference._collision_free(pts, reach, centre, centre, frames, width, table_z)
+    got = compiled._collision_free(pts, reach, centre, centre, frames, width, table_z, cells)
+    assert expected.any() and not expected.all()
+    np.testing.assert_array_equal(got, expected)
+
+
 def test_the_compiled_proposer_gives_the_numpy_reference_candidates(world: World) -> None:
     compiled = AntipodalGraspProposer(seed=4).propose(world.cloud)
     reference = AntipodalGraspProposer(seed=4, compiled=False).propose(world.cloud)

@@ -27,7 +27,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
-from vlgrasp_env.fixed_order import half_turn_bins, minor_axes_2x2, pairwise_cosines, row_dot
+from vlgrasp_env.fixed_order import cross_dots, half_turn_bins, minor_axes_2x2, pairwise_cosines, row_dot
 from vlgrasp_env.grasping import kernels
 from vlgrasp_env.grasping.base import GraspSet, PointCloud
 from vlgrasp_env.grasping.cloud import clean_points, downsample_with_normals, orient_outwards
@@ -78,8 +78,13 @@ RETRY_REGION = 0.02
 #: Voxel size (m) of the cloud the collision check uses: fingers and palm are at least 14 mm thick (with the
 #: hulls' inflation), so a surface sampled every 9 mm always leaves a sample inside one that crosses it.
 COLLISION_VOXEL = 0.009
-#: Candidates evaluated together (bounds the memory of the batched transforms).
+#: Candidates evaluated together (bounds the memory of the batched transforms). Near-duplicates are
+#: suppressed within a chunk, so the chunk size is part of the proposer's behaviour.
 CHUNK = 64
+#: Candidates of one chunk whose centres share a cell of this size (m) and whose closing axes share a bin
+#: of this many degrees are duplicates: only the best is kept.
+DUPLICATE_CELL = 0.01
+DUPLICATE_AXIS_BIN_DEG = 15.0
 #: Bins along the closing axis, and the widest gap (in bins) still counted as the same object.
 BIN = 0.002
 GAP_BINS = 3
@@ -129,6 +134,13 @@ class AntipodalGraspProposer:
         self.compiled = bool(compiled)
         #: Widest object the fingers can pass around with the executor's clearance on each side.
         self.max_width = self.geometry.max_opening - 0.004
+        #: The hulls' corners per opening, padded (a corner repeated) into one array for the compiled
+        #: table check, and the real count of each.
+        corners = self.geometry.corners
+        self._corner_counts = np.array([len(c) for c in corners], dtype=np.int64)
+        self._corner_table = np.stack(
+            [np.r_[c, np.repeat(c[:1], max(self._corner_counts) - len(c), axis=0)] for c in corners]
+        )
 
     # ------------------------------------------------------------------------------------------------
     def propose(
@@ -328,6 +340,7 @@ class AntipodalGraspProposer:
         contacts, axes = self._contact_axes(points, normals, tree, samples, turns)
         pts32, nrm32 = points.astype(np.float32), normals.astype(np.float32)
         grid = _Grid.build(pts32, nrm32)
+        coarse_grid = _Grid.build(coarse32, cell=0.02) if self.compiled else None
         down = np.array([0.0, 0.0, -1.0])
         approach = down - row_dot(axes, down)[:, None] * axes
         out: list[tuple[NDArray[np.float64], NDArray[np.float64], float, float]] = []
@@ -339,34 +352,44 @@ class AntipodalGraspProposer:
         covered = np.zeros(int(region.max()) + 1 if len(region) else 0, dtype=bool)
         # the gripper's grid box within this distance of the grasp centre, seen from above
         grid_radius = math.hypot(GRID_UPPER[0] - GRID_LOWER[0], GRID_UPPER[1] - GRID_LOWER[1]) / 2 + 1e-3
+        # the closing axis does not change with the pass: its duplicate bin is computed once
+        axis_bins = half_turn_bins(axes[:, 0], axes[:, 1], DUPLICATE_AXIS_BIN_DEG) if self.compiled else None
         for tilt, below_top in PASSES if passes is None else passes:
+            if todo.size == 0:
+                break
             retry: list[NDArray[np.intp]] = []
+            # every frame of the pass at once (elementwise: the same rotations as chunk by chunk)
+            pass_frames = _frames(axes[todo], approach[todo], math.radians(tilt))
             for start in range(0, len(todo), CHUNK):
                 chunk = todo[start : start + CHUNK]
-                frames = _frames(axes[chunk], approach[chunk], math.radians(tilt))
+                frames = pass_frames[start : start + CHUNK]
                 rot = frames.astype(np.float32)
                 at = points[contacts[chunk]]
                 # the gripper reaches 0.1 m sideways from its axis; a tilted axis leans further out
                 margin = 0.11 + 0.22 * math.sin(math.radians(abs(tilt)))
                 lo_xy, hi_xy = at[:, :2].min(axis=0) - margin, at[:, :2].max(axis=0) + margin
-                if tilt == 0.0:
-                    # approach straight down: each lane is a vertical slab
-                    if self.compiled:
-                        local, lane_nrm, lane = _lane_points_vertical_compiled(
-                            grid, at.astype(np.float32), rot, self.max_width
+                near = None
+                if tilt != 0.0:
+                    near = np.all((points[:, :2] >= lo_xy) & (points[:, :2] <= hi_xy), axis=1)
+                at32 = at.astype(np.float32)
+                if self.compiled:
+                    if near is None:  # approach straight down: each lane is a vertical slab
+                        buffers = _lane_buffers_vertical(grid, at32, rot, self.max_width)
+                    else:
+                        buffers = _lane_buffers(pts32[near], nrm32[near], at32, rot, self.max_width)
+                    centre, width, quality, ok = self._fit_compiled(at, frames, *buffers, table_z, below_top)
+                else:
+                    if near is None:
+                        lanes = _lane_points_vertical(
+                            cKDTree(points[:, :2]), pts32, nrm32, at32, rot, self.max_width
                         )
                     else:
-                        local, lane_nrm, lane = _lane_points_vertical(
-                            cKDTree(points[:, :2]), pts32, nrm32, at.astype(np.float32), rot, self.max_width
-                        )
+                        lanes = _lane_points(pts32[near], nrm32[near], at32, rot, self.max_width)
+                    centre, width, quality, ok = self._fit(at, frames, *lanes, table_z, below_top)
+                if axis_bins is None:
+                    ok &= _first_of_duplicates(centre, frames[:, :, 0], quality, ok)
                 else:
-                    near = np.all((points[:, :2] >= lo_xy) & (points[:, :2] <= hi_xy), axis=1)
-                    lane_search = _lane_points_compiled if self.compiled else _lane_points
-                    local, lane_nrm, lane = lane_search(
-                        pts32[near], nrm32[near], at.astype(np.float32), rot, self.max_width
-                    )
-                centre, width, quality, ok = self._fit(at, frames, local, lane_nrm, lane, table_z, below_top)
-                ok &= _first_of_duplicates(centre, frames[:, :, 0], quality, ok)
+                    ok &= kernels.first_of_duplicates(centre, axis_bins[chunk], quality, ok, DUPLICATE_CELL)
                 if fitted is not None:
                     fitted.append(centre[ok])
                 free = np.zeros(len(chunk), dtype=bool)
@@ -375,12 +398,12 @@ class AntipodalGraspProposer:
                     if tilt == 0.0:
                         # vertical approach: only points within grid_radius of the axis (seen from
                         # above) can reach the gripper's grid box
-                        cloud_c, reach = coarse32, grid_radius
+                        cloud_c, reach, cloud_cells = coarse32, grid_radius, coarse_grid
                     else:
                         near_c = np.all((coarse[:, :2] >= lo_xy) & (coarse[:, :2] <= hi_xy), axis=1)
-                        cloud_c, reach = coarse32[near_c], None
+                        cloud_c, reach, cloud_cells = coarse32[near_c], None, None
                     free[ok] = self._collision_free(
-                        cloud_c, reach, at[ok], centre[ok], frames[ok], width[ok], table_z
+                        cloud_c, reach, at[ok], centre[ok], frames[ok], width[ok], table_z, cloud_cells
                     )
                 tilt_cos = -frames[:, 2, 2]  # cosine of the approach's angle to gravity
                 for k in np.flatnonzero(free):
@@ -391,8 +414,6 @@ class AntipodalGraspProposer:
                 retry.append(chunk[ok & ~free])
             todo = np.concatenate(retry) if retry else np.zeros(0, dtype=np.intp)
             todo = todo[~covered[region[todo]]]
-            if todo.size == 0:
-                break
         return out
 
     def _fit(
@@ -447,12 +468,8 @@ class AntipodalGraspProposer:
         # two bins, the gap between two objects of different heights leaves it empty)
         top_bin = np.full((c, nbins), np.inf)
         bottom_bin = np.full((c, nbins), -np.inf)
-        if self.compiled:
-            kernels.scatter_extreme_2d(top_bin, rows, bins, w[rows, cols], False)
-            kernels.scatter_extreme_2d(bottom_bin, rows, bins, w[rows, cols], True)
-        else:
-            np.minimum.at(top_bin, (rows, bins), w[rows, cols])
-            np.maximum.at(bottom_bin, (rows, bins), w[rows, cols])
+        np.minimum.at(top_bin, (rows, bins), w[rows, cols])
+        np.maximum.at(bottom_bin, (rows, bins), w[rows, cols])
         prev = np.maximum.accumulate(np.where(occ, idx, -1), axis=1)
         prev = np.concatenate([np.full((c, 1), -1), prev[:, :-1]], axis=1)
         prev_top = np.take_along_axis(top_bin, np.maximum(prev, 0), axis=1)
@@ -488,15 +505,64 @@ class AntipodalGraspProposer:
                 across = np.sqrt(n_local[:, 0] * n_local[:, 0] + n_local[:, 1] * n_local[:, 1])
                 side = across > 0.3
                 seen[r[side]] = True
-                if self.compiled:
-                    kernels.scatter_max_1d(best, r[side], n_local[side, 0] * outward / across[side])
-                else:
-                    np.maximum.at(best, r[side], n_local[side, 0] * outward / across[side])
+                np.maximum.at(best, r[side], n_local[side, 0] * outward / across[side])
             # an end whose observed normals all leave the friction cone is most often a neighbour's
             # surface or a noisy normal at a crease: kept, but ranked well below sound grasps
             in_cone = best >= self.cos_cone
             end_quality = np.where(seen, np.where(in_cone, best, OUT_OF_CONE_QUALITY), UNSEEN_SIDE_QUALITY)
             quality = np.minimum(quality, end_quality)
+        return centre, width, quality, ok
+
+    def _fit_compiled(
+        self,
+        contact: NDArray[np.float64],
+        frame: NDArray[np.float64],
+        counts: NDArray[np.int64],
+        local: NDArray[np.float32],
+        normals: NDArray[np.float32],
+        table_z: float,
+        below_top: float = 0.016,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+        """:meth:`_fit` as one compiled loop per candidate over the lane search's buffers (``counts[k]``
+        rows from slot 0): the same float32 and float64 arithmetic, so the same centres, widths,
+        qualities and validity."""
+        c = len(contact)
+        centre, width, quality = np.empty((c, 3)), np.empty(c), np.empty(c)
+        ok = np.empty(c, dtype=bool)
+        end_tolerance = BIN + 0.5 * self.voxel_size
+        thresholds = np.array(
+            [0.01, PAD_HALF_LENGTH, self.max_width, BIN, end_tolerance, 0.3], dtype=np.float32
+        )
+        limits = np.array(
+            [
+                PAD_HALF_LENGTH,
+                self.max_width,
+                BIN,
+                HEIGHT_STEP,
+                0.5 * self.voxel_size,
+                self.min_width,
+                self.cos_cone,
+                UNSEEN_SIDE_QUALITY,
+                OUT_OF_CONE_QUALITY,
+            ]
+        )
+        kernels.fit_lanes(
+            counts,
+            local,
+            normals,
+            np.ascontiguousarray(contact, dtype=np.float64),
+            np.ascontiguousarray(frame, dtype=np.float64),
+            float(below_top),
+            float(table_z + MIN_PAD_CLEARANCE),
+            thresholds,
+            limits,
+            math.ceil(2 * self.max_width / BIN),
+            GAP_BINS,
+            centre,
+            width,
+            quality,
+            ok,
+        )
         return centre, width, quality, ok
 
     def _collision_free(
@@ -508,42 +574,60 @@ class AntipodalGraspProposer:
         frame: NDArray[np.float64],
         width: NDArray[np.float64],
         table_z: float,
+        cells: _Grid | None = None,
     ) -> NDArray[np.bool_]:
         """Per candidate: the open gripper misses the (coarse) cloud at the grasp and on the approach, and
         the table. ``reach``: only cloud points within this horizontal distance of the gripper base can
-        touch it (valid for a vertical approach; None: test every point)."""
+        touch it (valid for a vertical approach; None: test every point). ``cells``: the same cloud sorted
+        into a grid, which the compiled vertical check visits instead of every point."""
         geo = self.geometry
-        free = np.ones(len(centre), dtype=bool)
         if len(centre) == 0:
-            return free
+            return np.ones(0, dtype=bool)
         opening = np.minimum(width + 2.0 * OPEN_MARGIN, geo.max_opening)
         index = geo.indices_for_gaps(opening)
         depth = np.interp(geo.angles_for_gaps(width), geo.angles, geo.depths)
         base = centre - frame[:, :, 2] * depth[:, None]
-        for k in np.unique(index):
-            sel = np.flatnonzero(index == k)
-            corners_z = np.einsum("vj,cj->cv", geo.corners[k], frame[sel, 2, :]) + base[sel, 2:3]
-            free[sel] &= corners_z.min(axis=1) >= table_z + self.table_clearance - 0.002
+        floor = table_z + self.table_clearance - 0.002
+        if self.compiled:
+            approach_z = np.ascontiguousarray(frame[:, 2, :])
+            free = kernels.table_clear(
+                index, self._corner_table, self._corner_counts, approach_z, base[:, 2].copy(), floor
+            )
+        else:
+            free = np.ones(len(centre), dtype=bool)
+            for k in np.unique(index):
+                sel = np.flatnonzero(index == k)
+                corners_z = cross_dots(frame[sel, 2, :], geo.corners[k]) + base[sel, 2:3]
+                free[sel] &= corners_z.min(axis=1) >= floor
         sel = np.flatnonzero(free)
-        if sel.size:
-            if not self.compiled:
-                pairs = None
-                if reach is not None:
-                    pairs = _ball_pairs(cKDTree(cloud[:, :2].astype(np.float64)), base[sel, :2], reach)
-                free[sel] = ~geo.cloud_hits(index[sel], cloud, base[sel], frame[sel], pairs)
-                return free
-            free[sel] = ~kernels.swept_hits(
+        if sel.size == 0:
+            return free
+        if not self.compiled:
+            pairs = None
+            if reach is not None:
+                pairs = _ball_pairs(cKDTree(cloud[:, :2].astype(np.float64)), base[sel, :2], reach)
+            free[sel] = ~geo.cloud_hits(index[sel], cloud, base[sel], frame[sel], pairs)
+            return free
+        base32 = np.ascontiguousarray(base[sel], dtype=np.float32)
+        frame32 = np.ascontiguousarray(frame[sel], dtype=np.float32)
+        box = (GRID_LOWER.astype(np.float32), GRID_UPPER.astype(np.float32), np.float32(GRID_RESOLUTION))
+        if cells is not None and reach is not None:
+            hits = kernels.swept_hits_vertical(
+                index[sel], cells.points, cells.cell_start, cells.origin, cells.cell, cells.shape,
+                base32, frame32, geo.swept, *box, reach * reach,
+            )  # fmt: skip
+        else:
+            hits = kernels.swept_hits(
                 index[sel],
                 np.ascontiguousarray(cloud, dtype=np.float32),
-                np.ascontiguousarray(base[sel], dtype=np.float32),
-                np.ascontiguousarray(frame[sel], dtype=np.float32),
+                base32,
+                frame32,
                 geo.swept,
-                GRID_LOWER.astype(np.float32),
-                GRID_UPPER.astype(np.float32),
-                np.float32(GRID_RESOLUTION),
+                *box,
                 reach is None,
                 -1.0 if reach is None else reach * reach,
             )
+        free[sel] = ~hits
         return free
 
     def _diverse_order(
@@ -593,7 +677,8 @@ def _first_of_duplicates(
     if idx.size == 0:
         return keep
     key = np.c_[
-        np.floor(centre[idx] / 0.01).astype(np.int64), half_turn_bins(axis[idx, 0], axis[idx, 1], 15.0)
+        np.floor(centre[idx] / DUPLICATE_CELL).astype(np.int64),
+        half_turn_bins(axis[idx, 0], axis[idx, 1], DUPLICATE_AXIS_BIN_DEG),
     ]
     order = np.argsort(-quality[idx], kind="stable")
     _, first = np.unique(_packed_rows(key[order]), return_index=True)
@@ -685,14 +770,17 @@ class _Grid:
     """The cloud sorted by cell of a 2-D (xy) grid, for the compiled vertical lane search."""
 
     points: NDArray[np.float32]
-    normals: NDArray[np.float32]
+    #: The points' normals in the same order (None for a grid of points alone).
+    normals: NDArray[np.float32] | None
     cell_start: NDArray[np.int64]
     origin: NDArray[np.float64]
     cell: float
     shape: NDArray[np.int64]
 
     @staticmethod
-    def build(points: NDArray[np.float32], normals: NDArray[np.float32], cell: float = 0.01) -> _Grid:
+    def build(
+        points: NDArray[np.float32], normals: NDArray[np.float32] | None = None, cell: float = 0.01
+    ) -> _Grid:
         xy = points[:, :2].astype(np.float64)
         origin = xy.min(axis=0) if len(xy) else np.zeros(2)
         idx = np.floor((xy - origin) / cell).astype(np.int64)
@@ -702,12 +790,17 @@ class _Grid:
         cell_start = np.searchsorted(key[order], np.arange(int(shape[0] * shape[1]) + 1)).astype(np.int64)
         return _Grid(
             np.ascontiguousarray(points[order]),
-            np.ascontiguousarray(normals[order]),
+            None if normals is None else np.ascontiguousarray(normals[order]),
             cell_start,
             origin,
             cell,
             shape.astype(np.int64),
         )
+
+
+#: What the compiled lane searches fill: the count per candidate and its rows from slot 0 (local points,
+#: world normals), unpadded, as :meth:`AntipodalGraspProposer._fit_compiled` reads them.
+_LaneBuffers = tuple[NDArray[np.int64], NDArray[np.float32], NDArray[np.float32]]
 
 
 def _lane_points_vertical_compiled(
@@ -718,10 +811,22 @@ def _lane_points_vertical_compiled(
 ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.bool_]]:
     """:func:`_lane_points_vertical` as one compiled loop per candidate (the same points; their order
     within a lane differs, which the fit does not depend on)."""
+    return _trimmed(*_lane_buffers_vertical(grid, origins, rot, max_width))
+
+
+def _lane_buffers_vertical(
+    grid: _Grid,
+    origins: NDArray[np.float32],
+    rot: NDArray[np.float32],
+    max_width: float,
+) -> _LaneBuffers:
+    """The compiled vertical lane search's unpadded buffers (see :func:`_lane_points_vertical_compiled`)."""
     seg = 2.0 * max_width / LANE_DISCS
     offsets = (np.arange(LANE_DISCS) + 0.5) * seg - max_width
     seg_lo = (offsets - 0.5 * seg).astype(np.float32)
     seg_hi = seg_lo + seg  # float32, as the numpy test computes it
+    if grid.normals is None:
+        raise ValueError("the lane search needs a grid built with the points' normals")
     c, n = len(origins), len(grid.points)
     out = np.empty((c, max(n, 1), 3), dtype=np.float32)
     out_nrm = np.empty((c, max(n, 1), 3), dtype=np.float32)
@@ -741,7 +846,7 @@ def _lane_points_vertical_compiled(
         out,
         out_nrm,
     )
-    return _trimmed(counts, out, out_nrm)
+    return counts, out, out_nrm
 
 
 def _lane_points_compiled(
@@ -752,6 +857,17 @@ def _lane_points_compiled(
     max_width: float,
 ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.bool_]]:
     """:func:`_lane_points` as one compiled loop per candidate (the same points, in point order)."""
+    return _trimmed(*_lane_buffers(points, normals, origins, rot, max_width))
+
+
+def _lane_buffers(
+    points: NDArray[np.float32],
+    normals: NDArray[np.float32],
+    origins: NDArray[np.float32],
+    rot: NDArray[np.float32],
+    max_width: float,
+) -> _LaneBuffers:
+    """The compiled general lane search's unpadded buffers (see :func:`_lane_points_compiled`)."""
     rot_t = np.ascontiguousarray(rot.reshape(-1, 9).T)
     args = (
         np.ascontiguousarray(points),
@@ -766,7 +882,7 @@ def _lane_points_compiled(
     out = np.empty((c, max(n, 1), 3), dtype=np.float32)
     out_nrm = np.empty((c, max(n, 1), 3), dtype=np.float32)
     counts = kernels.lane_points_general(*args, np.ascontiguousarray(normals), out, out_nrm)
-    return _trimmed(counts, out, out_nrm)
+    return counts, out, out_nrm
 
 
 def _trimmed(
@@ -866,9 +982,20 @@ def compile_kernels() -> None:
     x = np.c_[np.ones(4), np.zeros(4), np.zeros(4)]
     z = np.tile([0.0, 0.0, -1.0], (4, 1))
     rot = np.stack([x, np.cross(z, x), z], axis=2).astype(np.float32)
-    _lane_points_vertical_compiled(_Grid.build(pts, nrm), origins, rot, 0.08)
-    _lane_points_compiled(pts, nrm, origins, rot, 0.08)
+    proposer = AntipodalGraspProposer()
+    for buffers in (
+        _lane_buffers_vertical(_Grid.build(pts, nrm), origins, rot, 0.08),
+        _lane_buffers(pts, nrm, origins, rot, 0.08),
+    ):
+        centre, _, quality, ok = proposer._fit_compiled(
+            origins.astype(np.float64), rot.astype(np.float64), *buffers, -0.05
+        )
+        kernels.first_of_duplicates(centre, np.arange(4)[np.arange(4)], quality, ok, DUPLICATE_CELL)
     geo = robotiq_geometry(sweep=PREGRASP_DISTANCE)
+    proposer._collision_free(
+        pts, 0.1, origins.astype(np.float64), origins.astype(np.float64) + 0.05, rot.astype(np.float64),
+        np.full(4, 0.03), -0.05, _Grid.build(pts, cell=0.02),
+    )  # fmt: skip
     for reach in (0.1, None):
         kernels.swept_hits(
             np.zeros(4, dtype=np.intp),
@@ -882,11 +1009,6 @@ def compile_kernels() -> None:
             reach is None,
             -1.0 if reach is None else reach * reach,
         )
-    # layouts as in the fit: rows straight from np.nonzero (strided), bins and selections contiguous
-    rows, cols = np.nonzero(np.ones((2, 3), dtype=bool))
-    target = np.zeros((2, 3))
-    kernels.scatter_extreme_2d(target, rows, cols.copy(), pts[:6, 0].copy(), False)
-    kernels.scatter_max_1d(target[0].copy(), rows.copy(), pts[:6, 0].copy())
 
 
 def kernel_signatures() -> int:
@@ -896,7 +1018,9 @@ def kernel_signatures() -> int:
         kernels.lane_points_vertical,
         kernels.lane_points_general,
         kernels.swept_hits,
-        kernels.scatter_extreme_2d,
-        kernels.scatter_max_1d,
+        kernels.swept_hits_vertical,
+        kernels.fit_lanes,
+        kernels.table_clear,
+        kernels.first_of_duplicates,
     )
     return sum(len(d.signatures) for d in dispatchers)
