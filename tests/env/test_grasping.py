@@ -374,7 +374,8 @@ def test_the_compiled_fit_matches_the_numpy_fit(world: World, vertical: bool) ->
     rot = frames.astype(np.float32)
     for below_top in (0.016, 0.008):
         lanes = antipodal._lane_points(pts, nrm, at.astype(np.float32), rot, proposer.max_width)
-        buffers = antipodal._lane_buffers(pts, nrm, at.astype(np.float32), rot, proposer.max_width)
+        grid = antipodal._Grid.build(pts, nrm)
+        buffers = antipodal._lane_buffers(grid, at.astype(np.float32), rot, proposer.max_width)
         expected = proposer._fit(at, frames, *lanes, table_z, below_top)
         got = proposer._fit_compiled(at, frames, *buffers, table_z, below_top)
         ok = expected[3]

@@ -339,7 +339,7 @@ class AntipodalGraspProposer:
         coarse32 = coarse.astype(np.float32)
         contacts, axes = self._contact_axes(points, normals, tree, samples, turns)
         pts32, nrm32 = points.astype(np.float32), normals.astype(np.float32)
-        grid = _Grid.build(pts32, nrm32)
+        grid = _Grid.build(pts32, nrm32, exact=points)
         coarse_grid = _Grid.build(coarse32, cell=0.02) if self.compiled else None
         down = np.array([0.0, 0.0, -1.0])
         approach = down - row_dot(axes, down)[:, None] * axes
@@ -368,18 +368,16 @@ class AntipodalGraspProposer:
                 # the gripper reaches 0.1 m sideways from its axis; a tilted axis leans further out
                 margin = 0.11 + 0.22 * math.sin(math.radians(abs(tilt)))
                 lo_xy, hi_xy = at[:, :2].min(axis=0) - margin, at[:, :2].max(axis=0) + margin
-                near = None
-                if tilt != 0.0:
-                    near = np.all((points[:, :2] >= lo_xy) & (points[:, :2] <= hi_xy), axis=1)
                 at32 = at.astype(np.float32)
                 if self.compiled:
-                    if near is None:  # approach straight down: each lane is a vertical slab
+                    if tilt == 0.0:  # approach straight down: each lane is a vertical slab
                         buffers = _lane_buffers_vertical(grid, at32, rot, self.max_width)
-                    else:
-                        buffers = _lane_buffers(pts32[near], nrm32[near], at32, rot, self.max_width)
+                    else:  # the points near the chunk, as the numpy path selects them
+                        buffers = _lane_buffers(grid, at32, rot, self.max_width, np.r_[lo_xy, hi_xy])
                     centre, width, quality, ok = self._fit_compiled(at, frames, *buffers, table_z, below_top)
                 else:
-                    if near is None:
+                    near = np.all((points[:, :2] >= lo_xy) & (points[:, :2] <= hi_xy), axis=1)
+                    if tilt == 0.0:
                         lanes = _lane_points_vertical(
                             cKDTree(points[:, :2]), pts32, nrm32, at32, rot, self.max_width
                         )
@@ -767,31 +765,49 @@ def _lane_points(
 
 @dataclass(frozen=True)
 class _Grid:
-    """The cloud sorted by cell of a 2-D (xy) grid, for the compiled vertical lane search."""
+    """The cloud sorted by cell of a 2-D (xy) grid, for the compiled lane searches and collision test."""
 
     points: NDArray[np.float32]
     #: The points' normals in the same order (None for a grid of points alone).
     normals: NDArray[np.float32] | None
+    #: The points' exact (float64) xy in the same order, for selections made on them.
+    xy: NDArray[np.float64]
     cell_start: NDArray[np.int64]
+    #: Lowest and highest point of each cell (float32; an empty cell holds 0, 0).
+    z_range: NDArray[np.float32]
     origin: NDArray[np.float64]
     cell: float
     shape: NDArray[np.int64]
 
     @staticmethod
     def build(
-        points: NDArray[np.float32], normals: NDArray[np.float32] | None = None, cell: float = 0.01
+        points: NDArray[np.float32],
+        normals: NDArray[np.float32] | None = None,
+        cell: float = 0.01,
+        exact: NDArray[np.float64] | None = None,
     ) -> _Grid:
+        """``exact``: the float64 points that ``points`` were cast from (default: ``points`` themselves)."""
         xy = points[:, :2].astype(np.float64)
         origin = xy.min(axis=0) if len(xy) else np.zeros(2)
         idx = np.floor((xy - origin) / cell).astype(np.int64)
         shape = idx.max(axis=0) + 1 if len(xy) else np.ones(2, dtype=np.int64)
         key = idx[:, 0] * shape[1] + idx[:, 1]
         order = np.argsort(key, kind="stable")
-        cell_start = np.searchsorted(key[order], np.arange(int(shape[0] * shape[1]) + 1)).astype(np.int64)
+        cells = int(shape[0] * shape[1])
+        cell_start = np.searchsorted(key[order], np.arange(cells + 1)).astype(np.int64)
+        z_range = np.zeros((cells, 2), dtype=np.float32)
+        filled = np.flatnonzero(np.diff(cell_start))
+        if filled.size:
+            z = points[order, 2]
+            z_range[filled, 0] = np.minimum.reduceat(z, cell_start[filled])
+            z_range[filled, 1] = np.maximum.reduceat(z, cell_start[filled])
+        exact_xy = xy if exact is None else np.asarray(exact, dtype=np.float64)[:, :2]
         return _Grid(
             np.ascontiguousarray(points[order]),
             None if normals is None else np.ascontiguousarray(normals[order]),
+            np.ascontiguousarray(exact_xy[order]),
             cell_start,
+            z_range,
             origin,
             cell,
             shape.astype(np.int64),
@@ -856,32 +872,49 @@ def _lane_points_compiled(
     rot: NDArray[np.float32],
     max_width: float,
 ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.bool_]]:
-    """:func:`_lane_points` as one compiled loop per candidate (the same points, in point order)."""
-    return _trimmed(*_lane_buffers(points, normals, origins, rot, max_width))
+    """:func:`_lane_points` as one compiled loop per candidate (the same points; their order within a
+    lane differs, which the fit does not depend on)."""
+    return _trimmed(*_lane_buffers(_Grid.build(points, normals), origins, rot, max_width))
 
 
 def _lane_buffers(
-    points: NDArray[np.float32],
-    normals: NDArray[np.float32],
+    grid: _Grid,
     origins: NDArray[np.float32],
     rot: NDArray[np.float32],
     max_width: float,
+    near: NDArray[np.float64] | None = None,
 ) -> _LaneBuffers:
-    """The compiled general lane search's unpadded buffers (see :func:`_lane_points_compiled`)."""
+    """The compiled general lane search's unpadded buffers (see :func:`_lane_points_compiled`), over
+    the grid's points whose exact xy lie in ``near`` (x0, y0, x1, y1, bounds included; default all)."""
+    if grid.normals is None:
+        raise ValueError("the lane search needs a grid built with the points' normals")
     rot_t = np.ascontiguousarray(rot.reshape(-1, 9).T)
-    args = (
-        np.ascontiguousarray(points),
+    box = np.array([-np.inf, -np.inf, np.inf, np.inf]) if near is None else np.asarray(near, np.float64)
+    if not np.all(np.isfinite(box)):  # the whole grid: its own extent
+        box = np.r_[grid.origin - grid.cell, grid.origin + (grid.shape + 1) * grid.cell]
+    c, n = len(origins), len(grid.points)
+    out = np.empty((c, max(n, 1), 3), dtype=np.float32)
+    out_nrm = np.empty((c, max(n, 1), 3), dtype=np.float32)
+    counts = kernels.lane_points_general(
+        grid.points,
+        grid.normals,
+        grid.xy,
+        grid.cell_start,
+        grid.z_range,
+        grid.origin,
+        grid.cell,
+        grid.shape,
         np.ascontiguousarray(origins),
         np.ascontiguousarray(rot),
         np.einsum("cj,jc->c", origins, rot_t[0::3]).astype(np.float32),
         np.einsum("cj,jc->c", origins, rot_t[1::3]).astype(np.float32),
         np.float32(PAD_HALF_WIDTH),
         np.float32(max_width),
+        box,
+        np.array([grid.points[:, 2].min(), grid.points[:, 2].max()] if n else [0.0, 0.0], dtype=np.float64),
+        out,
+        out_nrm,
     )
-    c, n = len(origins), len(points)
-    out = np.empty((c, max(n, 1), 3), dtype=np.float32)
-    out_nrm = np.empty((c, max(n, 1), 3), dtype=np.float32)
-    counts = kernels.lane_points_general(*args, np.ascontiguousarray(normals), out, out_nrm)
     return counts, out, out_nrm
 
 
@@ -985,7 +1018,7 @@ def compile_kernels() -> None:
     proposer = AntipodalGraspProposer()
     for buffers in (
         _lane_buffers_vertical(_Grid.build(pts, nrm), origins, rot, 0.08),
-        _lane_buffers(pts, nrm, origins, rot, 0.08),
+        _lane_buffers(_Grid.build(pts, nrm), origins, rot, 0.08, np.array([-0.1, -0.1, 0.1, 0.1])),
     ):
         centre, _, quality, ok = proposer._fit_compiled(
             origins.astype(np.float64), rot.astype(np.float64), *buffers, -0.05

@@ -96,43 +96,99 @@ def lane_points_vertical(
 @njit(cache=True)
 def lane_points_general(
     points: NDArray[np.float32],
+    normals: NDArray[np.float32],
+    xy: NDArray[np.float64],
+    cell_start: NDArray[np.int64],
+    z_range: NDArray[np.float32],
+    grid_origin: NDArray[np.float64],
+    grid_cell: float,
+    grid_shape: NDArray[np.int64],
     origins: NDArray[np.float32],
     rot: NDArray[np.float32],
     u_shift: NDArray[np.float32],
     v_shift: NDArray[np.float32],
     half_width: np.float32,
     max_width: np.float32,
-    normals: NDArray[np.float32],
+    near: NDArray[np.float64],
+    z_bounds: NDArray[np.float64],
     out: NDArray[np.float32],
     out_nrm: NDArray[np.float32],
 ) -> NDArray[np.int64]:
     """Points in each candidate's pad lane for any frame, written from slot 0 as in
     :func:`lane_points_vertical`: u and v as point . axis - origin . axis (the shifts precomputed as
-    numpy does), w from the point's offset."""
-    c, n = origins.shape[0], points.shape[0]
+    numpy does), w from the point's offset. Only points whose ``xy`` (the exact coordinates) lie in the
+    box ``near`` (x0, y0, x1, y1, bounds included) count, as the numpy caller's selection does.
+
+    ``points`` are sorted by cell of a 2-D grid as in :func:`lane_points_vertical`, ``z_range[cell]`` the
+    lowest and highest point of each cell: a cell (a box) whose every point lies outside the lane by more
+    than rounding is skipped, which leaves the lane's points as they were. Where the approach is not
+    horizontal, only the cells under the lane's part between the cloud's lowest and highest point
+    (``z_bounds``) are visited."""
+    c = origins.shape[0]
+    nx, ny = grid_shape[0], grid_shape[1]
+    half = 0.5 * grid_cell
     counts = np.zeros(c, dtype=np.int64)
     for k in range(c):
         ox, oy, oz = origins[k, 0], origins[k, 1], origins[k, 2]
         r00, r01, r02 = rot[k, 0, 0], rot[k, 0, 1], rot[k, 0, 2]
         r10, r11, r12 = rot[k, 1, 0], rot[k, 1, 1], rot[k, 1, 2]
         r20, r21, r22 = rot[k, 2, 0], rot[k, 2, 1], rot[k, 2, 2]
+        x_lo, y_lo, x_hi, y_hi = near[0], near[1], near[2], near[3]
+        if abs(r22) > 0.1:
+            # the lane's corners at the cloud's lowest and highest z: (u, v) at the lane's edges, with
+            # the approach coordinate that reaches that z (widened by a cell for rounding)
+            bx0, by0, bx1, by1 = np.inf, np.inf, -np.inf, -np.inf
+            for su in (-1.0, 1.0):
+                for sv in (-1.0, 1.0):
+                    for z in (z_bounds[0], z_bounds[1]):
+                        u, v = su * float(max_width), sv * float(half_width)
+                        t = (z - oz - u * r20 - v * r21) / r22
+                        px = ox + u * r00 + v * r01 + t * r02
+                        py = oy + u * r10 + v * r11 + t * r12
+                        bx0, by0, bx1, by1 = min(bx0, px), min(by0, py), max(bx1, px), max(by1, py)
+            x_lo, y_lo = max(x_lo, bx0 - grid_cell), max(y_lo, by0 - grid_cell)
+            x_hi, y_hi = min(x_hi, bx1 + grid_cell), min(y_hi, by1 + grid_cell)
+            if x_lo > x_hi or y_lo > y_hi:
+                counts[k] = 0
+                continue
+        ix0, ix1 = _cell_span(0.5 * (x_lo + x_hi), 0.5 * (x_hi - x_lo), grid_origin[0], grid_cell, nx)
+        iy0, iy1 = _cell_span(0.5 * (y_lo + y_hi), 0.5 * (y_hi - y_lo), grid_origin[1], grid_cell, ny)
         m = 0
-        for i in range(n):
-            p0, p1, p2 = points[i, 0], points[i, 1], points[i, 2]
-            v = p0 * r01 + p1 * r11 + p2 * r21 - v_shift[k]
-            if not abs(v) < half_width:
-                continue
-            u = p0 * r00 + p1 * r10 + p2 * r20 - u_shift[k]
-            if not abs(u) < max_width:
-                continue
-            dx, dy, dz = p0 - ox, p1 - oy, p2 - oz
-            out[k, m, 0] = u
-            out[k, m, 1] = v
-            out[k, m, 2] = dx * r02 + dy * r12 + dz * r22
-            out_nrm[k, m, 0] = normals[i, 0]
-            out_nrm[k, m, 1] = normals[i, 1]
-            out_nrm[k, m, 2] = normals[i, 2]
-            m += 1
+        for ix in range(ix0, ix1 + 1):
+            cx = grid_origin[0] + (ix + 0.5) * grid_cell - ox
+            for iy in range(iy0, iy1 + 1):
+                cell = ix * ny + iy
+                if cell_start[cell] == cell_start[cell + 1]:
+                    continue
+                cy = grid_origin[1] + (iy + 0.5) * grid_cell - oy
+                cz = 0.5 * (float(z_range[cell, 0]) + float(z_range[cell, 1])) - oz
+                hz = 0.5 * (float(z_range[cell, 1]) - float(z_range[cell, 0]))
+                v_reach = half * (abs(r01) + abs(r11)) + hz * abs(r21) + 1e-4
+                if abs(cx * r01 + cy * r11 + cz * r21) > half_width + v_reach:
+                    continue
+                u_reach = half * (abs(r00) + abs(r10)) + hz * abs(r20) + 1e-4
+                if abs(cx * r00 + cy * r10 + cz * r20) > max_width + u_reach:
+                    continue
+                for i in range(cell_start[cell], cell_start[cell + 1]):
+                    if not (xy[i, 0] >= near[0] and xy[i, 0] <= near[2]):
+                        continue
+                    if not (xy[i, 1] >= near[1] and xy[i, 1] <= near[3]):
+                        continue
+                    p0, p1, p2 = points[i, 0], points[i, 1], points[i, 2]
+                    v = p0 * r01 + p1 * r11 + p2 * r21 - v_shift[k]
+                    if not abs(v) < half_width:
+                        continue
+                    u = p0 * r00 + p1 * r10 + p2 * r20 - u_shift[k]
+                    if not abs(u) < max_width:
+                        continue
+                    dx, dy, dz = p0 - ox, p1 - oy, p2 - oz
+                    out[k, m, 0] = u
+                    out[k, m, 1] = v
+                    out[k, m, 2] = dx * r02 + dy * r12 + dz * r22
+                    out_nrm[k, m, 0] = normals[i, 0]
+                    out_nrm[k, m, 1] = normals[i, 1]
+                    out_nrm[k, m, 2] = normals[i, 2]
+                    m += 1
         counts[k] = m
     return counts
 
@@ -318,6 +374,7 @@ def fit_lanes(
     top_bin = np.empty(nbins)
     bottom_bin = np.empty(nbins)
     slab = np.zeros(local.shape[1], dtype=np.bool_)
+    csum = np.zeros(nbins + 1, dtype=np.int64)
     for k in range(counts.shape[0]):
         n = counts[k]
         top = np.inf
@@ -357,17 +414,13 @@ def fit_lanes(
                     bottom_bin[b] = w
         good = good and in_slab >= 3
         # runs of occupied bins bridged over gaps of up to gap_bins, cut where the top surface steps
+        csum[0] = 0
         for i in range(nbins):
-            bridged = False
-            if not occ[i]:
-                left = False
-                for q in range(max(i - gap_bins, 0), i):
-                    left = left or occ[q]
-                right = False
-                for q in range(i + 1, min(i + 1 + gap_bins, nbins)):
-                    right = right or occ[q]
-                bridged = left and right
-            conn[i] = occ[i] or bridged
+            csum[i + 1] = csum[i] + (1 if occ[i] else 0)
+        for i in range(nbins):
+            left = csum[i] - csum[max(i - gap_bins, 0)] > 0
+            right = csum[min(i + 1 + gap_bins, nbins)] - csum[i + 1] > 0
+            conn[i] = occ[i] or (left and right)
         prev = -1
         run = 0
         best_dist = nbins + 1
@@ -410,23 +463,31 @@ def fit_lanes(
         q_all = 1.0
         f00, f10, f20 = np.float32(frame[k, 0, 0]), np.float32(frame[k, 1, 0]), np.float32(frame[k, 2, 0])
         f01, f11, f21 = np.float32(frame[k, 0, 1]), np.float32(frame[k, 1, 1]), np.float32(frame[k, 2, 1])
-        for side_index in range(2):
-            end32 = np.float32(lo if side_index == 0 else hi)
-            outward32 = np.float32(-1.0 if side_index == 0 else 1.0)
-            seen = False
-            best = -np.inf
-            for j in range(n):
-                if not slab[j] or not abs(local[k, j, 0] - end32) < end_tol32:
-                    continue
-                m0, m1, m2 = normals[k, j, 0], normals[k, j, 1], normals[k, j, 2]
-                x = m0 * f00 + m1 * f10 + m2 * f20
-                y = m0 * f01 + m1 * f11 + m2 * f21
-                across = np.sqrt(x * x + y * y)
-                if across > side32:
-                    seen = True
-                    value = float(x * outward32 / across)
-                    if value > best:
-                        best = value
+        # the best normal at each end (lo: outward -1, hi: +1), both ends in one pass over the slab
+        lo32, hi32 = np.float32(lo), np.float32(hi)
+        minus32, plus32 = np.float32(-1.0), np.float32(1.0)
+        seen_lo, seen_hi = False, False
+        best_lo, best_hi = -np.inf, -np.inf
+        for j in range(n):
+            if not slab[j]:
+                continue
+            at_lo = abs(local[k, j, 0] - lo32) < end_tol32
+            at_hi = abs(local[k, j, 0] - hi32) < end_tol32
+            if not (at_lo or at_hi):
+                continue
+            m0, m1, m2 = normals[k, j, 0], normals[k, j, 1], normals[k, j, 2]
+            x = m0 * f00 + m1 * f10 + m2 * f20
+            y = m0 * f01 + m1 * f11 + m2 * f21
+            across = np.sqrt(x * x + y * y)
+            if not across > side32:
+                continue
+            if at_lo:
+                seen_lo = True
+                best_lo = max(best_lo, float(x * minus32 / across))
+            if at_hi:
+                seen_hi = True
+                best_hi = max(best_hi, float(x * plus32 / across))
+        for seen, best in ((seen_lo, best_lo), (seen_hi, best_hi)):
             if seen:
                 end_q = best if best >= cos_cone else out_of_cone_q
             else:
