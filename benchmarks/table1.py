@@ -19,9 +19,11 @@ CPUs started here), and each finished one is cached under ``--cache`` at once, s
 without redoing any, and the results do not depend on the number of workers or the executor (every
 episode resets the env and the policy with its own seed). The cache is keyed by the policy (its file's
 hash and acting mode, or the encoder it reads) and by the row's robot's
-:func:`~vlgrasp_env.fingerprint.env_fingerprint`, so a changed env replays every episode its robot
-runs. ``--train`` runs its trainings ``TRAIN_CPUS`` workers each, side by side (one after another on
-2 cores), or as parallel Ray tasks of ``TRAIN_CPUS`` CPUs each with ``--executor ray``. A row whose
+:func:`~vlgrasp_env.fingerprint.env_fingerprint` (the env's declared behaviour version, which the
+recorded-episode test keeps honest), so an env that plays differently replays every episode its robot
+runs, and a refactor replays none. ``--train`` runs its trainings ``TRAIN_CPUS`` workers each, side by
+side (one after another on 2 cores), or as parallel Ray tasks of ``TRAIN_CPUS`` CPUs each with
+``--executor ray``. A row whose
 policy file is missing is reported as missing, with the file it needs and how to make it, never
 silently dropped. Results: ``benchmarks/results/table1.json`` (strict JSON) and ``docs/table1.md``
 (generated).
@@ -993,7 +995,7 @@ def render_markdown(result: dict[str, Any]) -> str:
     if any(row.get("carried") for row in result["rows"].values()):
         lines += [
             "",
-            "† carried over from an earlier run of this runner on the same env (fingerprint), encoder,",
+            "† carried over from an earlier run of this runner on the same env version, encoder,",
             "acting mode and run count: its policy file was not on the machine that wrote this table, or the",
             "row was not asked for and its policy is unchanged. The JSON names each carried row's policy.",
         ]

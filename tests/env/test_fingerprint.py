@@ -1,81 +1,63 @@
-"""The env fingerprint follows the files' contents, not their byte code or where the tree lies."""
+"""The env fingerprint follows the declared behaviour version, the robot and the engine; the catalog and
+arrangement digests follow what the env is built from."""
 
 from __future__ import annotations
 
+import dataclasses
 import shutil
 from pathlib import Path
 
-from vlgrasp_env.fingerprint import PACKAGE, env_fingerprint, tree_fingerprint
+import pytest
+
+from vlgrasp_env import fingerprint
+from vlgrasp_env.fingerprint import ROBOT_VERSIONS, catalog_digest, env_fingerprint, env_fingerprints
 
 
-def test_a_changed_file_changes_the_fingerprint_and_byte_code_does_not(tmp_path: Path) -> None:
-    tree = tmp_path / "env"
-    (tree / "grasping").mkdir(parents=True)
-    (tree / "grasping" / "antipodal.py").write_text("FRICTION = 0.5\n", encoding="utf-8")
-    (tree / "cases.txt").write_text("00_round\n", encoding="utf-8")
-    before = tree_fingerprint(tree, "pybullet 3.2.7")
-    (tree / "__pycache__").mkdir()
-    (tree / "__pycache__" / "antipodal.cpython-312.pyc").write_bytes(b"\0" * 16)
-    assert tree_fingerprint(tree, "pybullet 3.2.7") == before
-    moved = tmp_path / "elsewhere"
-    shutil.copytree(tree, moved)
-    assert tree_fingerprint(moved, "pybullet 3.2.7") == before
-    (tree / "grasping" / "antipodal.py").write_text("FRICTION = 0.6\n", encoding="utf-8")
-    assert tree_fingerprint(tree, "pybullet 3.2.7") != before
-    assert tree_fingerprint(moved, "pybullet 3.3.0") != before  # another engine
-
-
-def test_the_env_fingerprint_covers_the_package_and_the_engine() -> None:
-    from vlgrasp_env import fingerprint
-
-    digest = env_fingerprint()
-    assert len(digest) == 64 and int(digest, 16) >= 0
-    salt = f"pybullet {fingerprint._engine_version()} robot floating"
-    assert digest == tree_fingerprint(
-        PACKAGE, salt, exclude={fingerprint.SELF, *fingerprint.ROBOT_ONLY["ur5e"]}
-    )
-
-
-def test_each_robot_kind_leaves_out_the_modules_only_the_other_kinds_run(tmp_path: Path) -> None:
-    from vlgrasp_env.fingerprint import ROBOT_ONLY, env_fingerprints
+def test_the_fingerprint_follows_the_versions_and_the_engine(monkeypatch: pytest.MonkeyPatch) -> None:
     from vlgrasp_env.robots import ROBOT_KINDS
 
-    assert set(ROBOT_ONLY) == set(ROBOT_KINDS)
-    assert all((PACKAGE / path).is_file() for paths in ROBOT_ONLY.values() for path in paths)
-    digests = env_fingerprints()
-    assert digests["floating"] != digests["ur5e"]
-    tree = tmp_path / "env"
-    shutil.copytree(PACKAGE, tree, ignore=shutil.ignore_patterns("__pycache__"))
-    floating = tree_fingerprint(tree, "s", exclude=ROBOT_ONLY["ur5e"])
-    (tree / ROBOT_ONLY["ur5e"][0]).write_text("# another arm\n", encoding="utf-8")
-    assert (
-        tree_fingerprint(tree, "s", exclude=ROBOT_ONLY["ur5e"]) == floating
-    )  # the arm's file: not floating's
-    assert tree_fingerprint(tree, "s") != tree_fingerprint(PACKAGE, "s")
-    try:
+    assert set(ROBOT_VERSIONS) == set(ROBOT_KINDS)
+    before = env_fingerprints()
+    assert len(before["floating"]) == 64 and before["floating"] != before["ur5e"]
+    monkeypatch.setattr(fingerprint, "ROBOT_VERSIONS", {**ROBOT_VERSIONS, "ur5e": ROBOT_VERSIONS["ur5e"] + 1})
+    after = env_fingerprints()
+    assert after["floating"] == before["floating"] and after["ur5e"] != before["ur5e"]  # the arm's alone
+    monkeypatch.setattr(fingerprint, "ENV_VERSION", fingerprint.ENV_VERSION + 1)
+    assert env_fingerprint("floating") != before["floating"]
+    monkeypatch.setattr(fingerprint, "_engine_version", lambda: "9.9.9")
+    assert env_fingerprint("floating") != after["floating"]  # another engine
+
+
+def test_an_unknown_robot_kind_is_named_with_the_valid_ones() -> None:
+    with pytest.raises(ValueError, match=r"panda.*floating"):
         env_fingerprint("panda")
-    except ValueError as error:
-        assert "panda" in str(error) and "floating" in str(error)
-    else:
-        raise AssertionError("an unknown robot kind was accepted")
 
 
-def test_the_whole_package_digest_of_old_records_is_the_package_hashed_as_before(tmp_path: Path) -> None:
-    import hashlib
+def test_the_catalog_digest_follows_an_object_s_attributes_and_files(tmp_path: Path) -> None:
+    from vlgrasp_env.objects.catalog import ObjectCatalog
 
-    from vlgrasp_env import fingerprint
+    catalog = ObjectCatalog.default()
+    before = catalog_digest(catalog)
+    assert catalog_digest(catalog) == before
 
-    then = {path: bytes.fromhex(digest) for path, digest in fingerprint.WHOLE_PACKAGE_FILES_THEN.items()}
-    salt = f"pybullet {fingerprint._engine_version()}"
-    assert fingerprint.whole_package_fingerprint() == tree_fingerprint(PACKAGE, salt, file_digests=then)
-    assert fingerprint.SELF in then and all((PACKAGE / path).is_file() for path in then)
-    # the UR5e's module changed since: only the floating gripper's records hold episodes of the env now
-    assert fingerprint.robots_unchanged_since_whole_package() == ("floating",)
-    tree = tmp_path / "env"
-    (tree / "robots").mkdir(parents=True)
-    (tree / "robots" / "ur5e.py").write_text("ARM = 1\n", encoding="utf-8")
-    same = {"robots/ur5e.py": hashlib.sha256(b"ARM = 1\n").digest()}
-    assert tree_fingerprint(tree, salt, file_digests=same) == tree_fingerprint(tree, salt)
-    assert tree_fingerprint(tree, salt, file_digests={"robots/ur5e.py": b"\0" * 32}) != tree_fingerprint(
-        tree, salt
-    )
+    class Edited(dict):  # type: ignore[type-arg]
+        """The catalog with one object's mass changed, or one of its files."""
+
+        def __init__(self, folder: Path | None = None, mass: float | None = None) -> None:
+            super().__init__({n: catalog[n] for n in catalog})
+            self.folder = folder
+            if mass is not None:
+                self["banana"] = dataclasses.replace(catalog["banana"], mass=mass)
+
+        def urdf_path(self, name: str) -> Path:
+            path = Path(catalog.urdf_path(name))
+            return self.folder / path.name if self.folder is not None and name == "banana" else path
+
+    assert catalog_digest(Edited()) == before
+    assert catalog_digest(Edited(mass=catalog["banana"].mass * 2)) != before
+    copy = tmp_path / "banana"
+    shutil.copytree(Path(catalog.urdf_path("banana")).parent, copy)
+    assert catalog_digest(Edited(folder=copy)) == before
+    mesh = next(copy.glob("*.obj"))
+    mesh.write_bytes(mesh.read_bytes() + b"\n")
+    assert catalog_digest(Edited(folder=copy)) != before
