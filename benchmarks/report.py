@@ -1,11 +1,12 @@
-"""Render the README's benchmark tables from the JSON files in benchmarks/results/.
+"""Render the benchmark tables from the JSON files in benchmarks/results/.
 
-    python -m benchmarks.report              # print the markdown
-    python -m benchmarks.report --update     # rewrite the block between the markers in README.md
+    python -m benchmarks.report              # print every table (docs/benchmarks.md's block)
+    python -m benchmarks.report --update     # rewrite the blocks of README.md and docs/benchmarks.md
 
-The README never holds a number that is not in a results file written by one of the benchmark scripts.
+The README holds the headline tables (``HEADLINE``), docs/benchmarks.md every table; neither holds a
+number that is not in a results file written by one of the benchmark scripts.
 
-Size: one renderer with a block per README table.
+Size: one renderer with a block per table.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from vlgrasp_env.atomic import write_text_atomic
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "benchmarks" / "results"
 README = ROOT / "README.md"
+BENCHMARKS_DOC = ROOT / "docs" / "benchmarks.md"
 START, END = "<!-- benchmarks:start -->", "<!-- benchmarks:end -->"
 
 
@@ -815,9 +817,19 @@ def _load(name: str) -> dict[str, Any] | None:
     return json.loads(path.read_text())
 
 
-def render() -> str:
+#: The sections the README shows (the rest are in docs/benchmarks.md only).
+HEADLINE = ("Table I (the paper's rows that have a policy here; docs/table1.md has all of them)",)
+
+
+def render(sections: Sequence[str] | None = None) -> str:
+    """The markdown of ``sections`` (titles of ``SECTIONS``; default all), in ``SECTIONS``' order."""
+    unknown = set(sections or ()) - set(SECTIONS)
+    if unknown:
+        raise ValueError(f"no benchmark section titled {sorted(unknown)}; titles: {list(SECTIONS)}")
     out: list[str] = []
     for title, (command, rows) in SECTIONS.items():
+        if sections is not None and title not in sections:
+            continue
         out += [f"**{title}** — `{command}`", "", "| measure | result | bar |", "|---|---|---|"]
         for label, source, key, fmt, bar in rows:
             data = _load(source)
@@ -834,24 +846,35 @@ def render() -> str:
     return "\n".join(out).rstrip() + "\n"
 
 
-def update_readme(text: str) -> None:
-    readme = README.read_text()
+def generated_block(path: Path) -> str:
+    """The text between a file's START and END markers (stripped); a missing block is an error naming
+    the file."""
+    text = path.read_text(encoding="utf-8")
+    if START not in text or END not in text:
+        raise SystemExit(f"{path} has no {START} ... {END} block")
+    return text.split(START, 1)[1].split(END, 1)[0].strip()
+
+
+def update_block(path: Path, text: str) -> None:
+    """Rewrite the block between ``path``'s markers with ``text`` (atomically)."""
+    generated_block(path)  # the markers must be there
+    current = path.read_text(encoding="utf-8")
     pattern = re.compile(re.escape(START) + r".*?" + re.escape(END), re.S)
-    if not pattern.search(readme):
-        raise SystemExit(f"{README} has no {START} ... {END} block to update")
-    new = pattern.sub(lambda _: f"{START}\n{text}{END}", readme)
-    write_text_atomic(README, new)
+    write_text_atomic(path, pattern.sub(lambda _: f"{START}\n{text}{END}", current))
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--update", action="store_true", help="rewrite the benchmark block of README.md")
+    parser.add_argument(
+        "--update", action="store_true", help="rewrite the blocks of README.md and docs/benchmarks.md"
+    )
     args = parser.parse_args(argv)
     text = render()
     if args.update:
-        update_readme(text)
+        update_block(README, render(HEADLINE))
+        update_block(BENCHMARKS_DOC, text)
     print(text, end="")
     return 0
 

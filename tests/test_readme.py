@@ -7,10 +7,24 @@ from benchmarks import report
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def test_readme_benchmark_block_matches_the_results_files() -> None:
-    readme = (ROOT / "README.md").read_text()
-    block = readme.split(report.START, 1)[1].split(report.END, 1)[0].strip()
-    assert block == report.render().strip(), "run `python -m benchmarks.report --update` and commit README.md"
+def test_readme_and_benchmark_page_match_the_results_files() -> None:
+    fix = "run `python -m benchmarks.report --update` and commit README.md and docs/benchmarks.md"
+    assert report.generated_block(report.README) == report.render(report.HEADLINE).strip(), fix
+    assert report.generated_block(report.BENCHMARKS_DOC) == report.render().strip(), fix
+
+
+def test_the_readme_stays_short_and_links_every_doc_page() -> None:
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert len(readme.splitlines()) <= 200
+    for page in sorted((ROOT / "docs").glob("*.md")):
+        assert f"(docs/{page.name})" in readme, f"README.md does not link docs/{page.name}"
+
+
+def test_an_unknown_section_is_named() -> None:
+    import pytest
+
+    with pytest.raises(ValueError, match="no benchmark section"):
+        report.render(["Nothing of the kind"])
 
 
 def test_readme_gives_the_test_command_that_ci_runs() -> None:
