@@ -275,12 +275,14 @@ def first_attempts(
         env = gym.make("VLGraspClutter-v0", split=split)
         inner = env.unwrapped
 
-        def add_robot(self: Any) -> None:
+        def add_robot(self: Any, kind: str | None = None, park: bool = True) -> Any:
             if solver_residual is not None:  # a diagnostic: from the robot on (the scene settled as ever)
-                self.world.sim.bullet.setPhysicsEngineParameter(solverResidualThreshold=solver_residual)
-            self.robot = _robot_for(variant, self.world)
+                self.sim.bullet.setPhysicsEngineParameter(solverResidualThreshold=solver_residual)
+            self.robot = _robot_for(variant, self)
+            return self.robot
 
-        inner._add_robot = types.MethodType(add_robot, inner)  # type: ignore[attr-defined]
+        world = inner.world  # type: ignore[attr-defined]
+        world.add_robot = types.MethodType(add_robot, world)
         for case in list_test_cases(split):
             for seed in range(seeds):
                 policy = make_policy("clip-grounding", seed=seed, encoder=str(DEFAULT_WEIGHTS))

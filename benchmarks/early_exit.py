@@ -33,9 +33,10 @@ from benchmarks.common import publish
 from benchmarks.robot_agreement import build_scene, proposed_picks
 from vlgrasp_env.grasping import AntipodalGraspProposer
 from vlgrasp_env.objects import ObjectCatalog
+from vlgrasp_env.task import STAGES
 from vlgrasp_env.testcases import load_test_case
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
-from vlgrasp_env.world import STAGES, World
+from vlgrasp_env.world import World
 
 
 def _specs(scenes: int, dev: Path | None, catalog: ObjectCatalog) -> list[tuple[str, tuple[Any, ...]]]:

@@ -87,7 +87,7 @@ def render_costs(repeats: int = 7) -> dict[str, Any]:
             cam.render(camera, env.sim)
             times.append(time.perf_counter() - t)
         out[f"{camera.name}_{camera.width}x{camera.height}_ms"] = round(1000 * float(np.median(times)), 1)
-    cloud = env._cloud
+    cloud = env.point_cloud
     times = []
     for _ in range(3):
         t = time.perf_counter()

@@ -39,8 +39,9 @@ from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping import AntipodalGraspProposer, GraspSet, PointCloud
 from vlgrasp_env.objects import ObjectCatalog
 from vlgrasp_env.sim import Sim
+from vlgrasp_env.task import STAGES
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
-from vlgrasp_env.world import STAGES, World
+from vlgrasp_env.world import World
 
 TOP_K = 10
 MIN_VISIBLE_PIXELS = 15 * 15

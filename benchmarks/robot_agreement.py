@@ -34,8 +34,9 @@ from vlgrasp_env.grasping import AntipodalGraspProposer
 from vlgrasp_env.grasping.base import GraspSet
 from vlgrasp_env.objects import ObjectCatalog
 from vlgrasp_env.scene import Pose, Scene
+from vlgrasp_env.task import STAGES
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
-from vlgrasp_env.world import STAGES, World
+from vlgrasp_env.world import World
 
 GRASPS_PER_SCENE = 5
 TARGET_AGREEMENT = 0.90

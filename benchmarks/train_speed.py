@@ -42,7 +42,7 @@ from benchmarks.common import publish
 from vlgrasp_agents.training.config import GRID_METHOD, PRESETS, TrainConfig, load_config
 from vlgrasp_agents.training.curves import read_episodes
 from vlgrasp_agents.training.trainer import build_model, load_training_encoder, make_training_env
-from vlgrasp_env.world import STAGES
+from vlgrasp_env.task import STAGES
 
 BARS_MIN = {"paper": 90.0, "default": 45.0}
 PAPER_GRASPS_PER_EPISODE = 7000 / 2000

@@ -36,7 +36,7 @@ class EpisodeResult:
     targets: tuple[str, ...]
     grasped: tuple[str | None, ...]
     total_reward: float
-    #: Why it ended (``vlgrasp_env.env.END_REASONS``); "" in records written before it was kept.
+    #: Why it ended (``vlgrasp_env.task.END_REASONS``); "" in records written before it was kept.
     end_reason: str = ""
 
 

@@ -23,7 +23,9 @@ from gymnasium.envs.registration import EnvSpec
 from gymnasium.wrappers import PassiveEnvChecker
 from numpy.typing import NDArray
 
-from vlgrasp_env.env import FAILURE_REWARD, GraspIndexSpace, VLGraspClutterEnv, action_index
+from vlgrasp_env.actions import action_index
+from vlgrasp_env.env import GraspIndexSpace, VLGraspClutterEnv
+from vlgrasp_env.task import FAILURE_REWARD
 
 INSTRUCTION_BYTES = 128
 

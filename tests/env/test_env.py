@@ -308,7 +308,7 @@ def test_every_wait_is_bounded(env: VLGraspClutterEnv) -> None:
 
 
 def test_a_reset_that_cannot_give_a_winnable_episode_raises(monkeypatch: pytest.MonkeyPatch) -> None:
-    from vlgrasp_env.env import UnwinnableResetError
+    from vlgrasp_env.task import UnwinnableResetError
     from vlgrasp_env.testcases import make_test_case
 
     env = make()

@@ -11,7 +11,8 @@ import pytest
 from vlgrasp_env.objects import ObjectCatalog
 from vlgrasp_env.sim import Sim, SimClosedError
 from vlgrasp_env.sim.bullet import bullet_math
-from vlgrasp_env.world import STAGES, World, objects_per_layout
+from vlgrasp_env.task import STAGES, objects_per_layout
+from vlgrasp_env.world import World
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -172,9 +172,9 @@ def scene_plan(
 ) -> Iterator[tuple[int, list[str], str]]:
     """(seed, object names, layout) per scene; the layout alternates, the objects come from the seed.
 
-    A scene holds as many objects as the env's stage with that layout (:data:`vlgrasp_env.world.STAGES`).
+    A scene holds as many objects as the env's stage with that layout (:data:`vlgrasp_env.task.STAGES`).
     """
-    from vlgrasp_env.world import objects_per_layout
+    from vlgrasp_env.task import objects_per_layout
 
     per_layout = objects_per_layout()
     for i, seed in enumerate(seeds):

@@ -7,6 +7,7 @@ steps, never in wall-clock time.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -35,6 +36,8 @@ class GraspPrimitive(Protocol):
 
     #: End an attempt once its outcome is decided empty (see ``GripperPrimitive.early_exit``).
     early_exit: bool
+    #: Called with each phase's name during a grasp (figures and videos; it must not touch the world).
+    on_phase: Callable[[str], None] | None
 
     def execute_grasp(
         self, position: ArrayLike, quaternion: ArrayLike, width: float, object_bodies: list[int]

@@ -31,9 +31,10 @@ from tqdm import tqdm
 from vlgrasp_env import camera as cam
 from vlgrasp_env.perception import MIN_BOX, boxes_from_segmentation
 from vlgrasp_env.scene import Pose, Scene
+from vlgrasp_env.task import STAGES, TEST_CASE_STAGE
 from vlgrasp_env.testcases import HERE, TestCase, make_test_case, parse_keyword, save_test_case
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
-from vlgrasp_env.world import STAGES, TEST_CASE_STAGE, World
+from vlgrasp_env.world import World
 
 #: Objects per arrangement: the stage-II count (fewer when the split has fewer objects).
 NUM_OBJECTS = STAGES[TEST_CASE_STAGE].objects
