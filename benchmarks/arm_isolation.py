@@ -263,6 +263,7 @@ def first_attempts(
     # so the episodes stay those the results hold (played when it read the default encoder)
     from vlgrasp_agents.encoders.embedded import DEFAULT_WEIGHTS
     from vlgrasp_agents.registry import make_policy
+    from vlgrasp_env.rollout import rollout
     from vlgrasp_env.testcases import list_test_cases
 
     lifted: list[bool] = []
@@ -286,13 +287,20 @@ def first_attempts(
         for case in list_test_cases(split):
             for seed in range(seeds):
                 policy = make_policy("clip-grounding", seed=seed, encoder=str(DEFAULT_WEIGHTS))
-                obs, _ = env.reset(seed=seed, options={"test_case": case})
-                action = policy.act(obs, inner.action_masks())  # type: ignore[attr-defined]
-                angles, touched = _record_steps(inner.robot, inner.scene.bodies)  # type: ignore[attr-defined]
-                drivers.append(angles)
-                _, _, _, _, info = env.step(int(action))
-                arm_touched.append(bool(touched))
-                lifted.append(info["grasped"] is not None)
+                watched: list[set[int]] = []
+
+                def act(
+                    obs: Any, mask: Any, policy: Any = policy, watched: Any = watched, inner: Any = inner
+                ) -> int:
+                    action = int(policy.act(obs, mask))
+                    angles, touched = _record_steps(inner.robot, inner.scene.bodies)  # type: ignore[attr-defined]
+                    drivers.append(angles)
+                    watched.append(touched)
+                    return action
+
+                played = rollout(env, act, seed=seed, options={"test_case": case}, max_steps=1)
+                arm_touched.append(bool(watched[0]))
+                lifted.append(played.last_info["grasped"] is not None)
                 reasons[inner.last_grasp_outcome.reason] += 1  # type: ignore[attr-defined]
                 keys.append(f"{split}/{case.stem} seed {seed}")
         env.close()

@@ -24,6 +24,7 @@ from tqdm import tqdm
 
 from benchmarks.common import write_result
 from vlgrasp_env.env import VLGraspClutterEnv
+from vlgrasp_env.rollout import Transition, rollout
 
 BARS = {"floating": {"step_s": 0.35, "reset_s": 1.0}, "ur5e": {"step_s": 1.0}}
 
@@ -45,20 +46,23 @@ def measure(robot: str, episodes: int, stages: Sequence[int]) -> dict[str, Any]:
     env.reset(seed=10_000)  # warm-up: URDF cache, first imports
     jobs = [(s, e) for s in stages for e in range(episodes)]
     for stage, seed in tqdm(jobs, desc=robot, file=sys.stderr):
-        t = time.perf_counter()
-        env.reset(seed=seed, options={"stage": stage})
-        resets[stage].append(time.perf_counter() - t)
         rng = np.random.default_rng(seed)
-        done = False
-        while not done and len(env.grasp_set):
-            t = time.perf_counter()
-            _, _, term, trunc, info = env.step(int(rng.integers(len(env.grasp_set))))
-            steps.append(time.perf_counter() - t)
+        chosen = [0.0]  # when the last action was chosen: a step's time runs from there
+
+        def act(_obs: Any, _mask: Any, rng: np.random.Generator = rng, chosen: list[float] = chosen) -> int:
+            action = int(rng.integers(len(env.grasp_set)))
+            chosen[0] = time.perf_counter()
+            return action
+
+        def record(step: Transition, chosen: list[float] = chosen) -> None:
+            steps.append(time.perf_counter() - chosen[0])
             for key in split:
                 split[key].append(env.last_timings[key])
-            grasp_steps.append(int(info["physics_steps"]))
-            settle_steps.append(int(info["settle_steps"]))
-            done = term or trunc
+            grasp_steps.append(int(step.info["physics_steps"]))
+            settle_steps.append(int(step.info["settle_steps"]))
+
+        played = rollout(env, act, seed=seed, options={"stage": stage}, on_step=record)
+        resets[stage].append(played.timings["reset_s"])
     env.close()
     all_resets = [v for values in resets.values() for v in values]
     return {

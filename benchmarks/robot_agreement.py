@@ -33,6 +33,7 @@ from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping import AntipodalGraspProposer
 from vlgrasp_env.grasping.base import GraspSet
 from vlgrasp_env.objects import ObjectCatalog
+from vlgrasp_env.rollout import Transition, rollout
 from vlgrasp_env.scene import Pose, Scene
 from vlgrasp_env.task import STAGES
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
@@ -268,20 +269,20 @@ def episode_lifts(splits: Sequence[str], episodes: int) -> dict[str, Any]:
             for case in list_test_cases(split):
                 for seed in range(episodes):
                     policy = make_policy("clip-grounding", seed=seed, encoder=str(DEFAULT_WEIGHTS))
-                    obs, _ = env.reset(seed=seed, options={"test_case": case})
-                    attempt = 0
-                    while True:
-                        action = policy.act(obs, env.unwrapped.action_masks())  # type: ignore[attr-defined]
-                        obs, _, terminated, truncated, info = env.step(int(action))
-                        lifted = info["grasped"] is not None
-                        (first if attempt == 0 else later).append(lifted)
-                        if attempt == 0:
-                            contacts = env.unwrapped.last_grasp_outcome.touching_after_close  # type: ignore[attr-defined]
-                            firsts[robot][(f"{split}/{case.stem}", seed)] = (int(action), lifted, contacts)
-                        attempt += 1
-                        if terminated or truncated:
-                            successes.append(bool(info["is_success"]))
-                            break
+                    key = (f"{split}/{case.stem}", seed)
+
+                    def attempted(step: Transition, key: Any = key, seen: Any = firsts[robot], env: Any = env,
+                                  lifts: Any = (first, later)) -> None:  # fmt: skip
+                        lifted = step.info["grasped"] is not None
+                        lifts[key in seen].append(lifted)  # the first attempt of an episode, or a later one
+                        seen.setdefault(
+                            key, (step.action, lifted, env.unwrapped.last_grasp_outcome.touching_after_close)
+                        )
+
+                    played = rollout(
+                        env, policy.act, seed=seed, options={"test_case": case}, on_step=attempted
+                    )
+                    successes.append(played.success)
             env.close()
         out[robot] = {
             "success_rate": float(np.mean(successes)),

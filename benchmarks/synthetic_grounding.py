@@ -40,6 +40,7 @@ from benchmarks.common import RESULTS
 from vlgrasp_agents.common.synthetic import SyntheticGroundingEnv
 from vlgrasp_agents.sac import DiscreteSAC
 from vlgrasp_env.atomic import write_json_atomic
+from vlgrasp_env.rollout import rollout
 
 NAME = "synthetic_grounding"
 
@@ -60,17 +61,13 @@ def evaluate(
     env = make_env(invalid_action)
     wins = first = 0
     picks_in_wins: list[int] = []
+    every = lambda _obs: np.ones(1, dtype=bool)  # noqa: E731 (the synthetic task always has a pick)
     for ep in range(episodes):
-        obs, _ = env.reset(seed=seed + ep)
-        done, picks = False, 0
-        info: dict[str, Any] = {}
-        while not done:
-            obs, _, terminated, truncated, info = env.step(act(obs, env))
-            picks += 1
-            done = terminated or truncated
-        wins += int(info["is_success"])
-        first += int(info["is_success"] and picks == 1)
-        if info["is_success"]:
+        played = rollout(env, lambda obs, _mask: act(obs, env), seed=seed + ep, mask=every)
+        picks, won = played.steps, played.success
+        wins += int(won)
+        first += int(won and picks == 1)
+        if won:
             picks_in_wins.append(picks)
     return {
         "success_rate": wins / episodes,

@@ -42,6 +42,7 @@ from benchmarks.common import publish
 from vlgrasp_agents.training.config import GRID_METHOD, PRESETS, TrainConfig, load_config
 from vlgrasp_agents.training.curves import read_episodes
 from vlgrasp_agents.training.trainer import build_model, load_training_encoder, make_training_env
+from vlgrasp_env.rollout import Transition, rollout
 from vlgrasp_env.task import STAGES
 
 BARS_MIN = {"paper": 90.0, "default": 45.0}
@@ -64,24 +65,33 @@ def measure_env(config: TrainConfig, episodes: int) -> dict[str, Any]:
     try:
         for stage in (1, 2):
             resets, steps, encodes, acts = [], [], [], []
-            for episode in range(episodes):
+            chosen = [0.0]  # when the last action was chosen: a step's time runs from there
+
+            def act(
+                raw: dict[str, Any],
+                mask: np.ndarray,
+                chosen: list[float] = chosen,
+                encodes: list[float] = encodes,
+                acts: list[float] = acts,
+            ) -> int:
                 t0 = time.perf_counter()
-                raw, _ = native.reset(seed=50_000 + episode, options={"stage": stage})
-                resets.append(time.perf_counter() - t0)
-                done = False
-                while not done:
-                    t0 = time.perf_counter()
-                    obs = encoder.encode_batch([padded.pad(raw)])[0]
-                    t1 = time.perf_counter()
-                    model.predict(obs, deterministic=False)
-                    t2 = time.perf_counter()
-                    valid = np.flatnonzero(native.unwrapped.action_masks())
-                    raw, _, terminated, truncated, _ = native.step(int(rng.choice(valid)))
-                    t3 = time.perf_counter()
-                    encodes.append(t1 - t0)
-                    acts.append(t2 - t1)
-                    steps.append(t3 - t2)
-                    done = terminated or truncated
+                obs = encoder.encode_batch([padded.pad(raw)])[0]
+                t1 = time.perf_counter()
+                model.predict(obs, deterministic=False)
+                encodes.append(t1 - t0)
+                acts.append(time.perf_counter() - t1)
+                action = int(rng.choice(np.flatnonzero(mask)))
+                chosen[0] = time.perf_counter()
+                return action
+
+            def stepped(_step: Transition, chosen: list[float] = chosen, steps: list[float] = steps) -> None:
+                steps.append(time.perf_counter() - chosen[0])
+
+            for episode in range(episodes):
+                played = rollout(
+                    native, act, seed=50_000 + episode, options={"stage": stage}, on_step=stepped
+                )
+                resets.append(played.timings["reset_s"])
             out[f"stage{stage}"] = {
                 "reset_s": _median(resets),
                 "step_s": _median(steps),
@@ -143,19 +153,24 @@ def measure_update(config: TrainConfig, repeats: int) -> float:
         env = _PixelStates(env, config.action_cells, MINILM_DIM)
     model = build_model(config.replace(learning_starts=0), env)
     model.set_logger(configure(None, []))
-    obs, _ = env.reset(seed=0)
-    for _ in range(max(config.batch_size * 2, 64)):
-        action = int(np.flatnonzero(obs["grasp_mask"])[0])
-        nxt, reward, terminated, truncated, _ = env.step(action)
+
+    def first_valid(obs: dict[str, np.ndarray], mask: np.ndarray) -> int:
+        return int(np.flatnonzero(mask)[0])
+
+    def add(step: Transition) -> None:
         model.replay_buffer.add(  # type: ignore[union-attr]
-            {k: v[None] for k, v in obs.items()},  # type: ignore[arg-type]
-            {k: v[None] for k, v in nxt.items()},  # type: ignore[arg-type]
-            np.array([action]),
-            np.array([reward]),
-            np.array([terminated or truncated]),
+            {k: v[None] for k, v in step.observation.items()},  # type: ignore[arg-type]
+            {k: v[None] for k, v in step.next_observation.items()},  # type: ignore[arg-type]
+            np.array([step.action]),
+            np.array([step.reward]),
+            np.array([step.done]),
             [{}],
         )
-        obs = nxt if not (terminated or truncated) else env.reset()[0]
+
+    seed: int | None = 0
+    while model.replay_buffer.size() < max(config.batch_size * 2, 64):  # type: ignore[union-attr]
+        rollout(env, first_valid, seed=seed, mask=lambda obs: obs["grasp_mask"], on_step=add)
+        seed = None
     model.train(1, config.batch_size)
     times = []
     for _ in range(repeats):

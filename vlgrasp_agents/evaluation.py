@@ -21,6 +21,7 @@ from tqdm.auto import tqdm
 from vlgrasp_agents.baselines.base import NativePolicy
 from vlgrasp_agents.common.executors import Executor, LocalExecutor, make_executor
 from vlgrasp_env.atomic import write_json_atomic
+from vlgrasp_env.rollout import Transition, rollout
 
 FrameSink = Callable[[np.ndarray], None]
 StepHook = Callable[[int, dict[str, Any]], None]
@@ -115,38 +116,35 @@ def run_episode(
     Frames go to ``frame_sink`` if given; ``on_step(action, info)`` is called after every step (benchmarks
     record per-attempt diagnostics with it). An observation without any grasp ends the episode.
     """
-    observation, info = env.reset(seed=seed, options=options)
-    targets = tuple(info.get("targets", ()))  # the env lists targets still in the scene: keep the reset's
-    policy.reset(seed)
-    if frame_sink is not None:
-        frame_sink(env.render())
+    targets: tuple[str, ...] = ()
     grasped: list[str | None] = []
-    total_reward = 0.0
-    terminated = truncated = False
-    end_reason = ""
-    while not (terminated or truncated):
-        mask = env.unwrapped.action_masks()
-        if not mask.any():
-            end_reason = "no grasp proposed"
-            break
-        action = policy.act(observation, mask)
-        observation, reward, terminated, truncated, info = env.step(action)
-        total_reward += float(reward)
-        grasped.append(info.get("grasped"))
-        if on_step is not None:
-            on_step(int(action), info)
+
+    def started(observation: Any, info: dict[str, Any]) -> None:
+        nonlocal targets
+        targets = tuple(info.get("targets", ()))  # the env lists targets still in the scene: keep the reset's
+        policy.reset(seed)
         if frame_sink is not None:
             frame_sink(env.render())
+
+    def stepped(step: Transition) -> None:
+        grasped.append(step.info.get("grasped"))
+        if on_step is not None:
+            on_step(step.action, step.info)
+        if frame_sink is not None:
+            frame_sink(env.render())
+
+    played = rollout(env, policy.act, seed=seed, options=options, on_reset=started, on_step=stepped)
+    info, observation = played.last_info, played.final_observation
     return EpisodeResult(
         case=case_name,
         run=run,
-        success=bool(info.get("is_success", False)),
+        success=played.success,
         grasps=int(info.get("num_grasps", len(grasped))),
         instruction=str(observation.get("instruction", info.get("instruction", ""))),
         targets=targets,
         grasped=tuple(grasped),
-        total_reward=total_reward,
-        end_reason=str(info.get("end_reason", end_reason)),
+        total_reward=played.total_reward,
+        end_reason=played.end_reason,
     )
 
 

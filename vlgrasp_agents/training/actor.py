@@ -38,6 +38,7 @@ from vlgrasp_agents.common.processes import single_threaded_children, spawn_cont
 from vlgrasp_agents.encoders.base import VisionLanguageEncoder
 from vlgrasp_agents.encoders.observation import ObservationTransform
 from vlgrasp_agents.training.config import TrainConfig
+from vlgrasp_env.rollout import Transition, rollout
 
 #: a frozen encoder, or the transform of a training env (the in-policy encoder's crops)
 AnyEncoder = VisionLanguageEncoder | ObservationTransform
@@ -248,35 +249,32 @@ def actor_main(
             for old in [e for e in snapshots if e <= episode]:
                 del snapshots[old]
             rng = actor_rng(config, episode)
-            timings = {"reset_s": 0.0, "act_s": 0.0, "env_step_s": 0.0, "actor_wait_s": wait_s}
-            t0 = time.perf_counter()
-            obs, info = env.reset(
-                seed=episode_seed(config, episode), options={"stage": config.stage_of(episode)}
-            )
-            timings["reset_s"] = time.perf_counter() - t0
-            observations = [obs]
-            actions: list[int] = []
-            rewards: list[float] = []
-            dones: list[bool] = []
-            success = False
-            done = not obs["grasp_mask"].any()  # nothing graspable: an empty episode, logged as such
-            while not done:
-                t0 = time.perf_counter()
+
+            def act(obs: dict[str, np.ndarray], mask: np.ndarray, rng: np.random.Generator = rng) -> int:
                 if timesteps < config.learning_starts:
-                    action = int(sample_valid_indices(obs["grasp_mask"][None], rng)[0])
-                else:
-                    action = _sample_policy(policy, obs, rng)
-                t1 = time.perf_counter()
-                obs, reward, terminated, truncated, step_info = env.step(action)
-                timings["act_s"] += t1 - t0
-                timings["env_step_s"] += time.perf_counter() - t1
-                done = bool(terminated or truncated)
-                observations.append(obs)
-                actions.append(action)
-                rewards.append(float(reward))
-                dones.append(done)
-                success = success or bool(step_info.get("is_success", False))
+                    return int(sample_valid_indices(obs["grasp_mask"][None], rng)[0])
+                return _sample_policy(policy, obs, rng)
+
+            def count(_step: Transition) -> None:
+                nonlocal timesteps
                 timesteps += 1
+
+            # nothing graspable: an empty episode, logged as such
+            played = rollout(
+                env,
+                act,
+                seed=episode_seed(config, episode),
+                options={"stage": config.stage_of(episode)},
+                mask=lambda obs: obs["grasp_mask"],
+                on_step=count,
+                keep=True,
+            )
+            timings = {**played.timings, "actor_wait_s": wait_s}
+            info, success = played.reset_info, played.success
+            observations = [played.observation, *(t.next_observation for t in played.transitions)]
+            actions = [t.action for t in played.transitions]
+            rewards = [t.reward for t in played.transitions]
+            dones = [t.done for t in played.transitions]
             row = {k: info[k] for k in ("instruction", "keyword", "keyword_type")}
             row["success"] = success
             t0 = time.perf_counter()

@@ -52,6 +52,7 @@ from vlgrasp_agents.training.trainer import (
 )
 from vlgrasp_env.atomic import write_json_atomic
 from vlgrasp_env.fingerprint import env_fingerprint
+from vlgrasp_env.rollout import Transition, rollout
 from vlgrasp_env.wrappers import pad_observation
 
 
@@ -107,7 +108,6 @@ def collect(
 
     The oracle chooses among the ``train_grasps`` best grasps, the ones the policy is shown.
     """
-    from vlgrasp_agents.baselines.oracle import oracle_action
     from vlgrasp_env.env import VLGraspClutterEnv
 
     env = make_native_env(config)
@@ -122,38 +122,59 @@ def collect(
     try:
         while kept < sequences:
             stage = config.stage_of(episodes)
-            obs, _ = env.reset(seed=episode_seed(config, episodes), options={"stage": stage})
+            oracle = _OracleEpisode(native, config, features, crop_shape)
+            # an episode with nothing graspable even after the env's redraws ends at once
+            played = rollout(
+                env,
+                oracle.act,
+                seed=episode_seed(config, episodes),
+                options={"stage": stage},
+                on_step=oracle.saw,
+            )
             episodes += 1
-            failed: list[tuple[np.ndarray, np.ndarray]] = []
-            cleared = 0
-            episode_states, episode_actions = [], []
-            success = False
-            done = len(obs["grasps"]) == 0  # nothing graspable even after the env's redraws
-            while not done:
-                action, rule = oracle_action(native, obs, failed, limit=config.train_grasps, cleared=cleared)
-                cleared += rule == "clear"
-                padded = pad_observation(obs, config.max_boxes, config.train_grasps, crop_shape)
-                episode_states.append(features.encode_batch([padded])[0])
-                episode_actions.append(action)
-                tried = (
-                    native.grasp_set.positions[action].copy(),
-                    native.grasp_set.quaternions[action].copy(),
-                )
-                obs, _, terminated, truncated, info = env.step(action)
-                if info.get("outcome") == "failed":
-                    failed.append(tried)
-                success = bool(info.get("is_success", False))
-                done = terminated or truncated
-            successes += success
-            if success:
-                states += episode_states
-                actions += episode_actions
+            successes += played.success
+            if played.success:
+                states += oracle.states
+                actions += oracle.actions
                 kept += 1
                 bar.update(1)
     finally:
         bar.close()
         env.close()
     return Demonstrations(states, actions, kept, episodes, successes)
+
+
+class _OracleEpisode:
+    """The oracle's choices in one episode, with the state each was made in (encoded as the policy sees
+    it) and the grasps that failed (the oracle does not try a failed pose again)."""
+
+    def __init__(
+        self, native: Any, config: TrainConfig, features: ObservationEncoder, crop_shape: Any
+    ) -> None:
+        self.native, self.config, self.features, self.crop_shape = native, config, features, crop_shape
+        self.failed: list[tuple[np.ndarray, np.ndarray]] = []
+        self.cleared = 0
+        self.states: list[dict[str, np.ndarray]] = []
+        self.actions: list[int] = []
+        self.tried: tuple[np.ndarray, np.ndarray] | None = None
+
+    def act(self, obs: dict[str, Any], _mask: np.ndarray) -> int:
+        from vlgrasp_agents.baselines.oracle import oracle_action
+
+        cfg, grasps = self.config, self.native.grasp_set
+        action, rule = oracle_action(
+            self.native, obs, self.failed, limit=cfg.train_grasps, cleared=self.cleared
+        )
+        self.cleared += rule == "clear"
+        padded = pad_observation(obs, cfg.max_boxes, cfg.train_grasps, self.crop_shape)
+        self.states.append(self.features.encode_batch([padded])[0])
+        self.actions.append(action)
+        self.tried = (grasps.positions[action].copy(), grasps.quaternions[action].copy())
+        return int(action)
+
+    def saw(self, step: Transition) -> None:
+        if step.info.get("outcome") == "failed" and self.tried is not None:
+            self.failed.append(self.tried)
 
 
 def _batch(states: Sequence[dict[str, np.ndarray]]) -> dict[str, th.Tensor]:

@@ -79,6 +79,7 @@ from vlgrasp_agents.training.logs import EPISODE_COLUMNS, VALIDATION_COLUMNS, Ru
 from vlgrasp_agents.training.run_lock import run_folder_lock
 from vlgrasp_env.atomic import atomic_path, write_json_atomic
 from vlgrasp_env.fingerprint import env_fingerprint
+from vlgrasp_env.rollout import Transition, rollout
 from vlgrasp_env.wrappers import FixedSizeObservation
 
 #: Validation scenes are seeded from here; training episodes use seed * EPISODE_STRIDE + episode.
@@ -574,43 +575,35 @@ class Trainer:
         model = self.model
         stage = cfg.stage_of(episode)
         seed = episode_seed(cfg, episode)
-        t0 = time.perf_counter()
-        obs, info = self.env.reset(seed=seed, options={"stage": stage})
-        self.timings.reset_s += time.perf_counter() - t0
-        self.timings.resets += 1
-        total_reward, grasps, success = 0.0, 0, False
-        done = False
-        instruction, keyword, keyword_type = info["instruction"], info["keyword"], info["keyword_type"]
-        if not obs["grasp_mask"].any():
-            done = True  # nothing graspable even after the env's redraws: an empty episode, logged as such
-        while not done:
-            t0 = time.perf_counter()
+
+        def act(obs: dict[str, np.ndarray], mask: np.ndarray) -> int:
             if model.num_timesteps < cfg.learning_starts:
-                action = int(sample_valid_indices(obs["grasp_mask"][None], model.np_random)[0])
-            else:
-                action = int(np.asarray(model.predict(obs, deterministic=False)[0]).reshape(()))
-            t1 = time.perf_counter()
-            next_obs, reward, terminated, truncated, info = self.env.step(action)
-            t2 = time.perf_counter()
-            self.timings.act_s += t1 - t0
-            self.timings.env_step_s += t2 - t1
-            self.timings.steps += 1
-            done = bool(terminated or truncated)
+                return int(sample_valid_indices(obs["grasp_mask"][None], model.np_random)[0])
+            return int(np.asarray(model.predict(obs, deterministic=False)[0]).reshape(()))
+
+        def learn(step: Transition) -> None:
             # the grasp budget is part of the task, so every episode end is terminal (no bootstrapping)
             model.replay_buffer.add(  # type: ignore[union-attr]
-                {k: v[None] for k, v in obs.items()},  # type: ignore[arg-type]
-                {k: v[None] for k, v in next_obs.items()},  # type: ignore[arg-type]
-                np.array([action]),
-                np.array([float(reward)], dtype=np.float32),
-                np.array([done]),
+                {k: v[None] for k, v in step.observation.items()},  # type: ignore[arg-type]
+                {k: v[None] for k, v in step.next_observation.items()},  # type: ignore[arg-type]
+                np.array([step.action]),
+                np.array([step.reward], dtype=np.float32),
+                np.array([step.done]),
                 [{}],
             )
             model.num_timesteps += 1
-            total_reward += float(reward)
-            grasps += 1
-            success = success or bool(info.get("is_success", False))
-            obs = next_obs
             self._update_on_schedule()
+
+        # an episode with nothing graspable even after the env's redraws ends at once, logged as such
+        grasp_mask = lambda obs: obs["grasp_mask"]  # noqa: E731
+        played = rollout(self.env, act, seed=seed, options={"stage": stage}, mask=grasp_mask, on_step=learn)
+        for key in ("reset_s", "act_s", "env_step_s"):
+            setattr(self.timings, key, getattr(self.timings, key) + played.timings[key])
+        self.timings.resets += 1
+        self.timings.steps += played.steps
+        info = played.reset_info
+        instruction, keyword, keyword_type = info["instruction"], info["keyword"], info["keyword_type"]
+        grasps, total_reward, success = played.steps, played.total_reward, played.success
         return {
             "episode": episode,
             "stage": stage,
