@@ -55,7 +55,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from benchmarks.common import publish
-from vlgrasp_env.robots.physics import SOLVER_ITERATIONS
+from vlgrasp_env.sim.physics import SOLVER_ITERATIONS
 
 VARIANTS = (
     "floating",

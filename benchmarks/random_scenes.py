@@ -32,7 +32,7 @@ from vlgrasp_agents.evaluation import EvaluationReport, run_episode
 from vlgrasp_agents.registry import make_policy
 from vlgrasp_agents.sac.agent import ACTING_MODES
 from vlgrasp_agents.training.config import load_config
-from vlgrasp_agents.training.trainer import VALIDATION_SEED_BASE
+from vlgrasp_agents.training.setup import VALIDATION_SEED_BASE
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -41,7 +41,7 @@ import torch as th
 from benchmarks.common import publish
 from vlgrasp_agents.training.config import GRID_METHOD, PRESETS, TrainConfig, load_config
 from vlgrasp_agents.training.curves import read_episodes
-from vlgrasp_agents.training.trainer import build_model, load_training_encoder, make_training_env
+from vlgrasp_agents.training.setup import build_model, load_training_encoder, make_training_env
 from vlgrasp_env.rollout import Transition, rollout
 from vlgrasp_env.task import STAGES
 

@@ -17,7 +17,7 @@ from vlgrasp_agents.encoders.in_policy import (
 from vlgrasp_agents.sac.agent import SACGraspAgent
 from vlgrasp_agents.sac.policies import DiscreteSACPolicy
 from vlgrasp_agents.training import ConfigError, load_config, train
-from vlgrasp_agents.training.trainer import build_model, make_training_env
+from vlgrasp_agents.training.setup import build_model, make_training_env
 from vlgrasp_env.wrappers import encode_instruction
 
 TEXT_DIM = 6

@@ -14,14 +14,15 @@ from vlgrasp_agents.training.config import METHODS, PRESETS, ConfigError, TrainC
 if TYPE_CHECKING:
     from vlgrasp_agents.training.actor import WorkerError
     from vlgrasp_agents.training.checkpoint import CheckpointError
-    from vlgrasp_agents.training.trainer import Trainer, build_model, make_training_env, train
+    from vlgrasp_agents.training.setup import build_model, make_training_env
+    from vlgrasp_agents.training.trainer import Trainer, train
 
 _LAZY = {
     "WorkerError": "vlgrasp_agents.training.actor",
     "CheckpointError": "vlgrasp_agents.training.checkpoint",
     "Trainer": "vlgrasp_agents.training.trainer",
-    "build_model": "vlgrasp_agents.training.trainer",
-    "make_training_env": "vlgrasp_agents.training.trainer",
+    "build_model": "vlgrasp_agents.training.setup",
+    "make_training_env": "vlgrasp_agents.training.setup",
     "train": "vlgrasp_agents.training.trainer",
 }
 

@@ -203,7 +203,7 @@ def _child_entry(target: Callable[..., None], conn: Connection, *args: Any) -> N
 
 def _child_model(config: TrainConfig, encoder: AnyEncoder | None) -> tuple[Any, Any]:
     """The child's training env and a policy-only model (a minimal replay buffer: it never learns)."""
-    from vlgrasp_agents.training.trainer import build_model, load_training_encoder, make_training_env
+    from vlgrasp_agents.training.setup import build_model, load_training_encoder, make_training_env
 
     if encoder is None:
         encoder = load_training_encoder(config)
@@ -226,7 +226,7 @@ def actor_main(
     ``("episode", episode, observations, actions, rewards, dones, info, timings)`` with ``observations``
     the encoded states s_0..s_n (the replay buffer's ``obs`` and ``next_obs`` are consecutive pairs).
     """
-    from vlgrasp_agents.training.trainer import episode_seed
+    from vlgrasp_agents.training.setup import episode_seed
 
     env, model = _child_model(config, encoder)
     policy = model.policy
@@ -304,7 +304,7 @@ def validator_main(channel: Channel, config: TrainConfig, encoder: AnyEncoder | 
     """
     from vlgrasp_agents.evaluation import EvaluationReport, finite_or_none, run_episode
     from vlgrasp_agents.sac.agent import SACGraspAgent
-    from vlgrasp_agents.training.trainer import validation_seeds
+    from vlgrasp_agents.training.setup import validation_seeds
 
     env, model = _child_model(config, encoder)
     native = env.env.env  # the native env under the padding and encoding wrappers

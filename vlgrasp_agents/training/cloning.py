@@ -39,9 +39,8 @@ from vlgrasp_agents.encoders.observation import ObservationEncoder
 from vlgrasp_agents.evaluation import EvaluationReport, finite_or_none, run_episode
 from vlgrasp_agents.sac.agent import SACGraspAgent
 from vlgrasp_agents.training.config import ConfigError, TrainConfig, load_config
-from vlgrasp_agents.training.trainer import (
-    VALIDATION_COLUMNS,
-    _load_average,
+from vlgrasp_agents.training.logs import VALIDATION_COLUMNS
+from vlgrasp_agents.training.setup import (
     build_model,
     episode_seed,
     load_training_encoder,
@@ -50,6 +49,7 @@ from vlgrasp_agents.training.trainer import (
     training_encoder_sha256,
     validation_seeds,
 )
+from vlgrasp_agents.training.trainer import _load_average
 from vlgrasp_env.atomic import write_json_atomic
 from vlgrasp_env.fingerprint import env_fingerprint
 from vlgrasp_env.rollout import Transition, rollout

@@ -9,32 +9,12 @@ External catalogs (a folder of URDFs plus a metadata file) go through the same i
 from __future__ import annotations
 
 import functools
-import hashlib
 import os
 from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 
+from vlgrasp_env.objects.cache import CATALOG_VERSION, cache_root, generator_hash  # noqa: F401 (re-exported)
 from vlgrasp_env.objects.spec import SPLITS, ObjectSpec, UnknownObjectError
-
-#: Bump when the geometry or physics of the procedural catalog changes on purpose.
-CATALOG_VERSION = "1"
-_GENERATOR_SOURCES = ("shapes.py", "urdf.py", "models.py", "library.py")
-
-
-def cache_root() -> Path:
-    """Where generated assets go: ``$VLGRASP_CACHE`` or ``~/.cache/vlgrasp``."""
-    env = os.environ.get("VLGRASP_CACHE")
-    return Path(env).expanduser() if env else Path.home() / ".cache" / "vlgrasp"
-
-
-@functools.lru_cache(maxsize=1)
-def generator_hash() -> str:
-    """Short hash of the generator source files, part of the cache key."""
-    h = hashlib.sha256(CATALOG_VERSION.encode())
-    here = Path(__file__).parent
-    for name in _GENERATOR_SOURCES:
-        h.update((here / name).read_bytes())
-    return h.hexdigest()[:12]
 
 
 class ObjectCatalog(Mapping[str, ObjectSpec]):
@@ -59,7 +39,8 @@ class ObjectCatalog(Mapping[str, ObjectSpec]):
         """A folder of URDFs described by a metadata file (format: docs/objects.md)."""
         from vlgrasp_env.objects.external import load_external
 
-        return load_external(Path(path), Path(labels_file))
+        specs, resolve = load_external(Path(path), Path(labels_file))
+        return ObjectCatalog(specs, resolve, source=f"external:{Path(path)}")
 
     # ------------------------------------------------------------------ mapping
     def __getitem__(self, name: str) -> ObjectSpec:
@@ -111,4 +92,4 @@ class ObjectCatalog(Mapping[str, ObjectSpec]):
 def _default_catalog() -> ObjectCatalog:
     from vlgrasp_env.objects import library
 
-    return library.procedural_catalog()
+    return ObjectCatalog(*library.procedural_parts(), source="procedural")

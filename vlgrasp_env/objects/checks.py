@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from vlgrasp_env.objects.catalog import ObjectCatalog
-from vlgrasp_env.robots.physics import TIME_STEP
 from vlgrasp_env.sim import Sim
 from vlgrasp_env.sim.bullet import bullet_math
+from vlgrasp_env.sim.physics import TIME_STEP
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
 #: "At rest from time t": from t to the end of the drop the object moves less than ``REST_DISTANCE`` (m) and

@@ -12,11 +12,10 @@ from __future__ import annotations
 
 import json
 import xml.etree.ElementTree as ElementTree
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from vlgrasp_env.objects.catalog import ObjectCatalog
 from vlgrasp_env.objects.spec import SPLITS, ObjectSpec
 from vlgrasp_env.sim import data_path
 
@@ -170,8 +169,9 @@ def _parse_object(entry: Any, index: int, folder: Path, path: Path) -> tuple[Obj
     return spec, urdf
 
 
-def load_external(folder: Path, labels_file: Path) -> ObjectCatalog:
-    """Read the metadata file and check every entry; URDF paths are relative to ``folder``."""
+def load_external(folder: Path, labels_file: Path) -> tuple[dict[str, ObjectSpec], Callable[[str], Path]]:
+    """Read the metadata file and check every entry (URDF paths are relative to ``folder``): the specs and
+    the resolver of :meth:`~vlgrasp_env.objects.catalog.ObjectCatalog.from_directory`."""
     if not folder.is_dir():
         raise MetadataError(f"{folder}: object folder does not exist")
     try:
@@ -200,4 +200,4 @@ def load_external(folder: Path, labels_file: Path) -> ObjectCatalog:
         paths[spec.name] = urdf
     if not specs:
         raise MetadataError(f"{labels_file}: field 'objects' is empty")
-    return ObjectCatalog(specs, paths.__getitem__, source=f"external:{folder}")
+    return specs, paths.__getitem__

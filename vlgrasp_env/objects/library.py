@@ -13,12 +13,13 @@ from __future__ import annotations
 import functools
 import json
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from vlgrasp_env.atomic import write_json_atomic
-from vlgrasp_env.objects.catalog import CATALOG_VERSION, ObjectCatalog, cache_root, generator_hash
+from vlgrasp_env.objects.cache import CATALOG_VERSION, cache_root, generator_hash
 from vlgrasp_env.objects.spec import ObjectSpec
 
 if TYPE_CHECKING:
@@ -343,11 +344,12 @@ def _cached_extents() -> dict[str, tuple[float, float, float]]:
     return out
 
 
-def procedural_catalog() -> ObjectCatalog:
-    """Specs for every row, and a catalog that writes each URDF when first asked for it."""
+def procedural_parts() -> tuple[dict[str, ObjectSpec], Callable[[str], Path]]:
+    """Specs for every row, and the resolver that writes each URDF when first asked for it (what
+    :meth:`~vlgrasp_env.objects.catalog.ObjectCatalog.default` is made of)."""
     extents = _cached_extents()
     specs = {d.name: _spec(d, extents[d.name]) for d in DEFS}
-    return ObjectCatalog(specs, build_urdf, source="procedural")
+    return specs, build_urdf
 
 
 def procedural_names() -> list[str]:
@@ -355,4 +357,4 @@ def procedural_names() -> list[str]:
     return sorted(_DEFS_BY_NAME)
 
 
-__all__ = ["DEFS", "ObjectDef", "asset_dir", "build_urdf", "parts", "procedural_catalog", "procedural_names"]
+__all__ = ["DEFS", "ObjectDef", "asset_dir", "build_urdf", "parts", "procedural_names", "procedural_parts"]

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, Literal
 
 from vlgrasp_env.robots.base import GraspOutcome, GraspPrimitive
 from vlgrasp_env.robots.floating import FloatingGripper
-from vlgrasp_env.robots.physics import TIME_STEP
+from vlgrasp_env.sim.physics import TIME_STEP
 
 if TYPE_CHECKING:
     from vlgrasp_env.sim import Sim

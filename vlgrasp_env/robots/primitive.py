@@ -17,7 +17,6 @@ from numpy.typing import ArrayLike, NDArray
 from vlgrasp_env.fixed_order import vector_dot, vector_norm
 from vlgrasp_env.robots.base import GraspOutcome, as_vector
 from vlgrasp_env.robots.motion import trapezoid_profile
-from vlgrasp_env.robots.physics import TIME_STEP
 from vlgrasp_env.robots.robotiq import (
     CLOSE_VELOCITY,
     DRIVER_CLOSED,
@@ -25,6 +24,7 @@ from vlgrasp_env.robots.robotiq import (
     Robotiq2F85,
 )
 from vlgrasp_env.sim.bullet import bullet_math
+from vlgrasp_env.sim.physics import TIME_STEP
 
 if TYPE_CHECKING:
     from vlgrasp_env.sim import Sim

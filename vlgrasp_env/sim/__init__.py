@@ -21,8 +21,8 @@ import numpy as np
 import pybullet as pb
 import pybullet_data
 
-from vlgrasp_env.robots.physics import GRAVITY, SOLVER_ITERATIONS, TIME_STEP
 from vlgrasp_env.sim.bullet import Bullet, BulletError, bullet_math
+from vlgrasp_env.sim.physics import GRAVITY, SOLVER_ITERATIONS, TIME_STEP
 
 __all__ = [
     "GRAVITY",
