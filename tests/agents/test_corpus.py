@@ -30,8 +30,18 @@ def test_no_corpus_instance_copies_an_unseen_object(instances: list[CorpusObject
     assert unseen_matches(instances) == []
 
 
-def test_the_copy_check_catches_an_unseen_object_rebuilt_slightly_larger() -> None:
-    ref = unseen_references()[0]
+def test_the_leak_check_covers_the_objects_added_for_thinkgrasp(instances: list[CorpusObject]) -> None:
+    from vlgrasp_env.testcases.thinkgrasp_ids import ADDED_OBJECTS
+
+    assert set(ADDED_OBJECTS) <= {ref.name for ref in unseen_references()}
+    # their own rows give corpus instances (other sizes and colours) that the check has to tell apart
+    made = {o.name.rsplit("_v", 1)[0] for o in instances if o.source == "catalog"}
+    assert set(ADDED_OBJECTS) <= made
+
+
+@pytest.mark.parametrize("name", [ref.name for ref in unseen_references()])
+def test_the_copy_check_catches_an_unseen_object_rebuilt_slightly_larger(name: str) -> None:
+    ref = next(r for r in unseen_references() if r.name == name)
     d = next(d for d in DEFS if d.name == ref.name)
     copy = CorpusObject(
         name="copy", category="x", source="catalog", builder=f"models.{d.model}",
@@ -50,11 +60,15 @@ def test_the_unseen_categories_have_other_instances_in_the_corpus(instances: lis
     assert unseen_labels <= corpus_labels
 
 
-def test_there_are_at_least_100_further_categories_none_of_them_in_the_catalog() -> None:
-    catalog_names = {label for s in ObjectCatalog.default().specs() for label in s.labels}
+def test_there_are_at_least_100_further_categories_none_of_them_in_the_seen_split() -> None:
+    catalog = ObjectCatalog.default()
+    seen_names = {label for s in catalog.specs("seen") for label in s.labels}
+    unseen_names = {label for s in catalog.specs("unseen") for label in s.labels}
     names = [c.name for c in CATEGORIES]
     assert len(set(names)) == len(names) >= 100
-    assert not set(names) & catalog_names
+    assert not set(names) & seen_names
+    # the two that objects made later for ThinkGrasp's files share (docs/encoder_corpus.md)
+    assert set(names) & unseen_names == {"mango", "battery"}
     for c in CATEGORIES:
         assert c.general_labels and c.captions, c.name
 

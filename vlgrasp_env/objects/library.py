@@ -251,6 +251,32 @@ _add("sugar_box", U, "sugar box|sugar", "food", "white|blue", "", EAT, 0.4, 0.7,
      0.045, 0.16), body="white", stripe="blue")
 _add("pink_tea_box", U, "pink tea box|tea box", "food|drink", "pink", "", DRINK, 0.1, 0.7, "printed_box",
      extents=(0.13, 0.065, 0.075), body="pink", stripe="white")
+# ---- unseen: the objects ThinkGrasp's heavy-clutter files add (docs/testcases.md) ------------------------
+# Appended after every other row: the encoder corpus draws each row's instances by its index in DEFS.
+_add("insect_repellent", U, "insect repellent|repellent", "toiletry", "green", "cylindrical",
+     "keep insects away", 0.2, 0.6, "aerosol_can", rolls=True, body="green", cap="white", label="yellow")
+_add("magic_clean", U, "magic clean|bathroom cleaner", "cleaner", "white", "", CLEAN, 0.45, 0.6,
+     "trigger_cleaner", rolls=True, body="white", head="blue")
+_add("gelatin_box", U, "gelatin box|gelatin", "food", "red", "", EAT, 0.09, 0.7, "printed_box",
+     extents=(0.085, 0.073, 0.028), body="red", stripe="white")
+_add("shampoo", U, "shampoo", "toiletry", "purple", "", f"{CLEAN}|wash hair", 0.45, 0.6,
+     "flip_cap_bottle", rolls=True, body="purple", cap="white")
+_add("blue_moon", U, "blue moon|laundry detergent", "cleaner", "blue", "", CLEAN, 0.6, 0.6, "bleach_bottle",
+     rolls=True, body="blue", cap="light_blue")
+_add("red_backpack", U, "red backpack|backpack|bag", "bag", "red", "", "carry things", 0.25, 0.9, "backpack",
+     body="red", accent="black")
+_add("mango", U, "mango", "fruit", "yellow", "", EAT, 0.2, 0.8, "round_fruit", rolls=True, skin="yellow",
+     radii=(0.05, 0.034, 0.031))
+_add("battery", U, "AA battery|battery", "device", "black", "cylindrical", "", 0.023, 0.6, "battery",
+     rolls=True, body="black", band="gold")
+_add("softball", U, "softball|yellow ball|ball", "toy|ball", "yellow", "round", PLAY, 0.18, 0.8, "ball",
+     rolls=True, col="yellow", radius=0.04, seam="red", stripes=True)
+_add("white_ball", U, "white ball|ball", "toy|ball", "white", "round", PLAY, 0.05, 0.8, "ball", rolls=True,
+     col="white", radius=0.03)
+_add("blue_ball", U, "blue ball|ball", "toy|ball", "blue", "round", PLAY, 0.06, 0.8, "ball", rolls=True,
+     col="blue", radius=0.036, seam="yellow")
+_add("sugar_cube_box", U, "sugar cube box|sugar box|sugar", "food", "white", "", EAT, 0.5, 0.7, "printed_box",
+     extents=(0.11, 0.07, 0.05), body="white", stripe="red")
 # fmt: on
 
 

@@ -1031,3 +1031,80 @@ def scrub_brush(handle: str, bristles: str) -> list[Part]:
         sh.rounded_box("back", (0.14, 0.058, 0.016), 0.015, color(handle), at=(0, 0, 0.026)),
         sh.rounded_box("ridge", (0.09, 0.02, 0.016), 0.008, color(handle), at=(0, 0, 0.04)),
     ]
+
+
+# ---------------------------------------------------------------------------------------------- heavy clutter
+# Kinds of object that ThinkGrasp's heavy-clutter files add to the unseen split (docs/testcases.md).
+
+
+def aerosol_can(body: str, cap: str, label: str, radius: float = 0.026, height: float = 0.15) -> list[Part]:
+    """A standing spray can (insect repellent): a cylinder with a rounded shoulder, a cap and a label."""
+    r, h = radius, height
+    profile = [[0.0, 0.0], [r - 0.003, 0.0], [r, 0.004], [r, 0.8 * h], [0.72 * r, 0.88 * h], [0.0, 0.88 * h]]
+    return [
+        sh.revolved("can", profile, color(body)),
+        sh.cylinder("cap", 0.74 * r, 0.12 * h, color(cap), sh.translation(0, 0, 0.88 * h), 24),
+        sh.cylinder("label", r + 0.001, 0.35 * h, color(label), sh.translation(0, 0, 0.25 * h), 32, False),
+    ]
+
+
+def trigger_cleaner(
+    body: str, head: str, width: float = 0.09, depth: float = 0.055, height: float = 0.16
+) -> list[Part]:
+    """A flat trigger spray of bathroom cleaner: a tall oval bottle under a wide trigger head."""
+    r = width / 2
+    profile = [[0.0, 0.0], [r - 0.004, 0.0], [r, 0.006], [r, 0.82 * height], [0.3 * r, height], [0.0, height]]
+    squash = np.diag([1.0, depth / width, 1.0, 1.0])
+    return [
+        sh.revolved("bottle", profile, color(body), transform=squash),
+        sh.rounded_box("head", (0.07, 0.03, 0.032), 0.008, color(head), at=(0.012, 0, height + 0.016)),
+        sh.box("trigger", (0.01, 0.014, 0.03), color(head), at=(0.038, 0, height - 0.008)),
+        sh.cylinder(
+            "nozzle",
+            0.005,
+            0.01,
+            color("black"),
+            sh.compose(sh.translation(0.047, 0, height + 0.022), sh.rotation((0, 1, 0), PI / 2)),
+            10,
+        ),
+    ]
+
+
+def flip_cap_bottle(
+    body: str, cap: str, width: float = 0.068, depth: float = 0.042, height: float = 0.17
+) -> list[Part]:
+    """A standing shampoo bottle: an oval body narrowing to a wide flip-top cap."""
+    r = width / 2
+    profile = [
+        [0.0, 0.0],
+        [r - 0.005, 0.0],
+        [r, 0.008],
+        [r, 0.78 * height],
+        [0.62 * r, height],
+        [0.0, height],
+    ]
+    squash = np.diag([1.0, depth / width, 1.0, 1.0])
+    cap_part = sh.cylinder("cap", 0.6 * r, 0.022, color(cap), sh.translation(0, 0, height), 24)
+    cap_part.mesh.apply_transform(squash)
+    cap_part.hulls = [np.asarray(cap_part.mesh.vertices, dtype=np.float64)]
+    return [sh.revolved("body", profile, color(body), transform=squash), cap_part]
+
+
+def backpack(body: str, accent: str) -> list[Part]:
+    """A small backpack lying on its back: a padded body, a front pocket with a zip, a top carry loop."""
+    return [
+        sh.rounded_box("body", (0.17, 0.13, 0.05), 0.02, color(body), at=(0, 0, 0.025)),
+        sh.rounded_box("pocket", (0.07, 0.1, 0.028), 0.01, color(body), at=(-0.02, 0, 0.064)),
+        sh.box("zip", (0.004, 0.09, 0.002), color(accent), at=(0.012, 0, 0.0785), collide=False),
+        sh.rounded_box("loop", (0.024, 0.05, 0.012), 0.005, color(accent), at=(0.092, 0, 0.02)),
+    ]
+
+
+def battery(body: str, band: str, radius: float = 0.0072, length: float = 0.0505) -> list[Part]:
+    """An AA cell lying down: a cylinder with a coloured band and the positive terminal's nub."""
+    r, x1 = radius, length / 2 - 0.0015
+    return [
+        _along_x("cell", r, -length / 2, x1, body, r, sections=16),
+        _along_x("band", r + 0.0004, x1 - 0.015, x1, band, r, sections=16, collide=False),
+        _along_x("nub", 0.0026, x1, length / 2, "silver", r, sections=10),
+    ]

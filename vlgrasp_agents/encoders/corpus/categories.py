@@ -1,4 +1,8 @@
-"""The corpus's further everyday categories: none of them is a category of the object catalog.
+"""The corpus's further everyday categories: none of them is a category of the catalog's seen split.
+
+They were listed as kinds of thing the catalog did not hold; two of them (mango, battery) have since become
+unseen objects too, for ThinkGrasp's heavy-clutter files, and their instances here are other mangos and
+batteries.
 
 Each row is one kind of thing a person may ask for at a table, with the words a person would use for it
 (labels, general labels, functions, shape words), the colours instances come in, an archetype of
