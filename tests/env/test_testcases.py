@@ -344,6 +344,157 @@ def test_vlg_files_settle_with_their_targets_on_the_table() -> None:
         sim.close()
 
 
+# -- ThinkGrasp's heavy-clutter files ----------------------------------------------------------------------
+
+TG_DIR = Path(__file__).parents[1] / "data" / "thinkgrasp_heavy_unseen"
+#: What the six files of ThinkGrasp's heavy_unseen/ hold: instruction, target, the target's object file.
+TG_FILES = {
+    "case00-round": ("grasp a ball", (2,), "017_softball"),
+    "case01-round_hard": ("grasp a ball", (17,), "019_tennis_ball"),
+    "case02-container": ("get something to hold other things", (7,), "015_yellow_bowl"),
+    "case03-container_hard": ("get something to hold other things", (0,), "016_yellow_cup"),
+    "case04-fruit": ("I need a fruit", (0,), "037_mango"),
+    "case05-fruit_hard": ("I need a fruit", (0,), "037_mango"),
+}
+#: ThinkGrasp's constants.py: UNSEEN_KEYWORD_DIR_MAP (keyword -> files), with the keyword type its templates
+#: give it; its general label "suger" is the catalog's label "sugar".
+TG_KEYWORD_FILES = {
+    ("sugar", "label"): ["suger_1", "suger_2"],
+    ("container", "general_label"): ["soap_dish", "yellow_cup"],
+    ("yellow", "color_shape"): ["yellow_bowl", "yellow_cup"],
+    ("red", "color_shape"): ["red_marker"],
+    ("clean", "function"): ["bleach_cleanser", "blue_moon", "magic_clean", "shampoo"],
+}
+
+
+def _tg_stems(path: Path) -> list[str]:
+    return [line.split()[0].split("/")[-1][:-5] for line in path.read_text().splitlines()[2:] if line.strip()]
+
+
+def test_the_six_thinkgrasp_files_are_the_public_ones() -> None:
+    paths = sorted(TG_DIR.glob("*.txt"))
+    assert [p.stem for p in paths] == sorted(TG_FILES)
+    for path in paths:
+        instruction, targets, target_file = TG_FILES[path.stem]
+        lines = [line for line in path.read_text().splitlines() if line.strip()]
+        assert lines[0] == instruction and tuple(int(t) for t in lines[1].split()) == targets, path
+        assert len(lines) - 2 == 30, path
+        assert _tg_stems(path)[targets[0]] == target_file, path
+        for line in lines[2:]:
+            ref, *pose = line.split()
+            assert ref.startswith("assets/unseen_objects_40/") and ref.endswith(".urdf") and len(pose) == 6
+            assert float(pose[2]) == pytest.approx(0.2), "ThinkGrasp drops every object from z = 0.2 m"
+
+
+def test_thinkgrasp_files_load_through_the_name_table_and_only_the_target_answers() -> None:
+    from vlgrasp_env.objects import ObjectCatalog
+    from vlgrasp_env.testcases.thinkgrasp_ids import THINKGRASP_OBJECTS
+
+    catalog = ObjectCatalog.default()
+    for path in sorted(TG_DIR.glob("*.txt")):
+        case = load_test_case(path, catalog)
+        stems = _tg_stems(path)
+        assert len(case.objects) == 30 and case.targets == TG_FILES[path.stem][1], path
+        assert [o.reference for o in case.objects] == [THINKGRASP_OBJECTS[s].catalog_name for s in stems]
+        assert all(o.source.endswith(f"/{s}.urdf") for o, s in zip(case.objects, stems, strict=True))
+        assert case.stand_ins == () and case.instruction == TG_FILES[path.stem][0]
+        assert case.original_instruction == case.instruction, "nothing is rewritten"
+        assert case.keyword_objects(catalog) == case.targets, (path, case.keyword(catalog))
+        unseen = {o.reference for o in case.objects if catalog[o.reference].split == "unseen"}
+        assert {o.reference for o in case.objects} - unseen <= {"tennis_ball"}, path
+
+
+def test_the_name_table_follows_thinkgrasp() -> None:
+    from vlgrasp_env.objects import ObjectCatalog
+    from vlgrasp_env.testcases.thinkgrasp_ids import ADDED_OBJECTS, THINKGRASP_OBJECTS, lookup
+
+    catalog = ObjectCatalog.default()
+    stems = sorted({s for p in TG_DIR.glob("*.txt") for s in _tg_stems(p)})
+    assert list(THINKGRASP_OBJECTS) == stems, "one row per object file the six files name"
+    by_name = {stem.split("_", 1)[1]: row for stem, row in THINKGRASP_OBJECTS.items()}
+    for (keyword, kind), names in TG_KEYWORD_FILES.items():
+        wrong = [n for n in names if not satisfies(catalog[by_name[n].catalog_name], keyword, kind)]
+        assert not wrong, f"{keyword!r}: {wrong}"
+    for row in THINKGRASP_OBJECTS.values():
+        label = row.label.replace("suger", "sugar")
+        assert not label or label in catalog[row.catalog_name].labels, row
+    assert len(ADDED_OBJECTS) == 12 and all(catalog[n].split == "unseen" for n in ADDED_OBJECTS)
+    assert lookup("assets/unseen_objects_40/017_softball.urdf") is THINKGRASP_OBJECTS["017_softball"]
+    assert lookup("017_softball") is THINKGRASP_OBJECTS["017_softball"] and lookup("softball") is None
+
+
+def test_the_docs_carry_the_name_table() -> None:
+    from vlgrasp_env.testcases.thinkgrasp_ids import markdown_table
+
+    doc = (Path(__file__).parents[2] / "docs" / "testcases.md").read_text()
+    assert markdown_table() in doc, "paste thinkgrasp_ids.markdown_table() into docs/testcases.md"
+
+
+@pytest.mark.parametrize("layout", ["assets", "parent"])
+def test_thinkgrasp_files_load_from_an_assets_folder(tmp_path: Path, layout: str) -> None:
+    stems = {s for p in TG_DIR.glob("*.txt") for s in _tg_stems(p)}
+    folder = tmp_path / "assets" / "unseen_objects_40"
+    folder.mkdir(parents=True)
+    for stem in stems:
+        (folder / f"{stem}.urdf").write_text(f"<robot name='{stem}'/>")
+    given = tmp_path if layout == "parent" else tmp_path / "assets"
+    for path in sorted(TG_DIR.glob("*.txt")):
+        case = load_test_case(path, assets=given)
+        expected = [(folder / f"{s}.urdf").resolve() for s in _tg_stems(path)]
+        assert [Path(o.reference) for o in case.objects] == expected, path
+        assert case.targets == TG_FILES[path.stem][1]
+
+
+def test_a_thinkgrasp_file_the_table_lacks_is_named_with_its_line_and_the_fix(tmp_path: Path) -> None:
+    from vlgrasp_env.objects import ObjectCatalog
+
+    path = tmp_path / "mine.txt"
+    path.write_text(
+        "grasp a ball\n0\nassets/unseen_objects_40/017_softball.urdf 0.5 0 0.2 0 0 0\n"
+        "assets/unseen_objects_40/031_spoon.urdf 0.5 0 0.2 0 0 0\n"
+    )
+    with pytest.raises(TestCaseError) as err:
+        load_test_case(path, ObjectCatalog.default())
+    message = str(err.value)
+    assert re.search(r"mine\.txt:4: object file '.*/031_spoon\.urdf' does not exist", message)
+    assert "ThinkGrasp object 031_spoon is not in the name table" in message
+    assert "vlgrasp_env/testcases/thinkgrasp_ids.py" in message
+    assert "folder holding unseen_objects_40/" in message
+
+
+def test_a_thinkgrasp_target_must_answer_the_instruction(monkeypatch: pytest.MonkeyPatch) -> None:
+    from dataclasses import replace
+
+    from vlgrasp_env.objects import ObjectCatalog
+    from vlgrasp_env.testcases import thinkgrasp_ids
+
+    row = thinkgrasp_ids.THINKGRASP_OBJECTS["037_mango"]
+    monkeypatch.setitem(thinkgrasp_ids.THINKGRASP_OBJECTS, "037_mango", replace(row, catalog_name="battery"))
+    pattern = r"case04-fruit\.txt:2: targets 0 \(.*037_mango\.urdf -> battery\).*thinkgrasp_ids\.py"
+    with pytest.raises(TestCaseError, match=pattern):
+        load_test_case(TG_DIR / "case04-fruit.txt", ObjectCatalog.default())
+
+
+def test_thinkgrasp_files_settle_with_their_targets_on_the_table() -> None:
+    from vlgrasp_env.objects import ObjectCatalog
+    from vlgrasp_env.scene import Scene
+    from vlgrasp_env.sim import Sim
+
+    catalog = ObjectCatalog.default()
+    sim = Sim()
+    try:
+        for path in sorted(TG_DIR.glob("*.txt")):
+            case = load_test_case(path, catalog)
+            sim.reset_world()
+            scene = Scene(sim, catalog)
+            objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
+            gone = {obj.body for obj in scene.remove_fallen()}
+            assert not gone & {objs[t].body for t in case.targets}, f"{path}: a target left the table"
+            assert len(gone) <= 5, f"{path}: {len(gone)} of 30 objects left the table"
+    finally:
+        sim.close()
+
+
 # -- arrangements that cannot give a winnable episode -----------------------------------------------------
 
 

@@ -6,13 +6,15 @@ Format (the public VLG repository's ``testing_cases/*.txt``; docs/testcases.md):
     <indices of the target objects in the list below, space separated>
     <object reference> x y z roll pitch yaw      # one line per object: the drop pose (m, rad)
 
-An object reference is a catalog name, a path to a URDF for external object sets, or a GraspNet-1Billion
-object id as the paper's files write it (``assets/simplified_objects/015.urdf``, or just ``015``). Paths are
-looked up under ``assets`` when one is given (the paper's references start with ``assets/``, so both the
-folder holding ``simplified_objects/`` and its parent work), then next to the file. A path that exists
-nowhere but names an id is played by the id's catalog analogue or stand-in from ``vlg_ids.VLG_OBJECTS``;
-the loaded objects keep the reference as written (``ArrangedObject.source``) and say whether they are
-stand-ins. Every reference that resolves to nothing is reported in one error, with its line.
+An object reference is a catalog name, a path to a URDF for external object sets, a GraspNet-1Billion
+object id as the paper's files write it (``assets/simplified_objects/015.urdf``, or just ``015``), or one
+of ThinkGrasp's unseen object files (``assets/unseen_objects_40/017_softball.urdf``, or ``017_softball``).
+Paths are looked up under ``assets`` when one is given (the public references start with ``assets/``, so
+both the folder holding ``simplified_objects/`` or ``unseen_objects_40/`` and its parent work), then next
+to the file. A path that exists nowhere but names an id or a ThinkGrasp file is played by its catalog
+object from ``vlg_ids.VLG_OBJECTS`` or ``thinkgrasp_ids.THINKGRASP_OBJECTS``; the loaded objects keep the
+reference as written (``ArrangedObject.source``) and say whether they are stand-ins. Every reference that
+resolves to nothing is reported in one error, with its line.
 
 Blank lines and lines starting with ``#`` after the second are ignored. Poses must lie on the table
 (``DEFAULT_WORKSPACE``, with ``POSE_MARGIN`` of slack in x and y for settled poses near the edge), target
@@ -35,7 +37,9 @@ from typing import Any
 
 from vlgrasp_env.atomic import write_text_atomic
 from vlgrasp_env.scene import Pose
-from vlgrasp_env.testcases.vlg_ids import VlgObject, lookup, name_key, vlg_id
+from vlgrasp_env.testcases import thinkgrasp_ids, vlg_ids
+from vlgrasp_env.testcases.thinkgrasp_ids import ThinkGraspObject, thinkgrasp_stem
+from vlgrasp_env.testcases.vlg_ids import VlgObject, name_key, vlg_id
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
 HERE = Path(__file__).parent
@@ -44,6 +48,8 @@ SPLITS = ("seen", "unseen")
 #: paper; played with a budget of ``HEAVY_MAX_GRASPS`` grasps).
 CASE_SETS = (*SPLITS, "heavy")
 HEAVY_MAX_GRASPS = 50
+#: An arrangement of this many objects or more is heavy clutter, played with ``HEAVY_MAX_GRASPS`` grasps.
+HEAVY_OBJECTS = 30
 #: The most objects one arrangement may hold: ``reset(options={"num_objects": n})`` accepts 1 to 40.
 MAX_OBJECTS = 40
 #: Slack (m) beyond the workspace's x/y limits for saved poses: a settled pile can rest on the very edge.
@@ -151,17 +157,46 @@ class TestCase:
         )
 
 
+#: A row of either id table: what the loader reads of it.
+TableRow = VlgObject | ThinkGraspObject
+
+
+def table_lookup(reference: str) -> TableRow | None:
+    """The id-table row a reference names: a GraspNet-1Billion id (VLG's files) or a ThinkGrasp file."""
+    return vlg_ids.lookup(reference) or thinkgrasp_ids.lookup(reference)
+
+
+def _table_file(row: TableRow) -> str:
+    return thinkgrasp_ids.TABLE if isinstance(row, ThinkGraspObject) else "vlgrasp_env/testcases/vlg_ids.py"
+
+
+def grasp_budget(case: TestCase) -> int | None:
+    """The grasp budget a case is played with: ``HEAVY_MAX_GRASPS`` for heavy clutter (``HEAVY_OBJECTS``
+    objects or more), else None (the env's test-case budget, 8)."""
+    return HEAVY_MAX_GRASPS if len(case.objects) >= HEAVY_OBJECTS else None
+
+
 def _template_regex(pattern: str) -> re.Pattern[str]:
     body = re.escape(pattern).replace(r"\{keyword\}", "(?P<kw>.+?)").replace(r"\ a\ ", r"\ an?\ ")
     return re.compile(rf"^\s*{body}\s*[.!?]?\s*$", re.IGNORECASE)
 
 
+def file_templates() -> tuple[Any, ...]:
+    """Phrasings that public arrangement files use and no template of ours has: ThinkGrasp's "grasp a
+    ball" asks for a general label without the "object" of "grasp a {keyword} object". They are only read,
+    never sampled, so training and the novel-template test do not change."""
+    from vlgrasp_env.language import Template
+
+    return (Template("grasp a {keyword}", ("label", "general_label")),)
+
+
 def parse_keyword(text: str, catalog: Any) -> tuple[str | None, str | None]:
-    """Match ``text`` against the training and novel templates; the keyword must be in the catalog's table."""
+    """Match ``text`` against the training and novel templates, then ``file_templates()``; the keyword must
+    be in the catalog's table."""
     from vlgrasp_env.language import TEMPLATE_SETS, keyword_table
 
     table = keyword_table(catalog.specs()) if hasattr(catalog, "specs") else {}
-    for templates in TEMPLATE_SETS.values():
+    for templates in (*TEMPLATE_SETS.values(), file_templates()):
         for template in templates:
             match = _template_regex(template.pattern).match(text)
             if not match:
@@ -209,13 +244,26 @@ def _candidates(ref: str, path: Path, assets: Path | None) -> list[Path]:
     return list(dict.fromkeys(out))
 
 
-def _from_table(row: VlgObject, ref: str, pose: Pose, catalog: Any) -> ArrangedObject | str:
+def _from_table(row: TableRow, ref: str, pose: Pose, catalog: Any) -> ArrangedObject | str:
     if catalog is not None and row.catalog_name not in catalog:
         return (
-            f"VLG object {row.id} ({row.graspnet_name}) maps to {row.catalog_name!r}, which the catalog "
-            "does not hold"
+            f"{row.title()} maps to {row.catalog_name!r}, which the catalog does not hold; give the default "
+            f"catalog, or change its row in {_table_file(row)}"
         )
     return ArrangedObject(row.catalog_name, pose, source=ref, stand_in=row.stand_in)
+
+
+def _unmapped(ref: str) -> str:
+    """Why a public file's reference has no catalog object, and the fix ("" for other references)."""
+    if vlg_id(ref) is not None:
+        return f"; VLG id {vlg_id(ref)} is not in the id table (vlgrasp_env/testcases/vlg_ids.py)"
+    stem = thinkgrasp_stem(ref)
+    if stem is not None:
+        return (
+            f"; ThinkGrasp object {stem} is not in the name table: add a row naming the catalog object that "
+            f"plays it to {thinkgrasp_ids.TABLE}, or pass assets=DIR to load its URDF"
+        )
+    return ""
 
 
 def _resolve(ref: str, pose: Pose, path: Path, catalog: Any, assets: Path | None) -> ArrangedObject | str:
@@ -225,16 +273,14 @@ def _resolve(ref: str, pose: Pose, path: Path, catalog: Any, assets: Path | None
         for file in tried:
             if file.is_file():
                 return ArrangedObject(str(file.resolve()), pose)
-        row = lookup(ref) if assets is None else None
+        row = table_lookup(ref) if assets is None else None
         if row is not None:
             return _from_table(row, ref, pose, catalog)
         message = f"object file {ref!r} does not exist (looked at {', '.join(str(f) for f in tried)})"
-        if assets is None and vlg_id(ref) is not None:
-            message += f"; VLG id {vlg_id(ref)} is not in the id table (vlgrasp_env/testcases/vlg_ids.py)"
-        return message
+        return message + (_unmapped(ref) if assets is None else "")
     if catalog is not None and ref in catalog:
         return ArrangedObject(ref, pose)
-    row = lookup(ref)
+    row = table_lookup(ref)
     if row is not None:
         return _from_table(row, ref, pose, catalog)
     if catalog is None:
@@ -254,20 +300,23 @@ def _missing_error(path: Path, missing: list[tuple[int, str]], assets: Path | No
         lines.append(f"{path}: {len(missing)} object references resolve to nothing")
     if assets is not None and any("does not exist" in m for _, m in missing):
         lines.append(f"(assets folder: {assets})")
-    elif any("simplified_objects" in m for _, m in missing):
-        lines.append("(pass assets=DIR, the folder holding simplified_objects/, to load the original URDFs)")
+    else:
+        folders = [f for f in ("simplified_objects", "unseen_objects_40") if any(f in m for _, m in missing)]
+        if folders:
+            held = " or ".join(f"{f}/" for f in folders)
+            lines.append(f"(pass assets=DIR, the folder holding {held}, to load the original URDFs)")
     return TestCaseError("\n".join(lines))
 
 
-def _label_rewrite(instruction: str, rows: list[VlgObject], catalog: Any) -> str | None:
-    """The instruction with a GraspNet/VLG object name replaced by its catalog object's label.
+def _label_rewrite(instruction: str, rows: list[TableRow], catalog: Any) -> str | None:
+    """The instruction with a public file's object name replaced by its catalog object's label.
 
     "give me the thera_med" names an object the catalog does not know; when every target is that object,
     the scene holds its catalog analogue, so the instruction asks for the analogue by its label.
     """
     from vlgrasp_env.language import TEMPLATE_SETS
 
-    for templates in TEMPLATE_SETS.values():
+    for templates in (*TEMPLATE_SETS.values(), file_templates()):
         for template in templates:
             if "label" not in template.keyword_types:
                 continue
@@ -295,7 +344,7 @@ def _check_mapped_targets(
     original = ""
     keyword, kind = parse_keyword(instruction, catalog)
     if keyword is None:
-        rows = [lookup(objects[t].source) for t in targets]
+        rows = [table_lookup(objects[t].source) for t in targets]
         if all(row is not None for row in rows):
             rewritten = _label_rewrite(instruction, [r for r in rows if r is not None], catalog)
             if rewritten is not None:
@@ -306,19 +355,21 @@ def _check_mapped_targets(
             path,
             1,
             f"no template with a catalog keyword fits the instruction {instruction!r}, so the targets that "
-            "the VLG id table maps cannot be checked against it",
+            "an id table maps cannot be checked against it",
         )
-    wrong = [
-        f"{t} ({objects[t].source or objects[t].reference} -> {objects[t].reference})"
+    bad = [
+        t
         for t in targets
         if objects[t].reference in catalog and not satisfies(catalog[objects[t].reference], keyword, kind)
     ]
-    if wrong:
+    if bad:
+        wrong = [f"{t} ({objects[t].source or objects[t].reference} -> {objects[t].reference})" for t in bad]
+        tables = sorted({_table_file(r) for t in bad if (r := table_lookup(objects[t].source)) is not None})
         raise _fail(
             path,
             2,
             f"targets {', '.join(wrong)} do not satisfy the {kind} {keyword!r} of {instruction!r}; fix their "
-            "rows in vlgrasp_env/testcases/vlg_ids.py",
+            f"rows in {' or '.join(tables) or 'the id table'}",
         )
     return instruction, original
 
@@ -333,7 +384,8 @@ def parse_test_case(
     """Parse arrangement ``text`` (``path`` names it in errors and resolves relative URDF paths).
 
     ``assets`` is the folder of an external object set such as the paper's ``assets/``; without it,
-    GraspNet-1Billion ids that name no existing file are played by the id table's catalog objects.
+    GraspNet-1Billion ids and ThinkGrasp files that name no existing file are played by the id tables'
+    catalog objects.
     """
     assets_dir = _assets_folder(assets)
     lines = text.splitlines()
@@ -465,12 +517,15 @@ def make_test_case(
 __all__ = [
     "CASE_SETS",
     "HEAVY_MAX_GRASPS",
+    "HEAVY_OBJECTS",
     "MAX_OBJECTS",
     "POSE_MARGIN",
     "ArrangedObject",
     "TestCase",
     "TestCaseError",
+    "file_templates",
     "format_test_case",
+    "grasp_budget",
     "list_test_cases",
     "load_split",
     "load_test_case",
@@ -478,4 +533,5 @@ __all__ = [
     "parse_keyword",
     "parse_test_case",
     "save_test_case",
+    "table_lookup",
 ]

@@ -41,6 +41,10 @@ class VlgObject:
         """Phrases an instruction may use for this object (VLG label, GraspNet name), normalised."""
         return tuple(dict.fromkeys(name_key(n) for n in (self.vlg_label, self.graspnet_name) if n))
 
+    def title(self) -> str:
+        """How error messages name the row."""
+        return f"VLG object {self.id} ({self.graspnet_name})"
+
 
 def name_key(text: str) -> str:
     """How instructions and table names are compared: lower case, ``_`` as a space, single spaces."""
