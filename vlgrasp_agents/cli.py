@@ -116,9 +116,26 @@ def make_policy(
         raise SystemExit(f"vlgrasp: {error}") from error
 
 
-def _split_of(case: Path) -> str:
-    """The case set of an arrangement file: its shipped folder's name, "seen" for a file elsewhere."""
-    return case.parent.name if case.parent.name in ("unseen", "heavy") else "seen"
+def case_set(case: Path) -> str:
+    """The case set an arrangement file is played and reported in: its shipped folder's name; for a file
+    elsewhere "heavy" when it holds ``HEAVY_OBJECTS`` objects or more (ThinkGrasp's 30-object files), else
+    "seen"."""
+    from vlgrasp_env.testcases import HEAVY_OBJECTS, load_test_case
+
+    if case.parent.name in ("unseen", "heavy"):
+        return case.parent.name
+    return "heavy" if len(load_test_case(case).objects) >= HEAVY_OBJECTS else "seen"
+
+
+def grasp_budget_of(split: str, grasp_budget: int | None = None) -> int:
+    """The grasp budget of every episode of a case set: ``grasp_budget`` when given, else 50 for heavy
+    clutter and the env's test-case budget (8) otherwise."""
+    from vlgrasp_env.env import STAGE_MAX_GRASPS, TEST_CASE_STAGE
+    from vlgrasp_env.testcases import HEAVY_MAX_GRASPS
+
+    if grasp_budget is not None:
+        return grasp_budget
+    return HEAVY_MAX_GRASPS if split == "heavy" else STAGE_MAX_GRASPS[TEST_CASE_STAGE]
 
 
 def evaluate_policy(
@@ -134,11 +151,13 @@ def evaluate_policy(
     encoder: str | None = None,
     acting: str | None = None,
     policy_modules: Sequence[str] = (),
+    grasp_budget: int | None = None,
 ) -> dict[str, Any]:
-    """Evaluate one policy on ``cases``, each split in its own env; per-split and overall summaries.
+    """Evaluate one policy on ``cases``, each case set in its own env; per-set and overall summaries.
 
     With ``workers`` > 1 every worker process builds its own env and policy (same results as one), after
-    importing ``policy_modules`` (the modules that register users' policies)."""
+    importing ``policy_modules`` (the modules that register users' policies). ``grasp_budget``: the grasp
+    budget of every episode instead of each set's own (:func:`grasp_budget_of`)."""
     import functools
 
     from vlgrasp_agents.evaluation import EvaluationReport, PolicySpec, evaluate, make_eval_env
@@ -149,12 +168,15 @@ def evaluate_policy(
     spec = PolicySpec(name, seed, tuple(options.items()), modules=tuple(policy_modules))
     report = EvaluationReport()
     splits: dict[str, Any] = {}
-    from vlgrasp_env.testcases import CASE_SETS, HEAVY_MAX_GRASPS
+    budgets: dict[str, int] = {}
+    from vlgrasp_env.testcases import CASE_SETS
 
+    sets = {case: case_set(case) for case in cases}
     for split in CASE_SETS:
-        split_cases = [c for c in cases if _split_of(c) == split]
+        split_cases = [c for c in cases if sets[c] == split]
         if not split_cases:
             continue
+        budgets[split] = grasp_budget_of(split, grasp_budget)
         objects = "unseen" if split == "unseen" else "seen"  # heavy clutter uses seen objects
         factory = functools.partial(
             make_eval_env,
@@ -173,7 +195,7 @@ def evaluate_policy(
             desc=f"{name} {split}",
             templates=templates,
             assets=assets,
-            max_grasps=HEAVY_MAX_GRASPS if split == "heavy" else None,
+            max_grasps=budgets[split],
         )
         splits[split] = part.summary()
         report.episodes.extend(part.episodes)
@@ -186,6 +208,7 @@ def evaluate_policy(
         "templates": templates,
         "runs_per_case": runs,
         "seed": seed,
+        "grasp_budgets": budgets,
         "splits": splits,
         **report.to_json(),
     }
@@ -204,6 +227,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         assets=args.assets,
         workers=args.workers,
         policy_modules=args.policy_module,
+        grasp_budget=args.grasp_budget,
     )
     result = evaluate_policy(
         args.policy, cases, checkpoint=args.checkpoint, encoder=args.encoder, acting=args.acting, **options
@@ -245,7 +269,8 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         summary["scene"] = f"random stage-II scene, seed {args.seed}"
     else:
         case = resolve_cases([args.case])[0]
-        summary = run_demo(policy, out, seed=args.seed, case=case, split=_split_of(case))
+        objects = "unseen" if case_set(case) == "unseen" else "seen"  # heavy clutter is of seen objects
+        summary = run_demo(policy, out, seed=args.seed, case=case, split=objects)
         summary["test_case"] = str(case)
     summary = {"vlgrasp": vlgrasp_env.__version__, "policy": args.policy, **summary}
     write_json_atomic(out / "summary.json", summary)
@@ -321,7 +346,16 @@ def build_parser() -> argparse.ArgumentParser:
         "--cases",
         nargs="+",
         default=["seen"],
-        help="'seen', 'unseen', 'heavy' (30 objects, 50 grasps) and/or arrangement files",
+        help="'seen', 'unseen', 'heavy' (30 objects, 50 grasps) and/or arrangement files (a file of 30 "
+        "objects or more is heavy clutter too)",
+    )
+    ev.add_argument(
+        "--grasp-budget",
+        type=positive_int,
+        default=None,
+        metavar="N",
+        help="grasps an episode may make before it ends unwon (default: 8, and 50 for heavy clutter); not "
+        "the proposer's candidates per observation",
     )
     ev.add_argument("--runs", type=positive_int, default=15, help="runs per arrangement (paper: 15)")
     ev.add_argument(

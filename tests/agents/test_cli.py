@@ -43,10 +43,42 @@ def test_cases_expand_splits_and_refuse_missing_files(tmp_path: Path) -> None:
 
 def test_heavy_cases_are_played_with_their_budget_of_50_grasps(tmp_path: Path) -> None:
     out = tmp_path / "heavy.json"
-    heavy = str(resolve_cases(["heavy"])[3])  # a copy outside the shipped folder would be a seen case
+    heavy = str(resolve_cases(["heavy"])[3])
     assert main(["evaluate", "random", "--cases", heavy, "--runs", "1", "--out", str(out)]) == 0
     result = json.loads(out.read_text())
     assert list(result["splits"]) == ["heavy"] and 1 <= result["runs"][0]["grasps"] <= 50
+    assert result["grasp_budgets"] == {"heavy": 50}
+
+
+THINKGRASP = Path(__file__).parents[1] / "data" / "thinkgrasp_heavy_unseen"
+
+
+def test_a_file_of_30_objects_is_heavy_clutter_wherever_it_lies(tmp_path: Path) -> None:
+    import shutil
+
+    from vlgrasp_agents.cli import case_set, grasp_budget_of
+
+    copy = tmp_path / "elsewhere.txt"
+    shutil.copy(resolve_cases(["heavy"])[0], copy)
+    assert case_set(copy) == "heavy" and case_set(THINKGRASP / "case04-fruit.txt") == "heavy"
+    assert case_set(resolve_cases(["seen"])[0]) == "seen"
+    assert case_set(resolve_cases(["unseen"])[0]) == "unseen"
+    fifteen = tmp_path / "fifteen.txt"
+    shutil.copy(resolve_cases(["unseen"])[0], fifteen)
+    assert case_set(fifteen) == "seen"  # 15 objects outside the shipped folders: the 8-grasp budget
+    assert grasp_budget_of("heavy") == 50 and grasp_budget_of("seen") == 8
+    assert grasp_budget_of("heavy", 3) == grasp_budget_of("seen", 3) == 3
+
+
+def test_the_grasp_budget_option_ends_every_episode_after_that_many_grasps(tmp_path: Path) -> None:
+    out = tmp_path / "budget.json"
+    case = str(THINKGRASP / "case02-container.txt")
+    args = ["evaluate", "random", "--cases", case, "--runs", "1", "--workers", "1", "--grasp-budget", "2"]
+    assert main([*args, "--out", str(out)]) == 0
+    result = json.loads(out.read_text())
+    assert result["grasp_budgets"] == {"heavy": 2} and 1 <= result["runs"][0]["grasps"] <= 2
+    with pytest.raises(SystemExit):
+        main(["evaluate", "random", "--cases", case, "--grasp-budget", "0"])
 
 
 def test_unknown_command_exits_with_usage() -> None:
