@@ -1,6 +1,8 @@
 """Oracle and random policies on the test arrangements: is the environment solvable, and how hard is it?
 
     python -m benchmarks.oracle --cases seen,unseen --runs 3 --json
+    python -m benchmarks.oracle --cases tests/data/thinkgrasp_heavy_unseen --policies oracle \
+        --out oracle_thinkgrasp                  # a folder of arrangement files
 
 The oracle knows which objects are targets: it takes the best grasp assigned to a target box, else the best
 grasp lying on a target, else the best grasp of the box nearest a target (clearing the way), else the best
@@ -20,16 +22,17 @@ import json
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
-from benchmarks.common import max_clears_option, parse_max_clears, parse_splits, write_result
+from benchmarks.common import max_clears_option, parse_max_clears, write_result
 from vlgrasp_agents.baselines.oracle import MAX_CLEARS, oracle_action
 from vlgrasp_agents.evaluation import run_episode as episode_loop
 from vlgrasp_env.env import VLGraspClutterEnv
-from vlgrasp_env.testcases import CASE_SETS, HEAVY_MAX_GRASPS, list_test_cases, load_test_case
+from vlgrasp_env.testcases import CASE_SETS, grasp_budget, list_test_cases, load_test_case
 
 #: What each attempt records, in the order of the results file.
 ATTEMPT_KEYS = (
@@ -157,10 +160,30 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
+def parse_case_sets(parser: argparse.ArgumentParser, text: str) -> dict[str, list[Path]]:
+    """``--cases`` as {name: arrangement files}: shipped sets by name, folders by their name; anything else,
+    or a set or folder without files, is a parser error naming it."""
+    out: dict[str, list[Path]] = {}
+    for item in (s.strip() for s in text.split(",") if s.strip()):
+        if item in CASE_SETS:
+            name, files = item, list_test_cases(item)
+        elif Path(item).is_dir():
+            name, files = Path(item).name, sorted(Path(item).glob("*.txt"))
+        else:
+            parser.error(f"--cases: {item!r} is not one of {', '.join(CASE_SETS)} nor a folder")
+        if not files:
+            parser.error(f"--cases: {item!r} holds no arrangement files (*.txt)")
+        out[name] = files
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
-        "--cases", default="seen,unseen", help="comma-separated: seen, unseen, heavy (30 objects, 50 grasps)"
+        "--cases",
+        default="seen,unseen",
+        help="comma-separated: seen, unseen, heavy (30 objects, 50 grasps), or folders of arrangement files "
+        "(reported under the folder's name; a file of 30 objects or more gets 50 grasps)",
     )
     parser.add_argument("--runs", type=int, default=3, help="runs per arrangement (seeds 0..runs-1)")
     parser.add_argument("--robot", default="floating", choices=["floating", "ur5e"])
@@ -169,7 +192,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
     parser.add_argument("--out", default="oracle", help="results file name (benchmarks/results/NAME.json)")
     args = parser.parse_args(argv)
-    splits = parse_splits(parser, args.cases, CASE_SETS)
+    splits = parse_case_sets(parser, args.cases)
     policies = [p.strip() for p in args.policies.split(",") if p.strip()]
     for p in policies:
         if p not in ("oracle", "random"):
@@ -186,16 +209,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     }
     episodes: dict[str, dict[str, list[dict[str, Any]]]] = {p: {} for p in policies}
     start = time.perf_counter()
-    for split in splits:
+    for split, paths in splits.items():
         env = VLGraspClutterEnv(robot=args.robot, split="unseen" if split == "unseen" else "seen")
-        budget = HEAVY_MAX_GRASPS if split == "heavy" else None
         result["proposer"] = type(env.proposer).__name__
-        cases = [load_test_case(p, env.catalog) for p in list_test_cases(split)]
-        if not cases:
-            raise SystemExit(f"no test arrangements for split {split!r} in vlgrasp_env/testcases/{split}/")
+        cases = [load_test_case(p, env.catalog) for p in paths]
         jobs = [(policy, case, seed) for policy in policies for case in cases for seed in range(args.runs)]
         for policy, case, seed in tqdm(jobs, desc=f"{split}", file=sys.stderr):
-            episode = run_episode(env, case, seed, policy, budget, max_clears)
+            episode = run_episode(env, case, seed, policy, grasp_budget(case), max_clears)
             episodes[policy].setdefault(split, []).append(episode)
         env.close()
     for policy in policies:

@@ -6,6 +6,7 @@
     python -m benchmarks.table1 --train               # train the rows that have a recipe and no file
     python -m benchmarks.table1 --train --rows ours --seeds 3   # Ours from 3 training seeds, mean +- std
     python -m benchmarks.table1 --executor ray --address HEAD:6379   # the same jobs on a Ray cluster
+    python -m benchmarks.table1 --only-heavy thinkgrasp --workers 1   # one heavy-clutter row set alone
 
 Counting is the paper's: 10 seen + 5 unseen arrangements x 15 runs (run r uses seed r), task success = a
 target grasped within 8 grasps, motion number = the mean grasps of the successful runs, with 95% Wilson
@@ -355,10 +356,10 @@ def evaluate_row(
     cache: Path,
     templates: str = "train",
     identity: str = "",
-    heavy: bool = False,
+    heavy: bool | str = False,
 ) -> dict[str, Any]:
-    """Both splits of one row (or the seen split only with novel templates, or the heavy-clutter cases
-    with their 50-grasp budget), timed, with the load.
+    """Both splits of one row (or the seen split only with novel templates, or a heavy-clutter set of
+    ``HEAVY_SETS``, True for the project's own, with the 50-grasp budget), timed, with the load.
 
     The caller owns ``executor`` (started once for every row: one Ray connection, not one per split)."""
     start, load_start = time.perf_counter(), _load_average()
@@ -366,11 +367,12 @@ def evaluate_row(
     per_case: dict[str, Any] = {}
     identical: dict[str, int] = {}
     folder = cache_folder(cache, row, identity, templates)
-    sets = ("heavy",) if heavy else SPLITS if templates == "train" else ("seen",)
+    heavy_set = HEAVY_SETS["heavy" if heavy is True else str(heavy)] if heavy else None
+    sets = (heavy_set.key,) if heavy_set else SPLITS if templates == "train" else ("seen",)
     from_cache = sum(len(list((folder / split).glob("*.json"))) for split in sets)  # these splits only
     for split in sets:
-        cases = list_test_cases(split)
-        objects = "unseen" if split == "unseen" else "seen"
+        cases = heavy_set.cases() if heavy_set else list_test_cases(split)
+        objects = heavy_set.objects if heavy_set else "unseen" if split == "unseen" else "seen"
         factory = functools.partial(make_eval_env, split=objects, templates=templates, **row.env)
         report: EvaluationReport = evaluate(
             factory,
@@ -381,7 +383,7 @@ def evaluate_row(
             desc=f"{row.key} {split}" + ("" if templates == "train" else " novel"),
             templates=templates,
             cache=folder / split,
-            max_grasps=HEAVY_MAX_GRASPS if split == "heavy" else None,
+            max_grasps=HEAVY_MAX_GRASPS if heavy_set else None,
         )
         summary = report.summary()
         per_case.update({f"{split}/{k}": v for k, v in summary.pop("per_case").items()})
@@ -881,7 +883,53 @@ def fig4(rows: dict[str, Any], earlier: dict[str, Any] | None) -> dict[str, Any]
     }
 
 
-ORACLE_HEAVY = RESULTS / "oracle_heavy.json"
+#: ThinkGrasp's six heavy-clutter files (its heavy_unseen/, kept verbatim as a test fixture).
+THINKGRASP_CASES = ROOT / "tests" / "data" / "thinkgrasp_heavy_unseen"
+
+
+@dataclass(frozen=True)
+class HeavySet:
+    """One heavy-clutter row set: its arrangements, their objects' split, and where its oracle comes from."""
+
+    key: str
+    #: The results file's key of the set's section (``heavy``, ``heavy_thinkgrasp``).
+    section: str
+    objects: str
+    #: What ``python -m benchmarks.oracle --cases`` was given, and the results file it wrote.
+    oracle_cases: str
+    oracle_file: str
+    description: str
+
+    def cases(self) -> list[Path]:
+        if self.key == "heavy":
+            return list_test_cases("heavy")
+        return sorted(THINKGRASP_CASES.glob("*.txt"))
+
+    @property
+    def oracle_key(self) -> str:
+        """The oracle results' split key: the set's name, or the folder's name for a folder of files."""
+        return Path(self.oracle_cases).name
+
+
+HEAVY_SETS: dict[str, HeavySet] = {
+    "heavy": HeavySet(
+        "heavy",
+        "heavy",
+        "seen",
+        "heavy",
+        "oracle_heavy",
+        "Five arrangements of 30 seen objects (`vlgrasp_env/testcases/heavy/`)",
+    ),
+    "thinkgrasp": HeavySet(
+        "thinkgrasp",
+        "heavy_thinkgrasp",
+        "unseen",
+        "tests/data/thinkgrasp_heavy_unseen",
+        "oracle_thinkgrasp",
+        "ThinkGrasp's six files of 30 objects (`tests/data/thinkgrasp_heavy_unseen/`, its `heavy_unseen/`; "
+        "its objects are played by catalog objects, all unseen but the tennis ball: `docs/testcases.md`)",
+    ),
+}
 
 
 def heavy_keys() -> tuple[str, ...]:
@@ -895,10 +943,12 @@ def heavy_rows(
     executor: Executor,
     earlier: dict[str, Any],
     evaluated: set[str],
+    name: str = "heavy",
 ) -> dict[str, Any]:
-    """The shipped agent and CLIP Grounding on the heavy-clutter arrangements (when evaluated in this run
-    and ``--heavy-runs`` is not 0), earlier heavy rows of the same policies carried over, and the oracle
-    from its own benchmark."""
+    """The shipped agent and CLIP Grounding on the heavy-clutter set ``name`` (when evaluated in this run
+    and ``--heavy-runs`` is not 0), earlier rows of the same policies carried over, and the oracle from
+    its own benchmark."""
+    heavy = HEAVY_SETS[name]
     runs = args.heavy_runs or int(earlier.get("runs", 0))
     out: dict[str, Any] = {"runs": runs, "max_grasps": HEAVY_MAX_GRASPS, "rows": {}}
     before = earlier.get("rows", {}) if earlier.get("runs") == runs else {}
@@ -912,18 +962,116 @@ def heavy_rows(
             spec, _, _ = row_policy(row, args.checkpoints)
             assert spec is not None
             identity = main_row["policy_id"]
-            entry = evaluate_row(row, spec, runs, executor, args.cache, identity=identity, heavy=True)
+            entry = evaluate_row(row, spec, runs, executor, args.cache, identity=identity, heavy=name)
             out["rows"][key] = {"name": row.name, **keep_measured_wall(entry, before.get(key))}
         elif key in before and same_policy(before[key].get("policy_id"), main_row["policy_id"]):
             out["rows"][key] = before[key]
-    if ORACLE_HEAVY.is_file():
-        oracle = json.loads(ORACLE_HEAVY.read_text(encoding="utf-8"))
+    oracle_path = RESULTS / f"{heavy.oracle_file}.json"
+    if oracle_path.is_file():
+        oracle = json.loads(oracle_path.read_text(encoding="utf-8"))
         out["oracle"] = {
-            "from": f"benchmarks/results/{ORACLE_HEAVY.name} (python -m benchmarks.oracle --cases heavy "
-            f"--policies oracle --runs {oracle.get('runs')} --out oracle_heavy)",
-            **{k: oracle["oracle"]["heavy"].get(k) for k in ("episodes", "success_rate", "motions")},
+            "from": f"benchmarks/results/{oracle_path.name} (python -m benchmarks.oracle --cases "
+            f"{heavy.oracle_cases} --policies oracle --runs {oracle.get('runs')} --out {heavy.oracle_file})",
+            **{k: oracle["oracle"][heavy.oracle_key].get(k) for k in ("episodes", "success_rate", "motions")},
+            "per_case": {
+                case.split("/", 1)[1]: {
+                    "success_rate": sum(r["success"] for r in runs_) / len(runs_),
+                    "runs": len(runs_),
+                }
+                for case, runs_ in oracle["oracle"].get("per_case", {}).items()
+                if case.startswith(f"{heavy.oracle_key}/") and runs_
+            },
         }
     return out
+
+
+def run_heavy_only(args: argparse.Namespace, name: str, executor: Executor) -> int:
+    """Play one heavy-clutter row set and put it into the results and the doc, leaving every other row
+    as the earlier run measured it: the rows' policies must be those of the main table."""
+    previous_file = RESULTS / "table1.json"
+    if not previous_file.is_file():
+        raise SystemExit(f"benchmarks.table1: --only-heavy needs {previous_file}; run the whole table first")
+    previous = json.loads(previous_file.read_text(encoding="utf-8"))
+    for key in heavy_keys():
+        spec, used, missing = row_policy(BY_KEY[key], args.checkpoints)
+        main_row = previous.get("rows", {}).get(key, {})
+        if spec is None or not same_policy(main_row.get("policy_id"), policy_id(BY_KEY[key], used)):
+            raise SystemExit(
+                f"benchmarks.table1: --only-heavy {name}: the table's {key} row was evaluated with another "
+                f"policy than the one here ({missing or 'its policy changed'}); run the whole table"
+            )
+    heavy = HEAVY_SETS[name]
+    earlier = previous.get(heavy.section, {})
+    if earlier.get("env_fingerprint") != env_fingerprint("floating"):
+        earlier = {}  # played on another env: nothing of it is kept
+    section = heavy_rows(previous, args, executor, earlier, set(heavy_keys()), name)
+    section["env_fingerprint"] = env_fingerprint("floating")
+    section["command"] = (
+        f"python -m benchmarks.table1 --only-heavy {name} --heavy-runs {section['runs']} "
+        f"--workers {executor.slots}"
+    )
+    previous[heavy.section] = section
+    path = write_result("table1", previous)
+    write_text_atomic(DOC, render_markdown(previous))
+    print(render_heavy(previous, heavy))
+    print(f"written to {path} and {DOC}")
+    return 0
+
+
+def render_heavy(result: dict[str, Any], heavy: HeavySet) -> str:
+    """The Markdown of one heavy-clutter row set (empty when the results hold none)."""
+    section = result.get(heavy.section)
+    if not section or not (section.get("rows") or section.get("oracle")):
+        return ""
+
+    def pct(value: float | None) -> str:
+        return "-" if value is None else f"{100 * value:.1f}"
+
+    def num(value: float | None) -> str:
+        return "-" if value is None else f"{value:.2f}"
+
+    budget, runs = section["max_grasps"], section["runs"]
+    lines = [f"{heavy.description}, up to {budget} grasps, {runs} runs each (the oracle: its own runs)."]
+    if section.get("command"):
+        lines.append(f"Made by `{section['command']}`.")
+    main_env = (result.get("env_fingerprints") or {}).get("floating")
+    if section.get("env_fingerprint") and section["env_fingerprint"] != main_env:
+        lines.append(
+            f"Played on a later version of the env than the rows above (env fingerprint "
+            f"`{section['env_fingerprint'][:12]}`, theirs `{str(main_env)[:12]}`)."
+        )
+    lines += ["", "| method | success | motions | episodes |", "|---|---|---|---|"]
+    rows = section.get("rows", {})
+    for row in rows.values():
+        h = row["splits"][heavy.key]
+        low, high = h["success_ci95"]
+        success = f"{pct(h['success_rate'])} ({pct(low)}-{pct(high)})"
+        lines.append(f"| {row['name']} | {success} | {num(h['motion_number'])} | {h['episodes']} |")
+    oracle = section.get("oracle")
+    if oracle:
+        success, motions = pct(oracle["success_rate"]), num(oracle["motions"])
+        lines.append(f"| oracle (knows the targets) | {success} | {motions} | {oracle['episodes']} |")
+    timed = [
+        f"{row['name']} {row['wall_s'] / 60:.1f} min ({row.get('workers')} workers, load "
+        f"{row.get('load_average_start')}-{row.get('load_average_end')})"
+        for row in rows.values()
+        if row.get("wall_s") is not None
+        and (row.get("episodes_from_cache", 0) < row.get("episodes", 0) or "wall_from" in row)
+    ]
+    if timed:
+        lines += ["", "Wall time of the run that evaluated each row: " + "; ".join(timed) + "."]
+    if heavy.key != "heavy" and rows:
+        cases = list(next(iter(rows.values()))["per_case"])
+        names = [row["name"] for row in rows.values()]
+        header = "| file | " + " | ".join(names) + (" | oracle |" if oracle else " |")
+        lines += ["", "Success per file (%):", "", header, "|---" * (len(names) + 1 + bool(oracle)) + "|"]
+        for case in cases:
+            file = case.split("/", 1)[1]
+            cells = [pct(row["per_case"].get(case, {}).get("success_rate")) for row in rows.values()]
+            if oracle:
+                cells.append(pct(oracle.get("per_case", {}).get(file, {}).get("success_rate")))
+            lines.append(f"| `{file}` | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def render_markdown(result: dict[str, Any]) -> str:
@@ -1027,31 +1175,11 @@ def render_markdown(result: dict[str, Any]) -> str:
             f"{who} (the shipped agent) on the seen arrangements with templates training never used (the "
             f"paper's Fig. 5): success {pct(seen['success_rate'])}%, motions {num(seen['motion_number'])}.",
         ]
-    heavy = result.get("heavy")
-    if heavy and (heavy.get("rows") or heavy.get("oracle")):
-        lines += [
-            "",
-            "## Heavy clutter (beyond the paper)",
-            "",
-            f"Five arrangements of 30 seen objects (`vlgrasp_env/testcases/heavy/`), up to "
-            f"{heavy['max_grasps']} grasps, {heavy['runs']} runs each (the oracle: its own runs).",
-            "",
-            "| method | success | motions | episodes |",
-            "|---|---|---|---|",
-        ]
-        for row in heavy.get("rows", {}).values():
-            h = row["splits"]["heavy"]
-            low, high = h["success_ci95"]
-            lines.append(
-                f"| {row['name']} | {pct(h['success_rate'])} ({pct(low)}-{pct(high)}) | "
-                f"{num(h['motion_number'])} | {h['episodes']} |"
-            )
-        oracle = heavy.get("oracle")
-        if oracle:
-            lines.append(
-                f"| oracle (knows the targets) | {pct(oracle['success_rate'])} | {num(oracle['motions'])} | "
-                f"{oracle['episodes']} |"
-            )
+    blocks = [text for heavy in HEAVY_SETS.values() if (text := render_heavy(result, heavy))]
+    if blocks:
+        lines += ["", "## Heavy clutter (beyond the paper)"]
+        for text in blocks:
+            lines += ["", text]
     seeded = [(row["name"], row["seeds"]) for row in result["rows"].values() if row.get("seeds")]
     if seeded:
         lines += [
@@ -1117,7 +1245,8 @@ def render_markdown(result: dict[str, Any]) -> str:
 
     for key, splits in result.get("ours_at_least", {}).items():
         lines.append(f"- Ours >= {result['rows'][key]['name']} in success: {per_split(splits)}")
-    for arm, splits in result.get("ur5e_within_floating_ci95", {}).items():
+    arms = result.get("ur5e_within_floating_ci95", {})
+    for arm, splits in sorted(arms.items(), key=lambda item: list(ARM_ROWS).index(item[0])):
         lines.append(f"- {arm}: success inside the floating gripper's 95% interval: {per_split(splits)}")
     lines.append(
         f"- evaluation wall time per row (both splits, {result['workers']} workers): "
@@ -1169,6 +1298,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             "keep the earlier ones; 50-grasp episodes)"
         ),
     )
+    parser.add_argument(
+        "--only-heavy",
+        choices=tuple(HEAVY_SETS),
+        default=None,
+        help="play only this heavy-clutter row set (the shipped agent and CLIP Grounding) and keep every "
+        "other row of benchmarks/results/table1.json as it is",
+    )
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
     parser.add_argument("--render-only", action="store_true", help="rewrite docs/table1.md from the results")
     args = parser.parse_args(argv)
@@ -1193,6 +1329,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (MissingExtraError, ConnectError) as error:
         raise SystemExit(f"benchmarks.table1: {error}") from error
     with executor:
+        if args.only_heavy is not None:
+            if args.heavy_runs < 1:
+                parser.error("--only-heavy plays its set: give --heavy-runs >= 1")
+            return run_heavy_only(args, args.only_heavy, executor)
         return run_table(args, keys, executor)
 
 
@@ -1285,9 +1425,11 @@ def run_table(args: argparse.Namespace, keys: Sequence[str], executor: Executor)
         earlier_novel.get("policy_id"), result["rows"].get(shipped, {}).get("policy_id")
     ):
         result["novel_templates"] = {"row": shipped, **earlier_novel}
-    earlier_heavy = previous.get("heavy", {}) if comparable(result, previous) else {}
-    if args.heavy_runs > 0 or earlier_heavy:
-        result["heavy"] = heavy_rows(result, args, executor, earlier_heavy, evaluated)
+    for name, heavy in HEAVY_SETS.items():
+        earlier_heavy = previous.get(heavy.section, {}) if comparable(result, previous) else {}
+        if args.heavy_runs > 0 or earlier_heavy:
+            result[heavy.section] = heavy_rows(result, args, executor, earlier_heavy, evaluated, name)
+            result[heavy.section]["env_fingerprint"] = result["env_fingerprints"]["floating"]
     result["curves"] = fig4(result["rows"], previous.get("curves"))
     if result["curves"] is None:
         del result["curves"]

@@ -669,3 +669,77 @@ def test_episodes_from_the_cache_count_the_splits_evaluated_only(
     assert heavy["episodes"] == 1 and heavy["episodes_from_cache"] == 0  # seen and unseen are not heavy's
     again = table1.evaluate_row(row, spec, 1, executor, tmp_path, identity="no-encoder")
     assert again["episodes_from_cache"] == 2 and again["splits"] == first["splits"]
+
+
+def test_the_thinkgrasp_row_set_renders_beside_the_heavy_one_with_its_files_and_env() -> None:
+    tg = {"thinkgrasp": split(0.5, 9.0)}
+    per_case = {"thinkgrasp/case00-round": {"success_rate": 1 / 3, "motion_number": 4.0, "runs": 3}}
+    row = {"name": "CLIP Grounding", "splits": tg, "per_case": per_case, "wall_s": 600.0, "episodes": 18}
+    row |= {"episodes_from_cache": 0, "workers": 1, "load_average_start": 1.5, "load_average_end": 2.0}
+    result = {
+        "runs": 15,
+        "workers": 2,
+        "rows": {},
+        "env_fingerprints": {"floating": "a" * 64},
+        "heavy_thinkgrasp": {
+            "runs": 3,
+            "max_grasps": 50,
+            "env_fingerprint": "b" * 64,
+            "command": "python -m benchmarks.table1 --only-heavy thinkgrasp --heavy-runs 3 --workers 1",
+            "rows": {"clip-grounding": row},
+            "oracle": {
+                "success_rate": 0.9,
+                "motions": 3.5,
+                "episodes": 18,
+                "per_case": {"case00-round": {"success_rate": 2 / 3, "runs": 3}},
+            },
+        },
+    }
+    text = render_markdown(result)
+    assert "## Heavy clutter" in text and "ThinkGrasp's six files of 30 objects" in text
+    assert "| CLIP Grounding | 50.0 (40.0-60.0) | 9.00 | 5 |" in text
+    assert "Made by `python -m benchmarks.table1 --only-heavy thinkgrasp" in text
+    assert "later version of the env than the rows above (env fingerprint `bbbbbbbbbbbb`" in text
+    assert "| `case00-round` | 33.3 | 66.7 |" in text
+    assert "CLIP Grounding 10.0 min (1 workers, load 1.5-2.0)" in text
+
+
+def test_a_thinkgrasp_row_plays_the_files_with_the_heavy_budget(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    import json
+    import shutil
+
+    from benchmarks import table1
+
+    folder = tmp_path / "files"
+    folder.mkdir()
+    shutil.copy(table1.THINKGRASP_CASES / "case02-container.txt", folder)
+    monkeypatch.setattr(table1, "THINKGRASP_CASES", folder)
+    monkeypatch.setattr(table1, "HEAVY_MAX_GRASPS", 2)  # the budget it passes on, kept short here
+    row, spec = BY_KEY["random"], table1.PolicySpec("random")
+    entry = table1.evaluate_row(
+        row, spec, 1, LocalExecutor(1), tmp_path, identity="no-encoder", heavy="thinkgrasp"
+    )
+    assert list(entry["splits"]) == ["thinkgrasp"] and list(entry["per_case"]) == [
+        "thinkgrasp/case02-container"
+    ]
+    assert entry["episodes"] == 1
+    (episode,) = tmp_path.rglob("thinkgrasp/*-budget2.json")  # played with the budget it was given
+    assert 1 <= json.loads(episode.read_text())["grasps"] <= 2
+
+
+def test_only_one_heavy_row_set_is_played_when_the_table_has_the_same_policies(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    import json
+
+    from benchmarks import table1
+
+    monkeypatch.setattr(table1, "RESULTS", tmp_path)
+    with pytest.raises(SystemExit, match="run the whole table first"):
+        main(["--only-heavy", "thinkgrasp", "--workers", "1"])
+    rows = {key: {"name": key, "policy_id": "policy-another", "splits": {}} for key in table1.heavy_keys()}
+    (tmp_path / "table1.json").write_text(json.dumps({"rows": rows}))
+    with pytest.raises(SystemExit, match="evaluated with another policy"):
+        main(["--only-heavy", "thinkgrasp", "--workers", "1"])
