@@ -1051,8 +1051,11 @@ def render_heavy(result: dict[str, Any], heavy: HeavySet) -> str:
     if oracle:
         success, motions = pct(oracle["success_rate"]), num(oracle["motions"])
         lines.append(f"| oracle (knows the targets) | {success} | {motions} | {oracle['episodes']} |")
+    if oracle and oracle.get("from"):
+        lines += ["", f"The oracle's row: {oracle['from']}."]
     timed = [
-        f"{row['name']} {row['wall_s'] / 60:.1f} min ({row.get('workers')} workers, load "
+        f"{row['name']} {row['wall_s'] / 60:.1f} min ({row.get('workers')} worker"
+        f"{'' if row.get('workers') == 1 else 's'}, load "
         f"{row.get('load_average_start')}-{row.get('load_average_end')})"
         for row in rows.values()
         if row.get("wall_s") is not None

@@ -701,7 +701,7 @@ def test_the_thinkgrasp_row_set_renders_beside_the_heavy_one_with_its_files_and_
     assert "Made by `python -m benchmarks.table1 --only-heavy thinkgrasp" in text
     assert "later version of the env than the rows above (env fingerprint `bbbbbbbbbbbb`" in text
     assert "| `case00-round` | 33.3 | 66.7 |" in text
-    assert "CLIP Grounding 10.0 min (1 workers, load 1.5-2.0)" in text
+    assert "CLIP Grounding 10.0 min (1 worker, load 1.5-2.0)" in text
 
 
 def test_a_thinkgrasp_row_plays_the_files_with_the_heavy_budget(
