@@ -130,12 +130,12 @@ def case_set(case: Path) -> str:
 def grasp_budget_of(split: str, grasp_budget: int | None = None) -> int:
     """The grasp budget of every episode of a case set: ``grasp_budget`` when given, else 50 for heavy
     clutter and the env's test-case budget (8) otherwise."""
-    from vlgrasp_env.env import STAGE_MAX_GRASPS, TEST_CASE_STAGE
+    from vlgrasp_env.task import STAGES, TEST_CASE_STAGE
     from vlgrasp_env.testcases import HEAVY_MAX_GRASPS
 
     if grasp_budget is not None:
         return grasp_budget
-    return HEAVY_MAX_GRASPS if split == "heavy" else STAGE_MAX_GRASPS[TEST_CASE_STAGE]
+    return HEAVY_MAX_GRASPS if split == "heavy" else STAGES[TEST_CASE_STAGE].max_grasps
 
 
 def evaluate_policy(
