@@ -324,24 +324,33 @@ def test_the_docs_carry_the_id_table() -> None:
     assert markdown_table() in doc, "regenerate the table in docs/testcases.md with vlg_ids.markdown_table()"
 
 
-def test_vlg_files_settle_with_their_targets_on_the_table() -> None:
+def _fallen_per_file(folder: Path) -> dict[Path, tuple[bool, int]]:
+    """Per arrangement file: whether a target left the table when its objects were placed, and how many
+    objects did."""
     from vlgrasp_env.objects import ObjectCatalog
     from vlgrasp_env.scene import Scene
     from vlgrasp_env.sim import Sim
 
     catalog = ObjectCatalog.default()
     sim = Sim()
+    out = {}
     try:
-        for path in sorted(VLG_DIR.glob("*.txt")):
+        for path in sorted(folder.glob("*.txt")):
             case = load_test_case(path, catalog)
             sim.reset_world()
             scene = Scene(sim, catalog)
             objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
             gone = {obj.body for obj in scene.remove_fallen()}
-            assert not gone & {objs[t].body for t in case.targets}, f"{path}: a target left the table"
-            assert len(gone) <= 1, f"{path}: {len(gone)} objects left the table"
+            out[path] = (bool(gone & {objs[t].body for t in case.targets}), len(gone))
     finally:
         sim.close()
+    return out
+
+
+def test_vlg_files_settle_with_their_targets_on_the_table() -> None:
+    for path, (target_gone, gone) in _fallen_per_file(VLG_DIR).items():
+        assert not target_gone, f"{path}: a target left the table"
+        assert gone <= 1, f"{path}: {gone} objects left the table"
 
 
 # -- ThinkGrasp's heavy-clutter files ----------------------------------------------------------------------
@@ -476,23 +485,11 @@ def test_a_thinkgrasp_target_must_answer_the_instruction(monkeypatch: pytest.Mon
 
 
 def test_thinkgrasp_files_settle_with_their_targets_on_the_table() -> None:
-    from vlgrasp_env.objects import ObjectCatalog
-    from vlgrasp_env.scene import Scene
-    from vlgrasp_env.sim import Sim
-
-    catalog = ObjectCatalog.default()
-    sim = Sim()
-    try:
-        for path in sorted(TG_DIR.glob("*.txt")):
-            case = load_test_case(path, catalog)
-            sim.reset_world()
-            scene = Scene(sim, catalog)
-            objs = scene.place_sequentially([(o.reference, o.pose) for o in case.objects])
-            gone = {obj.body for obj in scene.remove_fallen()}
-            assert not gone & {objs[t].body for t in case.targets}, f"{path}: a target left the table"
-            assert len(gone) <= 5, f"{path}: {len(gone)} of 30 objects left the table"
-    finally:
-        sim.close()
+    settled = _fallen_per_file(TG_DIR)
+    assert len(settled) == 6
+    for path, (target_gone, gone) in settled.items():
+        assert not target_gone, f"{path}: a target left the table"
+        assert gone <= 5, f"{path}: {gone} of 30 objects left the table"
 
 
 # -- arrangements that cannot give a winnable episode -----------------------------------------------------

@@ -18,9 +18,8 @@ from __future__ import annotations
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
-from pathlib import PurePosixPath, PureWindowsPath
 
-from vlgrasp_env.testcases.vlg_ids import name_key
+from vlgrasp_env.testcases.vlg_ids import name_key, urdf_stem
 
 #: Where the table lives, for error messages that say which row to fix.
 TABLE = "vlgrasp_env/testcases/thinkgrasp_ids.py"
@@ -91,8 +90,7 @@ _STEM = re.compile(r"^\d{3}_[a-z0-9_]+$")
 def thinkgrasp_stem(reference: str) -> str | None:
     """The ``<NNN>_<name>`` stem a reference names (``assets/unseen_objects_40/017_softball.urdf`` or
     ``017_softball``), else None."""
-    name = PureWindowsPath(reference).name if "\\" in reference else PurePosixPath(reference).name
-    stem = name[: -len(".urdf")] if name.endswith(".urdf") else name
+    stem = urdf_stem(reference)
     return stem if _STEM.match(stem) else None
 
 

@@ -151,10 +151,15 @@ VLG_OBJECTS: Mapping[str, VlgObject] = {row[0]: VlgObject(*row) for row in _ROWS
 _ID = re.compile(r"^\d{3}$")
 
 
+def urdf_stem(reference: str) -> str:
+    """A reference's file name without ``.urdf``, whichever separator the file was written with."""
+    name = PureWindowsPath(reference).name if "\\" in reference else PurePosixPath(reference).name
+    return name[: -len(".urdf")] if name.endswith(".urdf") else name
+
+
 def vlg_id(reference: str) -> str | None:
     """The GraspNet id a reference names (``assets/simplified_objects/015.urdf`` or ``015``), else None."""
-    name = PureWindowsPath(reference).name if "\\" in reference else PurePosixPath(reference).name
-    stem = name[: -len(".urdf")] if name.endswith(".urdf") else name
+    stem = urdf_stem(reference)
     return stem if _ID.match(stem) else None
 
 
