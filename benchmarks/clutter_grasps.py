@@ -32,7 +32,8 @@ vlgrasp_env.testcases.generate --split seen --seed 11 --out runs/dev-cases/s11``
 
 Two kinds of option ask what a failure class would take, without changing the env: ``--clear-resting``
 has the oracle first clear a body lying on a target (a pinned target slips out of the pads), and the
-what-if options (``--grip-force``, ``--lift-speed``, ``--lift-accel``, ``--pad-spinning-friction``) set
+what-if options (``--grip-force``, ``--lift-speed``, ``--lift-accel``, ``--pad-friction``,
+``--pad-spinning-friction``) set
 the grasp primitive's or the pads' constant for the run. A what-if run measures other physics than the
 env's, and its result says so (``what_if``).
 """
@@ -91,11 +92,12 @@ NO_GRASP_CAUSES = (
 #: What-if options: the primitive's and the gripper's constants a run may set for itself (option, module,
 #: constant). They change the physics the run measures, so its results are not the env's; the result
 #: records them (``what_if``). They answer whether a failure class comes from the grasp primitive (the
-#: grip force and the lift profile) or from the pads' torsional friction, without touching the env.
+#: grip force and the lift profile) or from the pads' friction, without touching the env.
 WHAT_IF = (
     ("grip_force", "vlgrasp_env.robots.primitive", "GRIP_FORCE"),
     ("lift_speed", "vlgrasp_env.robots.primitive", "LIFT_SPEED"),
     ("lift_accel", "vlgrasp_env.robots.primitive", "LIFT_ACCEL"),
+    ("pad_friction", "vlgrasp_env.robots.robotiq", "PAD_FRICTION"),
     ("pad_spinning_friction", "vlgrasp_env.robots.robotiq", "PAD_SPINNING_FRICTION"),
 )
 #: A body lies on another when their nearest points come this close (m) with the contact normal within
@@ -301,6 +303,16 @@ def summarise(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
             sum(a["outcome"] == "target" for a in on_target) / len(on_target) if on_target else None
         ),
         "failures": {name: classes.get(name, 0) for name in FAILURE_CLASSES},
+        # what each attempt lifted, against the object its grasp lay on (``failures`` says why for the rest)
+        "outcomes": {
+            "lifted the grasp's object": sum(
+                a["grasped"] is not None and a["grasped"] == a.get("owner_name") for a in attempts
+            ),
+            "lifted another object": sum(
+                a["grasped"] is not None and a["grasped"] != a.get("owner_name") for a in attempts
+            ),
+            "lifted nothing": sum(a["grasped"] is None for a in attempts),
+        },
         "target_lift_by_score": lift_by_score(on_target),
         "target_lift_by_com_offset": lift_by_com_offset(on_target),
         "target_lift_by_load": lift_by_load(on_target),

@@ -8,7 +8,12 @@ the env's cameras (``vlgrasp_env.camera``), the candidates from the default prop
 15 objects dropped into the stage-II pile; coverage is the fraction of visible objects (at least 15 x 15
 pixels in the top view, the env's box rule) with at least one candidate, a candidate belonging to the object
 whose cloud points are nearest its centre; the top 10 of each scene are executed and their lift rate is
-reported per score bucket. Every proposal is timed (wall clock and process CPU time, with the load).
+reported per score bucket. Margin (skipped with ``--no-margin``): every executed clutter grasp is played
+again moved by 1 mm and turned by 1 degree (random directions), and once more in two rebuilt copies of the
+pile, one of which also holds an idle UR5e far from the table; ``margin`` gives the fraction of grasps
+whose outcome (the object lifted, or none) stays the same each way. Per object, ``per_object`` gives the
+top-1 and top-10 success alone (the table in docs/grasping.md).
+Every proposal is timed (wall clock and process CPU time, with the load).
 Each pile's candidates are compared with those of the numpy reference path (``compiled=False``, untimed),
 and a fresh process's cost of readying the compiled kernels is measured with an empty and a filled cache.
 
@@ -32,12 +37,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 from tqdm import tqdm
 
 from benchmarks.common import publish
 from vlgrasp_env import camera as cam
 from vlgrasp_env.grasping import AntipodalGraspProposer, GraspSet, PointCloud
 from vlgrasp_env.objects import ObjectCatalog
+from vlgrasp_env.scene import Pose
 from vlgrasp_env.sim import Sim
 from vlgrasp_env.task import STAGES
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE
@@ -47,11 +54,14 @@ TOP_K = 10
 MIN_VISIBLE_PIXELS = 15 * 15
 CLUTTER_OBJECTS = STAGES[2].objects
 TARGETS = {
-    "top1_success": 0.85,
-    "top10_mean_success": 0.70,
-    "clutter_coverage": 0.90,
+    "top1_success": 0.95,
+    "top10_mean_success": 0.90,
+    "clutter_coverage": 0.95,
     "median_proposal_ms": 150,
+    "margin.same_when_nudged": 0.90,
 }
+#: Every object's own top-1 success over its poses must reach this (``objects_below_top1_bar``).
+PER_OBJECT_TOP1 = 0.8
 
 
 @dataclass
@@ -66,6 +76,9 @@ class Tally:
     per_object_top10: dict[str, list[float]] = field(default_factory=dict)
     missed: list[str] = field(default_factory=list)
     clutter_by_score: list[tuple[float, bool]] = field(default_factory=list)
+    #: per executed clutter grasp: same outcome when nudged, and same outcome with an idle robot standing by
+    same_when_nudged: list[bool] = field(default_factory=list)
+    same_with_idle_robot: list[bool] = field(default_factory=list)
     identical_to_numpy: list[bool] = field(default_factory=list)
 
 
@@ -96,14 +109,84 @@ class Bench:
         tally.proposal_cpu_ms.append(1000.0 * (time.process_time() - cpu))
         return grasps
 
-    def attempt(self, grasps: GraspSet, k: int, state: int) -> int | None:
-        """Execute grasp k from the saved state; the body it lifted (or None)."""
+    def attempt(
+        self, grasps: GraspSet, k: int, state: int, pose: tuple[np.ndarray, np.ndarray] | None = None
+    ) -> int | None:
+        """Execute grasp k from the saved state (at ``pose`` instead of its own, if given); the body it
+        lifted (or None)."""
         self.sim.restore(state)
-        outcome = self.robot.execute_grasp(
-            grasps.positions[k], grasps.quaternions[k], float(grasps.widths[k]), self.scene.bodies
-        )
+        position, quaternion = pose or (grasps.positions[k], grasps.quaternions[k])
+        outcome = self.robot.execute_grasp(position, quaternion, float(grasps.widths[k]), self.scene.bodies)
         self.robot.reset()
         return outcome.grasped_body
+
+
+#: The margin test moves every executed top grasp of a clutter scene by this much (m) in a random direction
+#: and turns it by MARGIN_TURN_DEG about a random axis, then plays it again from the same state.
+MARGIN_SHIFT = 0.001
+MARGIN_TURN_DEG = 1.0
+#: The nudges are drawn from their own generator, so the scenes are those of a run without the margin test.
+MARGIN_SEED = 7
+#: Where the margin test's idle second robot (a UR5e with its gripper) stands: far from the table, every
+#: camera and the parked floating gripper, so it touches nothing.
+IDLE_ROBOT_BASE = (5.0, 5.0, 0.0)
+
+
+def nudged(
+    position: np.ndarray, quaternion: np.ndarray, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
+    """The grasp pose moved by MARGIN_SHIFT along a random direction and turned by MARGIN_TURN_DEG about a
+    random axis (applied in the world frame)."""
+    direction, axis = rng.normal(size=3), rng.normal(size=3)
+    shift = MARGIN_SHIFT * direction / np.linalg.norm(direction)
+    turn = Rotation.from_rotvec(np.radians(MARGIN_TURN_DEG) * axis / np.linalg.norm(axis))
+    return position + shift, (turn * Rotation.from_quat(quaternion)).as_quat()
+
+
+class Replicas:
+    """Two more worlds that rebuild a scene from its poses: one like the bench's, one with an idle UR5e
+    loaded before the floating gripper. The same grasp played in both asks whether a robot that touches
+    nothing changes its outcome (both are built the same way, so only the idle robot differs)."""
+
+    def __init__(self, catalog: ObjectCatalog) -> None:
+        from vlgrasp_env.robots.ur5e import UR5eGripper
+
+        self.worlds = [World(catalog, DEFAULT_WORKSPACE, robot="floating") for _ in range(2)]
+        self.scenes = [world.build_scene(fresh=False) for world in self.worlds]
+        UR5eGripper(self.worlds[1].sim, base_position=IDLE_ROBOT_BASE).reset()
+        self.robots = [world.add_robot() for world in self.worlds]
+
+    def rebuild(self, bench: Bench) -> list[int]:
+        """Place the bench scene's objects at their exact poses in both worlds; one saved state each."""
+        poses = [bench.sim.bullet.getBasePositionAndOrientation(o.body) for o in bench.scene.objects]
+        states = []
+        for world, scene in zip(self.worlds, self.scenes, strict=True):
+            scene.clear()
+            for obj, (pos, orn) in zip(bench.scene.objects, poses, strict=True):
+                placed = scene.add_object(obj.name, Pose(*pos))
+                world.sim.bullet.resetBasePositionAndOrientation(placed.body, pos, orn)
+            states.append(world.sim.save())
+        return states
+
+    def outcomes(self, grasps: GraspSet, k: int, states: list[int]) -> list[int | None]:
+        """The index (in scene order) of the object grasp k lifts in each world, or None."""
+        out: list[int | None] = []
+        for world, scene, robot, state in zip(self.worlds, self.scenes, self.robots, states, strict=True):
+            world.sim.restore(state)
+            result = robot.execute_grasp(
+                grasps.positions[k], grasps.quaternions[k], float(grasps.widths[k]), scene.bodies
+            )
+            robot.reset()
+            out.append(None if result.grasped_body is None else scene.bodies.index(result.grasped_body))
+        return out
+
+    def discard(self, states: list[int]) -> None:
+        for world, state in zip(self.worlds, states, strict=True):
+            world.sim.discard(state)
+
+    def close(self) -> None:
+        for world in self.worlds:
+            world.close()
 
 
 def run_singles(bench: Bench, names: Sequence[str], poses: int, tally: Tally, progress: bool) -> None:
@@ -135,6 +218,19 @@ def run_singles(bench: Bench, names: Sequence[str], poses: int, tally: Tally, pr
 
 #: How many of the objects whose top-10 grasps lift least the results list.
 WEAKEST = 10
+
+
+def per_object_table(tally: Tally, splits: dict[str, str]) -> dict[str, dict[str, object]]:
+    """Per object (by name): its split, how many poses were tried, and its top-1 and top-10 success."""
+    return {
+        name: {
+            "split": splits[name],
+            "poses": len(hits),
+            "top1": round(float(np.mean(hits)), 3),
+            "top10": round(float(np.mean(tally.per_object_top10[name])), 3),
+        }
+        for name, hits in sorted(tally.per_object.items())
+    }
 
 
 def weakest_objects(rates: dict[str, list[float]]) -> dict[str, float]:
@@ -186,8 +282,12 @@ def run_clutter(
     tally: Tally,
     progress: bool,
     figure: Path | None = None,
+    replicas: Replicas | None = None,
 ) -> tuple[list[float], list[bool]]:
+    """Coverage and top-1 lifts of ``scenes`` piles; with ``replicas``, also the margin of every executed
+    grasp (``Tally.same_when_nudged``, ``Tally.same_with_idle_robot``)."""
     coverage: list[float] = []
+    nudge_rng = np.random.default_rng(MARGIN_SEED)
     top1: list[bool] = []
     for _ in tqdm(range(scenes), desc="clutter scenes", unit="scene", disable=not progress):
         bench.scene.clear()
@@ -216,11 +316,20 @@ def run_clutter(
                 tally.missed.append(obj.name)
         if len(grasps):
             state = bench.sim.save()
+            twins = None if replicas is None else replicas.rebuild(bench)
             for k in range(min(TOP_K, len(grasps))):
-                lifted = bench.attempt(grasps, k, state) is not None
+                body = bench.attempt(grasps, k, state)
+                lifted = body is not None
                 if k == 0:
                     top1.append(lifted)
                 tally.clutter_by_score.append((float(grasps.scores[k]), lifted))
+                if replicas is not None and twins is not None:
+                    pose = nudged(grasps.positions[k], grasps.quaternions[k], nudge_rng)
+                    tally.same_when_nudged.append(bench.attempt(grasps, k, state, pose) == body)
+                    alone, beside = replicas.outcomes(grasps, k, twins)
+                    tally.same_with_idle_robot.append(alone == beside)
+            if replicas is not None and twins is not None:
+                replicas.discard(twins)
             bench.sim.restore(state)
             bench.sim.discard(state)
         else:
@@ -364,7 +473,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--quick", action="store_true", help="a subset that runs in under a minute")
-    parser.add_argument("--poses", type=int, default=3, help="random poses per object (default 3)")
+    parser.add_argument("--poses", type=int, default=5, help="random poses per object (default 5)")
     parser.add_argument("--scenes", type=int, default=20, help="cluttered scenes (default 20)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument(
@@ -372,6 +481,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         type=int,
         default=None,
         help="the proposer's second-round contacts (default: the proposer's default; 0 = first round only)",
+    )
+    parser.add_argument(
+        "--objects",
+        default=None,
+        help="comma-separated catalog names to try alone instead of every object (development runs)",
+    )
+    parser.add_argument(
+        "--no-margin",
+        action="store_true",
+        help="skip the margin test (each clutter grasp nudged, and played beside an idle robot)",
     )
     parser.add_argument("--name", default=None, help="result file name (default grasp_quality[_quick])")
     parser.add_argument(
@@ -387,7 +506,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error(f"--extra-samples must be >= 0, got {args.extra_samples}")
 
     catalog = ObjectCatalog.default()
-    names = catalog.names("seen") + catalog.names("unseen")
+    splits = {name: split for split in ("seen", "unseen") for name in catalog.names(split)}
+    names = list(splits)
+    if args.objects is not None:
+        names = [n.strip() for n in args.objects.split(",") if n.strip()]
+        unknown = sorted(set(names) - set(splits))
+        if unknown or not names:
+            parser.error(
+                f"--objects: not catalog objects: {unknown or args.objects!r}; see ObjectCatalog.names()"
+            )
     poses, scenes = args.poses, args.scenes
     if args.quick:
         names = list(np.random.default_rng(args.seed).choice(names, size=min(12, len(names)), replace=False))
@@ -402,7 +529,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.figures.mkdir(parents=True, exist_ok=True)
         draw_grasp_frame(args.figures / "grasp_frame.png")
     figure = None if args.figures is None else args.figures / "grasp_candidates.png"
-    coverage, clutter_top1 = run_clutter(bench, catalog.names("seen"), scenes, tally, progress, figure)
+    replicas = None if args.no_margin else Replicas(catalog)
+    coverage, clutter_top1 = run_clutter(
+        bench, catalog.names("seen"), scenes, tally, progress, figure, replicas
+    )
+    if replicas is not None:
+        replicas.close()
     first_call = kernel_first_call_s()
     clutter_ms = tally.proposal_ms[len(single_ms) :]
     clutter_cpu = tally.proposal_cpu_ms[len(single_cpu) :]
@@ -419,6 +551,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         "clutter_coverage": float(np.mean(coverage)) if coverage else None,
         "clutter_top1_success": float(np.mean(clutter_top1)) if clutter_top1 else None,
         "clutter_top10_success_by_score": success_by_score(tally.clutter_by_score),
+        "margin": {
+            "grasps": len(tally.same_when_nudged),
+            "shift_m": MARGIN_SHIFT,
+            "turn_deg": MARGIN_TURN_DEG,
+            "same_when_nudged": float(np.mean(tally.same_when_nudged)) if tally.same_when_nudged else None,
+            "same_with_idle_robot": (
+                float(np.mean(tally.same_with_idle_robot)) if tally.same_with_idle_robot else None
+            ),
+        },
         "median_proposal_ms": float(np.median(tally.proposal_ms)) if tally.proposal_ms else None,
         "median_proposal_ms_single": float(np.median(single_ms)) if single_ms else None,
         "median_proposal_ms_clutter": float(np.median(clutter_ms)) if clutter_ms else None,
@@ -433,6 +574,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         "clutter_missed_objects": dict(sorted(Counter(tally.missed).items())),
         "failed_top1_objects": sorted(n for n, hits in tally.per_object.items() if not all(hits)),
         "weakest_top10_objects": weakest_objects(tally.per_object_top10),
+        "per_object_top1_bar": PER_OBJECT_TOP1,
+        "objects_below_top1_bar": sorted(
+            n for n, hits in tally.per_object.items() if float(np.mean(hits)) < PER_OBJECT_TOP1
+        ),
+        "per_object": per_object_table(tally, splits),
         "max_grasps": bench.proposer.max_grasps,
         "extra_samples": bench.proposer.extra_samples,
         "targets": TARGETS,

@@ -13,7 +13,9 @@ from benchmarks.clutter_grasps import FAILURE_CLASSES, NO_GRASP_CAUSES, classify
 def attempt(**fields: Any) -> dict[str, Any]:
     base: dict[str, Any] = {
         "outcome": "failed",
+        "grasped": None,
         "owner": 5,
+        "owner_name": "banana",
         "on_target": True,
         "reason": "empty",
         "blocked": False,
@@ -49,8 +51,8 @@ def test_each_attempt_gets_one_class(fields: dict[str, Any], expected: str | Non
 def test_summary_counts_failures_lift_rate_and_target_coverage() -> None:
     tries = [
         attempt(touching_after_close=[[5, 2]]),
-        attempt(outcome="other", on_target=False, grasps_assigned_to_target=0),
-        attempt(outcome="target"),
+        attempt(outcome="other", on_target=False, grasps_assigned_to_target=0, grasped="pear"),
+        attempt(outcome="target", grasped="banana"),
     ]
     for a in tries:
         a["class"] = classify(a)
@@ -59,6 +61,11 @@ def test_summary_counts_failures_lift_rate_and_target_coverage() -> None:
     assert summary["target_lift_rate"] == pytest.approx(1 / 2)
     assert summary["failures"]["slip during lift"] == 1 and sum(summary["failures"].values()) == 1
     assert summary["visible_target_box_with_grasp_rate"] == pytest.approx(2 / 3)
+    assert summary["outcomes"] == {
+        "lifted the grasp's object": 1,
+        "lifted another object": 1,
+        "lifted nothing": 1,
+    }
 
 
 def test_the_failures_of_test_arrangements_are_listed_per_arrangement() -> None:
