@@ -1,7 +1,8 @@
 """Render the benchmark tables from the JSON files in benchmarks/results/.
 
     python -m benchmarks.report              # print every table (docs/benchmarks.md's block)
-    python -m benchmarks.report --update     # rewrite the blocks of README.md and docs/benchmarks.md
+    python -m benchmarks.report --update     # rewrite the blocks of README.md, docs/benchmarks.md and
+                                             # docs/grasping.md (the per-object table)
 
 The README holds the headline tables (``HEADLINE``), docs/benchmarks.md every table; neither holds a
 number that is not in a results file written by one of the benchmark scripts.
@@ -25,7 +26,9 @@ ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "benchmarks" / "results"
 README = ROOT / "README.md"
 BENCHMARKS_DOC = ROOT / "docs" / "benchmarks.md"
+GRASPING_DOC = ROOT / "docs" / "grasping.md"
 START, END = "<!-- benchmarks:start -->", "<!-- benchmarks:end -->"
+OBJECTS_START, OBJECTS_END = "<!-- objects:start -->", "<!-- objects:end -->"
 
 
 def _get(data: dict[str, Any], dotted: str) -> Any:
@@ -51,6 +54,11 @@ def num(fmt: str) -> Callable[[Any], str]:
 def ones(value: Any) -> str:
     """How many attempts a per-attempt digit string (``"0110"``) marks."""
     return "n/a" if value is None else str(str(value).count("1"))
+
+
+def count(value: Any) -> str:
+    """How many items a list holds."""
+    return "n/a" if value is None else str(len(value))
 
 
 def ms(value: Any) -> str:
@@ -635,7 +643,13 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ("random policy success, seen", "oracle", "random.seen.success_rate", pct, ""),
             ("random policy success, unseen", "oracle", "random.unseen.success_rate", pct, ""),
             *(
-                (f"oracle {label}, 60 dev arrangements", "clutter_grasps_dev", f"summary.dev.{key}", fmt, "")
+                (
+                    f"oracle {label}, 60 dev arrangements (env version 3)",
+                    "clutter_grasps_dev",
+                    f"summary.dev.{key}",
+                    fmt,
+                    "",
+                )
                 for label, key, fmt in (
                     ("success", "success_rate", pct),
                     ("motions", "motions", num(".2f")),
@@ -652,29 +666,31 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                 "clutter_grasps",
                 "summary.seen.failed_fraction",
                 pct,
-                "<= 25%",
+                "<= 10%",
             ),
             (
                 "failed attempts, unseen arrangements",
                 "clutter_grasps",
                 "summary.unseen.failed_fraction",
                 pct,
-                "<= 25%",
+                "<= 10%",
             ),
             ("failed attempts, 30 random piles", "clutter_grasps", "summary.random.failed_fraction", pct, ""),
+            ("motions per success, seen", "clutter_grasps", "summary.seen.motions", num(".2f"), "<= 1.4"),
+            ("motions per success, unseen", "clutter_grasps", "summary.unseen.motions", num(".2f"), "<= 1.4"),
             (
                 "grasps on a target that lift it, seen",
                 "clutter_grasps",
                 "summary.seen.target_lift_rate",
                 pct,
-                ">= 75%",
+                ">= 90%",
             ),
             (
                 "grasps on a target that lift it, unseen",
                 "clutter_grasps",
                 "summary.unseen.target_lift_rate",
                 pct,
-                ">= 75%",
+                ">= 90%",
             ),
             (
                 "visible target whose box has a grasp, seen",
@@ -695,9 +711,30 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
     "Grasp proposals (antipodal, CPU)": (
         "python -m benchmarks.grasp_quality --json",
         [
-            ("top-1 success, single objects", "grasp_quality", "top1_success", pct, ">= 85%"),
-            ("top-10 mean success, single objects", "grasp_quality", "top10_mean_success", pct, ">= 70%"),
-            ("visible objects with a candidate, clutter", "grasp_quality", "clutter_coverage", pct, ">= 90%"),
+            ("top-1 success, single objects", "grasp_quality", "top1_success", pct, ">= 95%"),
+            ("top-10 mean success, single objects", "grasp_quality", "top10_mean_success", pct, ">= 90%"),
+            (
+                "objects whose own top-1 success is below 80%",
+                "grasp_quality",
+                "objects_below_top1_bar",
+                count,
+                "0",
+            ),
+            ("visible objects with a candidate, clutter", "grasp_quality", "clutter_coverage", pct, ">= 95%"),
+            (
+                "top-10 clutter grasps whose outcome holds when nudged 1 mm / 1 degree",
+                "grasp_quality",
+                "margin.same_when_nudged",
+                pct,
+                ">= 90%",
+            ),
+            (
+                "top-10 clutter grasps whose outcome holds beside an idle UR5e",
+                "grasp_quality",
+                "margin.same_with_idle_robot",
+                pct,
+                "",
+            ),
             (
                 "median proposal time, all (ms)",
                 "grasp_quality",
@@ -846,21 +883,42 @@ def render(sections: Sequence[str] | None = None) -> str:
     return "\n".join(out).rstrip() + "\n"
 
 
-def generated_block(path: Path) -> str:
-    """The text between a file's START and END markers (stripped); a missing block is an error naming
-    the file."""
+def per_object_table() -> str:
+    """Every catalog object's top-1 and top-10 success alone (``grasp_quality``'s ``per_object``), with
+    the objects below the per-object top-1 bar marked."""
+    data = _load("grasp_quality") or {}
+    rows = data.get("per_object") or {}
+    if not rows:
+        return "No per-object results yet: run `python -m benchmarks.grasp_quality --json`.\n"
+    bar = float(data.get("per_object_top1_bar", 0.8))
+    out = [
+        f"`python -m benchmarks.grasp_quality --json`: {data.get('poses_per_object')} random poses per "
+        f"object, seed {data.get('seed')}; **bold** marks a top-1 success below {pct(bar)}.",
+        "",
+        "| object | split | top-1 | top-10 mean |",
+        "|---|---|---|---|",
+    ]
+    for name, row in sorted(rows.items()):
+        top1 = f"**{pct(row['top1'])}**" if row["top1"] < bar else pct(row["top1"])
+        out.append(f"| {name} | {row['split']} | {top1} | {pct(row['top10'])} |")
+    return "\n".join(out) + "\n"
+
+
+def generated_block(path: Path, start: str = START, end: str = END) -> str:
+    """The text between a file's ``start`` and ``end`` markers (stripped); a missing block is an error
+    naming the file."""
     text = path.read_text(encoding="utf-8")
-    if START not in text or END not in text:
-        raise SystemExit(f"{path} has no {START} ... {END} block")
-    return text.split(START, 1)[1].split(END, 1)[0].strip()
+    if start not in text or end not in text:
+        raise SystemExit(f"{path} has no {start} ... {end} block")
+    return text.split(start, 1)[1].split(end, 1)[0].strip()
 
 
-def update_block(path: Path, text: str) -> None:
+def update_block(path: Path, text: str, start: str = START, end: str = END) -> None:
     """Rewrite the block between ``path``'s markers with ``text`` (atomically)."""
-    generated_block(path)  # the markers must be there
+    generated_block(path, start, end)  # the markers must be there
     current = path.read_text(encoding="utf-8")
-    pattern = re.compile(re.escape(START) + r".*?" + re.escape(END), re.S)
-    write_text_atomic(path, pattern.sub(lambda _: f"{START}\n{text}{END}", current))
+    pattern = re.compile(re.escape(start) + r".*?" + re.escape(end), re.S)
+    write_text_atomic(path, pattern.sub(lambda _: f"{start}\n{text}{end}", current))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -875,6 +933,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.update:
         update_block(README, render(HEADLINE))
         update_block(BENCHMARKS_DOC, text)
+        update_block(GRASPING_DOC, per_object_table(), OBJECTS_START, OBJECTS_END)
     print(text, end="")
     return 0
 

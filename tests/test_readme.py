@@ -8,9 +8,34 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def test_readme_and_benchmark_page_match_the_results_files() -> None:
-    fix = "run `python -m benchmarks.report --update` and commit README.md and docs/benchmarks.md"
+    fix = "run `python -m benchmarks.report --update` and commit README.md and docs/*.md"
     assert report.generated_block(report.README) == report.render(report.HEADLINE).strip(), fix
     assert report.generated_block(report.BENCHMARKS_DOC) == report.render().strip(), fix
+    objects = report.generated_block(report.GRASPING_DOC, report.OBJECTS_START, report.OBJECTS_END)
+    assert objects == report.per_object_table().strip(), fix
+
+
+def test_the_per_object_table_marks_objects_below_the_bar(tmp_path: Path, monkeypatch) -> None:
+    import json
+
+    (tmp_path / "grasp_quality.json").write_text(
+        json.dumps(
+            {
+                "poses_per_object": 5,
+                "seed": 0,
+                "per_object_top1_bar": 0.8,
+                "per_object": {
+                    "pear": {"split": "seen", "poses": 5, "top1": 1.0, "top10": 0.9},
+                    "eraser": {"split": "seen", "poses": 5, "top1": 0.6, "top10": 0.4},
+                },
+            }
+        )
+    )
+    monkeypatch.setattr(report, "RESULTS", tmp_path)
+    table = report.per_object_table()
+    assert "| eraser | seen | **60.0%** | 40.0% |" in table
+    assert "| pear | seen | 100.0% | 90.0% |" in table
+    assert table.index("eraser") < table.index("pear")
 
 
 def test_the_readme_stays_short_and_links_every_doc_page() -> None:

@@ -23,7 +23,7 @@ from typing import Any
 
 PACKAGE = Path(__file__).resolve().parent
 #: Raised whenever any seed plays differently on either robot (objects, proposer, physics, renders, task).
-ENV_VERSION = 3
+ENV_VERSION = 4
 #: Raised when only that robot's episodes play differently.
 ROBOT_VERSIONS: dict[str, int] = {"floating": 1, "ur5e": 1}
 
