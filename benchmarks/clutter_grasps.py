@@ -33,8 +33,8 @@ vlgrasp_env.testcases.generate --split seen --seed 11 --out runs/dev-cases/s11``
 Two kinds of option ask what a failure class would take, without changing the env: ``--clear-resting``
 has the oracle first clear a body lying on a target (a pinned target slips out of the pads), and the
 what-if options (``--grip-force``, ``--lift-speed``, ``--lift-accel``, ``--pad-friction``,
-``--pad-spinning-friction``) set
-the grasp primitive's or the pads' constant for the run. A what-if run measures other physics than the
+``--pad-spinning-friction``, ``--no-outline-check``) set the grasp primitive's, the pads' or the proposer's
+constant for the run. A what-if run measures other physics than the
 env's, and its result says so (``what_if``).
 """
 
@@ -99,7 +99,10 @@ WHAT_IF = (
     ("lift_accel", "vlgrasp_env.robots.primitive", "LIFT_ACCEL"),
     ("pad_friction", "vlgrasp_env.robots.robotiq", "PAD_FRICTION"),
     ("pad_spinning_friction", "vlgrasp_env.robots.robotiq", "PAD_SPINNING_FRICTION"),
+    ("outline_check", "vlgrasp_env.grasping.antipodal", "OUTLINE_CHECK"),
 )
+#: What-if options that switch something off (``--no-...``) rather than set a number.
+SWITCHES = ("outline_check",)
 #: A body lies on another when their nearest points come this close (m) with the contact normal within
 #: about 45 degrees of vertical (each attempt's ``bodies_on_owner``, and ``--clear-resting``).
 RESTING_GAP = 0.002
@@ -217,7 +220,8 @@ def what_if(values: Mapping[str, float]) -> Iterator[None]:
             if option in values:
                 module = importlib.import_module(module_name)
                 saved.append((module, constant, getattr(module, constant)))
-                setattr(module, constant, float(values[option]))
+                value = values[option]
+                setattr(module, constant, bool(value) if option in SWITCHES else float(value))
         yield
     finally:
         for module, constant, value in reversed(saved):
@@ -456,11 +460,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="the oracle first clears a body lying on a target (within --max-clears)",
     )
     for option, module_name, constant in WHAT_IF:
+        where = f"{module_name.rsplit('.', 1)[-1]}.{constant}"
+        if option in SWITCHES:
+            parser.add_argument(
+                "--no-" + option.replace("_", "-"),
+                dest=option,
+                action="store_const",
+                const=0.0,
+                default=None,
+                help=f"what-if: {where} off for this run (not the env's proposer)",
+            )
+            continue
         parser.add_argument(
             "--" + option.replace("_", "-"),
             type=float,
             default=None,
-            help=f"what-if: {module_name.rsplit('.', 1)[-1]}.{constant} for this run (not the env's physics)",
+            help=f"what-if: {where} for this run (not the env's physics)",
         )
     parser.add_argument("--figure", type=Path, default=None, help="PNG of typical failures")
     parser.add_argument("--name", default="clutter_grasps", help="results file name (benchmarks/results/)")
@@ -474,7 +489,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         option: getattr(args, option) for option, _, _ in WHAT_IF if getattr(args, option) is not None
     }
     for option, value in overrides.items():
-        if not math.isfinite(value) or value <= 0:
+        if option not in SWITCHES and (not math.isfinite(value) or value <= 0):
             parser.error(f"--{option.replace('_', '-')} must be a positive number, got {value}")
     dev_cases = [] if args.dev is None else sorted(args.dev.rglob("*.txt"))
     if args.dev is not None and not dev_cases:

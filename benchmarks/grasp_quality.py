@@ -35,6 +35,7 @@ from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -85,13 +86,21 @@ class Tally:
 class Bench:
     """One simulator with a scene, the env's cameras, the proposer and the floating gripper."""
 
-    def __init__(self, catalog: ObjectCatalog, seed: int, extra_samples: int | None = None) -> None:
+    def __init__(
+        self,
+        catalog: ObjectCatalog,
+        seed: int,
+        extra_samples: int | None = None,
+        outline_check: bool = True,
+    ) -> None:
         self.world = World(catalog, DEFAULT_WORKSPACE, robot="floating")
         self.sim = self.world.sim
         self.scene = self.world.build_scene(fresh=False)
         self.robot = self.world.add_robot()
         self.cameras = self.world.cloud_cameras
-        options = {} if extra_samples is None else {"extra_samples": extra_samples}
+        options: dict[str, Any] = {"outline_check": outline_check}
+        if extra_samples is not None:
+            options["extra_samples"] = extra_samples
         self.proposer = AntipodalGraspProposer(seed=seed, **options)
         #: the numpy reference of the compiled loops, run (untimed) on every pile to check equality
         self.reference = AntipodalGraspProposer(seed=seed, compiled=False, **options)
@@ -488,6 +497,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="comma-separated catalog names to try alone instead of every object (development runs)",
     )
     parser.add_argument(
+        "--no-outline-check",
+        action="store_true",
+        help="propose without the outline check (to measure what it does; not the env's proposer)",
+    )
+    parser.add_argument(
         "--no-margin",
         action="store_true",
         help="skip the margin test (each clutter grasp nudged, and played beside an idle robot)",
@@ -520,7 +534,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         names = list(np.random.default_rng(args.seed).choice(names, size=min(12, len(names)), replace=False))
         poses, scenes = 1, min(scenes, 3)
     progress = not args.json or sys.stderr.isatty()
-    bench = Bench(catalog, args.seed, args.extra_samples)
+    bench = Bench(catalog, args.seed, args.extra_samples, outline_check=not args.no_outline_check)
     tally = Tally()
     start = time.perf_counter()
     run_singles(bench, names, poses, tally, progress)
@@ -581,6 +595,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "per_object": per_object_table(tally, splits),
         "max_grasps": bench.proposer.max_grasps,
         "extra_samples": bench.proposer.extra_samples,
+        "outline_check": bench.proposer.outline_check,
         "targets": TARGETS,
         "wall_s": round(time.perf_counter() - start, 1),
     }

@@ -547,24 +547,31 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
     ),
     "Floating gripper and UR5e arm on the test arrangements": (
         "python -m benchmarks.robot_agreement --json --cases seen unseen; "
-        "python -m benchmarks.robot_agreement --json --cases seen --episodes 2",
+        "python -m benchmarks.robot_agreement --json --cases seen unseen --episodes 3",
         [
             ("single grasps, a world per robot: agreement", "robot_agreement_cases", "agreement", pct, ""),
             ("single grasps: floating lifts", "robot_agreement_cases", "floating_success", pct, ""),
             ("single grasps: UR5e lifts", "robot_agreement_cases", "ur5e_success", pct, ""),
-            (
-                "CLIP Grounding episodes, first attempt lifts: floating",
-                "robot_agreement_episodes",
-                "floating.first_attempt_lifts",
-                pct,
-                "",
+            *(
+                (
+                    f"CLIP Grounding episodes, first attempts that lift something: {robot}, {split}",
+                    "robot_agreement_episodes",
+                    f"{key}.by_split.{split}.first_attempt_lifts",
+                    pct,
+                    ">= 70%" if key == "floating" else "",
+                )
+                for split in ("seen", "unseen")
+                for key, robot in (("floating", "floating"), ("ur5e", "UR5e"))
             ),
-            (
-                "CLIP Grounding episodes, first attempt lifts: UR5e",
-                "robot_agreement_episodes",
-                "ur5e.first_attempt_lifts",
-                pct,
-                "",
+            *(
+                (
+                    f"CLIP Grounding episodes, later attempts that lift something: {robot}",
+                    "robot_agreement_episodes",
+                    f"{key}.later_attempt_lifts",
+                    pct,
+                    "",
+                )
+                for key, robot in (("floating", "floating"), ("ur5e", "UR5e"))
             ),
             (
                 "first attempts, same choice and same contacts after closing",
@@ -587,28 +594,17 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
                 num(".0f"),
                 "",
             ),
-            (
-                "CLIP Grounding episodes, later attempts lift: floating",
-                "robot_agreement_episodes",
-                "floating.later_attempt_lifts",
-                pct,
-                "",
+            *(
+                (
+                    f"CLIP Grounding success: {robot}, {split}",
+                    "robot_agreement_episodes",
+                    f"{key}.by_split.{split}.success_rate",
+                    pct,
+                    "within 5 points of floating" if key == "ur5e" else "",
+                )
+                for split in ("seen", "unseen")
+                for key, robot in (("floating", "floating"), ("ur5e", "UR5e"))
             ),
-            (
-                "CLIP Grounding episodes, later attempts lift: UR5e",
-                "robot_agreement_episodes",
-                "ur5e.later_attempt_lifts",
-                pct,
-                "",
-            ),
-            (
-                "CLIP Grounding success: floating",
-                "robot_agreement_episodes",
-                "floating.success_rate",
-                pct,
-                "",
-            ),
-            ("CLIP Grounding success: UR5e", "robot_agreement_episodes", "ur5e.success_rate", pct, ""),
         ],
     ),
     "Where the UR5e loses grasps: the same first attempts, one piece of the arm at a time": (

@@ -14,12 +14,14 @@ builds it), and every grasp starts from that world's saved state (``pybullet.sav
 the body lifted (or none); the robots agree when they lift the same body or both lift nothing. With
 ``--cases`` the grasps on a target are counted apart, since they decide the task. ``--episodes N``
 instead plays N whole episodes of CLIP Grounding per arrangement with each robot (the same seeds) and
-reports how often the first attempt and the later ones lift something.
+reports its success and how often the first attempt and the later ones lift something, over every
+arrangement and per split (``by_split``).
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import sys
 import time
 from collections.abc import Sequence
@@ -260,11 +262,12 @@ def episode_lifts(splits: Sequence[str], episodes: int) -> dict[str, Any]:
     }
     firsts: dict[str, dict[tuple[str, int], tuple[int, bool, tuple[Any, ...]]]] = {}
     for robot in ("floating", "ur5e"):
-        first: list[bool] = []
-        later: list[bool] = []
-        successes: list[bool] = []
+        first: dict[str, list[bool]] = {}
+        later: dict[str, list[bool]] = {}
+        successes: dict[str, list[bool]] = {}
         firsts[robot] = {}
         for split in splits:
+            first[split], later[split], successes[split] = [], [], []
             env = gym.make("VLGraspClutter-v0", split="unseen" if split == "unseen" else "seen", robot=robot)
             for case in list_test_cases(split):
                 for seed in range(episodes):
@@ -272,7 +275,7 @@ def episode_lifts(splits: Sequence[str], episodes: int) -> dict[str, Any]:
                     key = (f"{split}/{case.stem}", seed)
 
                     def attempted(step: Transition, key: Any = key, seen: Any = firsts[robot], env: Any = env,
-                                  lifts: Any = (first, later)) -> None:  # fmt: skip
+                                  lifts: Any = (first[split], later[split])) -> None:  # fmt: skip
                         lifted = step.info["grasped"] is not None
                         lifts[key in seen].append(lifted)  # the first attempt of an episode, or a later one
                         seen.setdefault(
@@ -282,18 +285,27 @@ def episode_lifts(splits: Sequence[str], episodes: int) -> dict[str, Any]:
                     played = rollout(
                         env, policy.act, seed=seed, options={"test_case": case}, on_step=attempted
                     )
-                    successes.append(played.success)
+                    successes[split].append(played.success)
             env.close()
+        pooled = [list(itertools.chain.from_iterable(d.values())) for d in (successes, first, later)]
         out[robot] = {
-            "success_rate": float(np.mean(successes)),
-            "first_attempt_lifts": float(np.mean(first)),
-            "later_attempt_lifts": float(np.mean(later)) if later else None,
-            "first_attempts": len(first),
-            "later_attempts": len(later),
+            **_lift_rates(*pooled),
+            "by_split": {s: _lift_rates(successes[s], first[s], later[s]) for s in splits},
         }
     out["first_attempt_pairs"] = first_attempt_pairs(firsts["floating"], firsts["ur5e"])
     out["wall_s"] = round(time.perf_counter() - start, 1)
     return out
+
+
+def _lift_rates(successes: list[bool], first: list[bool], later: list[bool]) -> dict[str, Any]:
+    """Success, and the share of first and of later attempts that lifted something."""
+    return {
+        "success_rate": float(np.mean(successes)) if successes else None,
+        "first_attempt_lifts": float(np.mean(first)) if first else None,
+        "later_attempt_lifts": float(np.mean(later)) if later else None,
+        "first_attempts": len(first),
+        "later_attempts": len(later),
+    }
 
 
 def first_attempt_pairs(

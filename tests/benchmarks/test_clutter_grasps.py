@@ -231,6 +231,15 @@ def test_what_if_values_hold_for_the_run_only() -> None:
     assert primitive.GRIP_FORCE == force and robotiq.PAD_SPINNING_FRICTION == spin
 
 
+def test_the_outline_switch_turns_the_check_off_for_new_proposers_during_the_run_only() -> None:
+    from benchmarks.clutter_grasps import what_if
+    from vlgrasp_env.grasping import AntipodalGraspProposer
+
+    with what_if({"outline_check": 0.0}):
+        assert AntipodalGraspProposer().outline_check is False
+    assert AntipodalGraspProposer().outline_check is True
+
+
 def test_a_what_if_value_must_be_positive(capsys: Any) -> None:
     from benchmarks.clutter_grasps import main
 

@@ -464,3 +464,59 @@ def test_packed_rows_give_the_unique_rows_of_numpy_in_its_order() -> None:
         assert all(np.array_equal(np.ravel(a), np.ravel(b)) for a, b in zip(expected, packed, strict=True))
     wide = np.array([[0, 0], [2**40, 2**40], [-(2**40), 5]])  # spans that would overflow one int64
     assert np.array_equal(np.unique(_packed_rows(wide), return_inverse=True)[1].ravel(), [1, 2, 0])
+
+
+def _box_top(size_x: float, size_y: float, z: float = 0.03, step: float = 0.006) -> np.ndarray:
+    """The top face of a box centred on the origin, sampled like the proposer's downsampled cloud."""
+    xs = np.arange(-size_x / 2, size_x / 2 + 1e-9, step)
+    ys = np.arange(-size_y / 2, size_y / 2 + 1e-9, step)
+    return np.array([[x, y, z] for x in xs for y in ys])
+
+
+def _down_frame(degrees: float) -> np.ndarray:
+    x = np.array([np.cos(np.radians(degrees)), np.sin(np.radians(degrees)), 0.0])
+    z = np.array([0.0, 0.0, -1.0])
+    return np.stack([x, np.cross(z, x), z], axis=1)
+
+
+def test_the_outline_meets_a_grasp_across_a_box_square_and_one_across_a_corner_askew() -> None:
+    from scipy.spatial import cKDTree
+
+    from vlgrasp_env.grasping.antipodal import outline_angles
+
+    points = _box_top(0.06, 0.042)
+    tree = cKDTree(points)
+    centres = np.array([[0.0, 0.0, 0.014], [0.02, 0.011, 0.014]])
+    frames = np.stack([_down_frame(90.0), _down_frame(135.0)])
+    angles = outline_angles(points, tree, None, centres, frames, np.array([0.045, 0.03]))
+    np.testing.assert_allclose(angles[0], 0.0, atol=1.0)  # across the short side: both pads square
+    assert angles[1].max() > 30.0  # across the corner: a pad meets a wall far outside the friction cone
+
+
+def test_the_outline_gives_no_verdict_on_a_tilted_approach_or_without_points() -> None:
+    from scipy.spatial import cKDTree
+
+    from vlgrasp_env.grasping.antipodal import outline_angles
+
+    points = _box_top(0.06, 0.042)
+    tilted = _down_frame(90.0) @ Rotation.from_euler("x", 30, degrees=True).as_matrix()
+    angles = outline_angles(
+        points, cKDTree(points), None, np.array([[0.0, 0.0, 0.014]]), tilted[None], np.array([0.045])
+    )
+    assert np.isnan(angles).all()
+    far = outline_angles(
+        points, cKDTree(points), None, np.array([[1.0, 1.0, 0.014]]), _down_frame(0.0)[None], np.array([0.04])
+    )
+    assert np.isnan(far).all()
+
+
+def test_a_corner_grasp_is_ranked_with_those_outside_the_friction_cone(world: World) -> None:
+    cloud = world.cloud
+    checked = AntipodalGraspProposer(seed=0).propose(cloud)
+    unchecked = AntipodalGraspProposer(seed=0, outline_check=False).propose(cloud)
+    # the check only ever lowers a score, to at most the out-of-cone score
+    by_pose = {tuple(np.round(p, 6)): s for p, s in zip(unchecked.positions, unchecked.scores, strict=True)}
+    for position, score in zip(checked.positions, checked.scores, strict=True):
+        before = by_pose.get(tuple(np.round(position, 6)))
+        if before is not None:
+            assert score == before or score <= 0.25 + 1e-9

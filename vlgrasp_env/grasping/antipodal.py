@@ -17,6 +17,7 @@ Size: the pipeline's stages sit next to the numpy reference versions of the loop
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -85,6 +86,18 @@ CHUNK = 64
 #: of this many degrees are duplicates: only the best is kept.
 DUPLICATE_CELL = 0.01
 DUPLICATE_AXIS_BIN_DEG = 15.0
+#: The outline check of straight-down grasps: at each end, the object's outline seen from above is read
+#: over this far on either side of the closing line (m), from the cloud points up to OUTLINE_BAND inside
+#: the end (and OUTLINE_OUTSIDE beyond it), in bins of OUTLINE_BIN across the closing line; at least
+#: OUTLINE_MIN_BINS bins must hold points for a verdict.
+OUTLINE_REACH = 0.018
+OUTLINE_BAND = 0.012
+OUTLINE_OUTSIDE = 0.012
+OUTLINE_BIN = 0.006
+OUTLINE_MIN_BINS = 3
+#: Whether new proposers run the outline check (the ``outline_check`` argument's default; benchmarks turn it
+#: off for a run to measure what it does).
+OUTLINE_CHECK = True
 #: Bins along the closing axis, and the widest gap (in bins) still counted as the same object.
 BIN = 0.002
 GAP_BINS = 3
@@ -111,6 +124,7 @@ class AntipodalGraspProposer:
         extra_samples: int = 100,
         geometry: GripperGeometry | None = None,
         compiled: bool = True,
+        outline_check: bool | None = None,
     ) -> None:
         if max_grasps < 0:
             raise ValueError(f"max_grasps must be >= 0, got {max_grasps}")
@@ -129,6 +143,10 @@ class AntipodalGraspProposer:
         self.table_clearance = table_clearance
         self.suppression_radius = suppression_radius
         self.extra_samples = int(extra_samples)
+        #: Rank straight-down grasps whose pads meet the outline outside the friction cone with those whose
+        #: observed normals leave it (see :func:`outline_angles`).
+        self.outline_check = OUTLINE_CHECK if outline_check is None else bool(outline_check)
+        self.friction_angle = math.degrees(math.atan(friction_coefficient))
         self.geometry = geometry or robotiq_geometry(sweep=PREGRASP_DISTANCE)
         #: False runs the numpy reference of every compiled loop (the same candidates, slower): a check.
         self.compiled = bool(compiled)
@@ -166,6 +184,14 @@ class AntipodalGraspProposer:
         pos, rot, width, score = pos[inside], rot[inside], width[inside], score[inside]
         if len(pos) == 0:
             return GraspSet()
+        if self.outline_check:
+            # only a grasp scored above the out-of-cone score can be lowered
+            weak = OUT_OF_CONE_QUALITY**2
+            check = np.flatnonzero(score > weak)
+            angles = outline_angles(points, tree, segments, pos[check], rot[check], width[check])
+            askew = (np.nan_to_num(angles, nan=0.0) > self.friction_angle).any(axis=1)
+            score = score.copy()
+            score[check[askew]] = weak
         order = self._diverse_order(pos, rot, score, points, tree, segments)
         order = order[: self.max_grasps]
         quats = Rotation.from_matrix(rot[order]).as_quat()  # (x, y, z, w)
@@ -661,6 +687,74 @@ class AntipodalGraspProposer:
         # kept_arr is already best-first, so a stable sort by rank interleaves the clusters by score
         # (spreading by patches inside a pile was measured: it lowered the lift rate of the top 10)
         return kept_arr[np.argsort(rank, kind="stable")]
+
+
+def outline_angles(
+    points: NDArray[np.float64],
+    tree: cKDTree,
+    segments: NDArray[np.int64] | None,
+    centres: NDArray[np.float64],
+    frames: NDArray[np.float64],
+    widths: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Per grasp and end (C, 2), the angle (degrees) between the closing axis and the normal of the
+    object's outline where that pad meets it, seen from above; NaN where there is no verdict (a tilted
+    approach, or too little outline near the end).
+
+    Why: no camera sees most side walls, and an unseen side is given a neutral quality, so a grasp across a
+    box's corner (each pad on a wall at 45 degrees to the closing axis) or on a round object's chord far
+    from its centre ranked with the sound ones and slid out in the lift. The top face's edge is seen: in
+    bins across the closing line, the outermost point of the grasp's own object near each end traces the
+    outline, and a straight-line fit gives its slope. Sums are taken with ``np.bincount`` (sequential), so
+    the result does not depend on the CPU's vector units.
+    """
+    c = len(centres)
+    angles = np.full((c, 2), np.nan)
+    vertical = frames[:, 2, 2] < -0.999
+    if c == 0 or not vertical.any():
+        return angles
+    own = segments[tree.query(centres)[1]] if segments is not None else None
+    x, y, z = frames[:, :, 0], frames[:, :, 1], frames[:, :, 2]
+    nbins = round(2 * OUTLINE_REACH / OUTLINE_BIN)
+    # the approach is vertical (within 2.6 degrees), so the outline's points are found seen from above; the
+    # 3 mm spare covers what the slight tilt moves a point along the closing axis
+    flat = cKDTree(points[:, :2])
+    radius = math.hypot(OUTLINE_REACH, max(OUTLINE_BAND, OUTLINE_OUTSIDE)) + 0.003
+    rows = np.flatnonzero(vertical)
+    for side, sign in enumerate((-1.0, 1.0)):
+        half = 0.5 * widths
+        ends = centres + sign * half[:, None] * x
+        found = flat.query_ball_point(ends[rows, :2], radius)
+        owner = np.repeat(rows, [len(f) for f in found])
+        if owner.size == 0:
+            continue
+        idx = np.fromiter(itertools.chain.from_iterable(found), dtype=np.intp, count=owner.size)
+        d = points[idx] - centres[owner]
+        u = sign * (d[:, 0] * x[owner, 0] + d[:, 1] * x[owner, 1] + d[:, 2] * x[owner, 2])
+        v = d[:, 0] * y[owner, 0] + d[:, 1] * y[owner, 1] + d[:, 2] * y[owner, 2]
+        w = d[:, 0] * z[owner, 0] + d[:, 1] * z[owner, 1] + d[:, 2] * z[owner, 2]
+        keep = (np.abs(w) < PAD_HALF_LENGTH) & (np.abs(v) < OUTLINE_REACH)
+        keep &= (u > half[owner] - OUTLINE_BAND) & (u < half[owner] + OUTLINE_OUTSIDE)
+        if segments is not None and own is not None:
+            keep &= segments[idx] == own[owner]
+        owner, u, v = owner[keep], u[keep], v[keep]
+        bins = np.clip(((v + OUTLINE_REACH) / OUTLINE_BIN).astype(np.intp), 0, nbins - 1)
+        outer = np.full((c, nbins), -np.inf)
+        np.maximum.at(outer, (owner, bins), u)
+        filled = np.isfinite(outer)
+        count = filled.sum(axis=1)
+        centre_v = (np.arange(nbins) + 0.5) * OUTLINE_BIN - OUTLINE_REACH
+        r, b = np.nonzero(filled)
+        n = np.bincount(r, minlength=c).astype(np.float64)
+        sv = np.bincount(r, centre_v[b], minlength=c)
+        su = np.bincount(r, outer[r, b], minlength=c)
+        svv = np.bincount(r, centre_v[b] * centre_v[b], minlength=c)
+        suv = np.bincount(r, centre_v[b] * outer[r, b], minlength=c)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            slope = (n * suv - sv * su) / (n * svv - sv * sv)
+        verdict = count >= OUTLINE_MIN_BINS
+        angles[verdict, side] = np.degrees(np.arctan(np.abs(slope[verdict])))
+    return angles
 
 
 def _first_of_duplicates(

@@ -419,12 +419,8 @@ def jar(glass: str, lid: str) -> list[Part]:
 
 
 def lunch_box(body: str, lid: str) -> list[Part]:
-    """A closed rectangular food container with a lid of another colour and clips.
-
-    Narrow enough across (72 mm with the lid) for the gripper's 85 mm stroke: at 104 mm it could only be
-    grasped across a corner, and no such grasp held.
-    """
-    ex, ey = 0.14, 0.068
+    """A closed rectangular food container with a lid of another colour and clips."""
+    ex, ey = 0.15, 0.10
     return [
         sh.rounded_box("box", (ex, ey, 0.045), 0.012, color(body), at=(0, 0, 0.0225)),
         sh.rounded_box("lid", (ex + 0.004, ey + 0.004, 0.014), 0.014, color(lid), at=(0, 0, 0.052)),

@@ -42,8 +42,9 @@ FINGER_MASS = 0.015
 #: PyBullet multiplies the two bodies' coefficients, so against an object of 0.7 the pads grip with 1.05,
 #: about silicone on plastic or card. At 1.0 (0.7 combined) the top grasps of thin objects (an eraser, a
 #: phone: held by the pads' lowest millimetres, where the squeeze tilts the fingertips outwards) slid out
-#: during the lift, and the oracle failed 17.0% of its attempts on the dev arrangements against 10.5% at
-#: 1.5 and 11.5% at 2.0 (``benchmarks.clutter_grasps --pad-friction``, docs/grasping.md).
+#: during the lift; on 26 dev arrangements the oracle failed 21.2% of its attempts at 1.0 against 15.2%
+#: at 1.5, and 2.0 did no better over 86 dev arrangements (``benchmarks.clutter_grasps --pad-friction``,
+#: docs/grasping.md, "Pad friction").
 PAD_FRICTION = 1.5
 #: Without spinning friction a curved object held at one point rotates out of the grasp.
 PAD_SPINNING_FRICTION = 0.01
