@@ -237,7 +237,7 @@ def grasp_geometry(env: VLGraspClutterEnv, action: int, owner: int) -> dict[str,
     obj = None if env.scene is None else env.scene.by_body(owner)
     depth = offset = None
     if obj is not None:
-        top = env.sim.bullet.getAABB(owner)[1][2]
+        top = env.sim.aabb(owner)[1][2]
         depth = round(float(top - g.positions[action][2]), 4)
         # a grasp far from the centre of mass has to hold the owner's weight as a torque too
         offset = round(float(np.linalg.norm(g.positions[action][:2] - env.body_position(owner)[:2])), 4)

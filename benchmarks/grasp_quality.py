@@ -167,13 +167,13 @@ class Replicas:
 
     def rebuild(self, bench: Bench) -> list[int]:
         """Place the bench scene's objects at their exact poses in both worlds; one saved state each."""
-        poses = [bench.sim.bullet.getBasePositionAndOrientation(o.body) for o in bench.scene.objects]
+        poses = [bench.sim.body_pose(o.body) for o in bench.scene.objects]
         states = []
         for world, scene in zip(self.worlds, self.scenes, strict=True):
             scene.clear()
             for obj, (pos, orn) in zip(bench.scene.objects, poses, strict=True):
                 placed = scene.add_object(obj.name, Pose(*pos))
-                world.sim.bullet.resetBasePositionAndOrientation(placed.body, pos, orn)
+                world.sim.set_body_pose(placed.body, pos, orn)
             states.append(world.sim.save())
         return states
 

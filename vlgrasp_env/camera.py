@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from vlgrasp_env.fixed_order import rotate, vector_norm
 from vlgrasp_env.grasping.base import PointCloud
-from vlgrasp_env.sim.bullet import bullet_math
+from vlgrasp_env.sim.transforms import projection_matrix, view_matrix
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
 if TYPE_CHECKING:
@@ -62,12 +62,10 @@ class Camera:
         forward = np.subtract(self.target, self.eye)
         if np.linalg.norm(forward) < 1e-9 or np.linalg.norm(np.cross(forward, self.up)) < 1e-9:
             raise ValueError(f"Camera {self.name!r}: eye, target and up must not be collinear")
-        view = bullet_math.computeViewMatrix(self.eye, self.target, self.up)
-        proj = bullet_math.computeProjectionMatrixFOV(
-            self.fov_deg, self.width / self.height, self.near, self.far
-        )
-        object.__setattr__(self, "_view", tuple(view))
-        object.__setattr__(self, "_proj", tuple(proj))
+        view = view_matrix(self.eye, self.target, self.up)
+        proj = projection_matrix(self.fov_deg, self.width / self.height, self.near, self.far)
+        object.__setattr__(self, "_view", view)
+        object.__setattr__(self, "_proj", proj)
 
     @property
     def view_matrix(self) -> tuple[float, ...]:

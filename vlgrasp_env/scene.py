@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vlgrasp_env.sim import Sim, SimClosedError
-from vlgrasp_env.sim.bullet import bullet_math
+from vlgrasp_env.sim.transforms import euler_from_quaternion, quaternion_from_euler
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
 #: Table top at z = 0 (the workspace's floor); the table reaches past the workspace on every side.
@@ -64,13 +64,12 @@ class Pose:
 
     @property
     def quaternion(self) -> tuple[float, float, float, float]:
-        q = bullet_math.getQuaternionFromEuler((self.roll, self.pitch, self.yaw))
-        return (q[0], q[1], q[2], q[3])
+        return quaternion_from_euler((self.roll, self.pitch, self.yaw))
 
     @staticmethod
     def from_body(body: int, sim: Sim) -> Pose:
-        pos, orn = sim.bullet.getBasePositionAndOrientation(body)
-        roll, pitch, yaw = bullet_math.getEulerFromQuaternion(orn)
+        pos, orn = sim.body_pose(body)
+        roll, pitch, yaw = euler_from_quaternion(orn)
         return Pose(pos[0], pos[1], pos[2], roll, pitch, yaw)
 
 
@@ -190,12 +189,12 @@ class Scene:
         return SettleResult(steps, settled)
 
     def _still(self, body: int, linear_tol: float, angular_tol: float) -> bool:
-        lin, ang = self.sim.bullet.getBaseVelocity(body)
+        lin, ang = self.sim.body_velocity(body)
         return math.hypot(*lin) < linear_tol and math.hypot(*ang) < angular_tol
 
     def off_table(self, obj: SceneObject, margin: float = 0.0) -> bool:
         """True when the object's base left the workspace's x/y box or fell below the table top."""
-        pos, _ = self.sim.bullet.getBasePositionAndOrientation(obj.body)
+        pos, _ = self.sim.body_pose(obj.body)
         inside = bool(
             self.workspace.contains(np.array([[pos[0], pos[1], self.workspace.z[1] / 2]]), margin)[0]
         )
@@ -295,8 +294,8 @@ class Scene:
         top = self.workspace.z[1] + 0.2
         starts = [(x + dx, y + dy, top) for dx, dy in offsets]
         ends = [(x + dx, y + dy, -0.01) for dx, dy in offsets]
-        hits = self.sim.bullet.rayTestBatch(starts, ends)
-        heights = [hit[3][2] for hit in hits if hit[0] >= 0 and hit[0] != self.table]
+        hits = self.sim.ray_hits(starts, ends)
+        heights = [at[2] for body, at in hits if body >= 0 and body != self.table]
         return max(heights, default=0.0)
 
     def place_sequentially(

@@ -28,13 +28,13 @@ def test_replicas_rebuild_the_pile_exactly_and_only_one_holds_the_idle_robot() -
     try:
         bench.scene.drop_cluttered(["banana", "pear", "red_mug", "tape"], bench.rng)
         states = replicas.rebuild(bench)
-        want = [bench.sim.bullet.getBasePositionAndOrientation(o.body) for o in bench.scene.objects]
+        want = [bench.sim.body_pose(o.body) for o in bench.scene.objects]
         for world, scene in zip(replicas.worlds, replicas.scenes, strict=True):
-            got = [world.sim.bullet.getBasePositionAndOrientation(o.body) for o in scene.objects]
+            got = [world.sim.body_pose(o.body) for o in scene.objects]
             assert [o.name for o in scene.objects] == [o.name for o in bench.scene.objects]
             np.testing.assert_allclose([p for p, _ in got], [p for p, _ in want], atol=1e-9)
             np.testing.assert_allclose([q for _, q in got], [q for _, q in want], atol=1e-9)
-        counts = [world.sim.bullet.getNumBodies() for world in replicas.worlds]
+        counts = [world.sim.body_count() for world in replicas.worlds]
         assert counts[1] > counts[0]  # the idle UR5e's arm and gripper
         replicas.discard(states)
     finally:

@@ -67,3 +67,43 @@ def test_the_world_builds_scene_then_robot_and_the_stage_table() -> None:
         assert world.robot is robot and robot.gripper.body > max(scene.bodies)
         assert len(world.render_views()) == len(world.cloud_cameras) == 3
     assert world.sim.closed
+
+
+def test_the_sims_body_methods_report_what_pybullet_does() -> None:
+    sim = Sim()
+    try:
+        c = sim.client
+        ground = pb.createMultiBody(
+            0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c), physicsClientId=c
+        )
+        box = pb.createMultiBody(
+            0.1,
+            pb.createCollisionShape(pb.GEOM_BOX, halfExtents=(0.02, 0.03, 0.04), physicsClientId=c),
+            basePosition=(0.1, 0.2, 0.04),
+            physicsClientId=c,
+        )
+        sim.step(20)
+        assert sim.body_count() == 2
+        assert sim.bodies_in_contact(box) == {ground}
+        lower, upper = sim.aabb(box)
+        np.testing.assert_allclose(np.subtract(upper, lower), (0.04, 0.06, 0.08), atol=0.005)
+        sim.set_body_pose(box, (0.3, -0.1, 0.5), (0.0, 0.0, 0.0, 1.0))
+        position, quaternion = sim.body_pose(box)
+        assert position == pytest.approx((0.3, -0.1, 0.5)) and quaternion == pytest.approx((0, 0, 0, 1))
+        (hit_box, at_box), (hit_none, _) = sim.ray_hits(
+            [(0.3, -0.1, 1.0), (2.0, 2.0, 1.0)], [(0.3, -0.1, 0.3), (2.0, 2.0, 0.5)]
+        )
+        assert hit_box == box and at_box[2] == pytest.approx(0.54, abs=1e-3) and hit_none == -1
+        assert all(v == pytest.approx(0.0) for v in sim.body_velocity(box)[1])
+    finally:
+        sim.close()
+
+
+def test_the_transforms_match_pybullets_maths() -> None:
+    from vlgrasp_env.sim import transforms
+
+    q = transforms.quaternion_from_euler((0.1, -0.2, 0.3))
+    assert q == pytest.approx(bullet_math.getQuaternionFromEuler((0.1, -0.2, 0.3)))
+    assert transforms.euler_from_quaternion(q) == pytest.approx((0.1, -0.2, 0.3))
+    m = transforms.rotation_matrix(q)
+    np.testing.assert_allclose(m @ m.T, np.eye(3), atol=1e-12)

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from vlgrasp_env.robots.quiet import quiet_stdout
 from vlgrasp_env.robots.robotiq import Robotiq2F85
 from vlgrasp_env.sim import Sim
-from vlgrasp_env.sim.bullet import bullet_math
+from vlgrasp_env.sim.transforms import GEOM_BOX, GEOM_MESH, rotation_matrix
 
 
 @dataclass(frozen=True)
@@ -78,10 +78,10 @@ def _hull(vertices: NDArray[np.float64], inflate: float, direction_step: float =
 def _shape_vertices(shape: tuple, cache: dict[str, NDArray[np.float64]]) -> NDArray[np.float64]:
     """Vertices of one collision shape in its own frame (meshes scaled, boxes as 8 corners)."""
     geom, dims, filename = shape[2], shape[3], shape[4]
-    if geom == bullet_math.GEOM_BOX:
+    if geom == GEOM_BOX:
         half = np.asarray(dims) / 2.0
         return np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
-    if geom == bullet_math.GEOM_MESH:
+    if geom == GEOM_MESH:
         path = filename.decode() if isinstance(filename, bytes) else str(filename)
         if path not in cache:
             mesh = trimesh.load(Path(path), force="mesh", process=False)
@@ -208,7 +208,7 @@ class GripperGeometry:
 
 def _pose_matrix(pos: tuple, orn: tuple) -> NDArray[np.float64]:
     m = np.eye(4)
-    m[:3, :3] = np.array(bullet_math.getMatrixFromQuaternion(orn)).reshape(3, 3)
+    m[:3, :3] = rotation_matrix(orn)
     m[:3, 3] = pos
     return m
 

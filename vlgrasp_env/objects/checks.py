@@ -14,8 +14,8 @@ import numpy as np
 
 from vlgrasp_env.objects.catalog import ObjectCatalog
 from vlgrasp_env.sim import Sim
-from vlgrasp_env.sim.bullet import bullet_math
 from vlgrasp_env.sim.physics import TIME_STEP
+from vlgrasp_env.sim.transforms import quaternion_from_euler
 from vlgrasp_env.workspace import DEFAULT_WORKSPACE, Workspace
 
 #: "At rest from time t": from t to the end of the drop the object moves less than ``REST_DISTANCE`` (m) and
@@ -63,7 +63,7 @@ def drop(
     """Drop ``name`` at the workspace's drop height in a random orientation and watch it settle."""
     bullet = sim.bullet
     centre = workspace.center
-    orn = bullet_math.getQuaternionFromEuler(rng.uniform(0.0, 2 * np.pi, 3).tolist())
+    orn = quaternion_from_euler(rng.uniform(0.0, 2 * np.pi, 3).tolist())
     start = [float(centre[0]), float(centre[1]), workspace.drop_height]
     body = bullet.loadURDF(str(catalog.urdf_path(name)), start, orn)
     steps = round(seconds / TIME_STEP)
@@ -148,7 +148,7 @@ def clutter_step_ms(
         bullet = sim.bullet
         for name in names:
             x, y = rng.uniform(-0.06, 0.06, 2)
-            orn = bullet_math.getQuaternionFromEuler(rng.uniform(0.0, 2 * np.pi, 3).tolist())
+            orn = quaternion_from_euler(rng.uniform(0.0, 2 * np.pi, 3).tolist())
             bullet.loadURDF(str(catalog.urdf_path(name)), [0.5 + x, y, 0.2], orn)
             for _ in range(settle_steps):
                 bullet.stepSimulation()

@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 import sys
 import warnings
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -200,6 +200,41 @@ class Sim:
         """Base position (3,) and quaternion xyzw (4,) of a named body."""
         pos, orn = pb.getBasePositionAndOrientation(self.body(name), physicsClientId=self.client)
         return np.array(pos), np.array(orn)
+
+    # -- bodies by id ----------------------------------------------------------------------------------
+    def body_pose(self, body: int) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+        """A body's base position and quaternion (x, y, z, w), as PyBullet reports them."""
+        pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        return (pos[0], pos[1], pos[2]), (orn[0], orn[1], orn[2], orn[3])
+
+    def set_body_pose(self, body: int, position: Sequence[float], quaternion: Sequence[float]) -> None:
+        """Put a body's base at a pose at once (no physics step; its velocity is kept)."""
+        pb.resetBasePositionAndOrientation(body, position, quaternion, physicsClientId=self.client)
+
+    def body_velocity(self, body: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """A body's base linear and angular velocity."""
+        lin, ang = pb.getBaseVelocity(body, physicsClientId=self.client)
+        return tuple(lin), tuple(ang)
+
+    def aabb(self, body: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """A body's axis-aligned bounding box: (lower corner, upper corner)."""
+        lower, upper = pb.getAABB(body, physicsClientId=self.client)
+        return tuple(lower), tuple(upper)
+
+    def bodies_in_contact(self, body: int) -> set[int]:
+        """The other bodies touching ``body`` after the last physics step."""
+        return {c[2] for c in pb.getContactPoints(bodyA=body, physicsClientId=self.client)}
+
+    def body_count(self) -> int:
+        """How many bodies the world holds (robots, table and plane included)."""
+        return int(pb.getNumBodies(physicsClientId=self.client))
+
+    def ray_hits(
+        self, starts: Sequence[Sequence[float]], ends: Sequence[Sequence[float]]
+    ) -> list[tuple[int, tuple[float, float, float]]]:
+        """For each ray, the body it hits first (-1: none) and the hit position."""
+        hits = pb.rayTestBatch(starts, ends, physicsClientId=self.client)
+        return [(int(hit[0]), (hit[3][0], hit[3][1], hit[3][2])) for hit in hits]
 
     # -- time and state -------------------------------------------------------------------------------
     def step(self, n: int = 1) -> None:

@@ -117,7 +117,7 @@ def _alone_pixels(scene: Scene, camera: cam.Camera, body: int) -> int:
     state = scene.sim.save()
     for other in scene.bodies:
         if other != body:
-            scene.sim.bullet.resetBasePositionAndOrientation(other, (0, 0, -5 - other), (0, 0, 0, 1))
+            scene.sim.set_body_pose(other, (0, 0, -5 - other), (0, 0, 0, 1))
     pixels = _visible_pixels(scene, camera, body)
     scene.sim.restore(state)
     scene.sim.discard(state)
@@ -132,7 +132,7 @@ def adversarial(scene: Scene, targets: Sequence[int], camera: cam.Camera) -> tup
         return False, "a target is hidden or too small"
     notes = []
     for body in targets:
-        contacts = {c[2] for c in scene.sim.bullet.getContactPoints(bodyA=body) if c[2] in scene.bodies}
+        contacts = scene.sim.bodies_in_contact(body) & set(scene.bodies)
         fraction = int((seg == body).sum()) / max(1, _alone_pixels(scene, camera, body))
         packed, occluded = len(contacts) >= PACKED_CONTACTS, fraction <= OCCLUDED_FRACTION
         if not (packed or occluded):
