@@ -26,36 +26,21 @@ class FloatingGripper(GripperPrimitive):
         super().__init__(sim, Robotiq2F85(sim, park_position))
         self.park_position = np.asarray(park_position, dtype=np.float64)
         self._park_orientation = np.array([0.0, 0.0, 0.0, 1.0])
-        self.constraint = self.sim.bullet.createConstraint(
-            self.gripper.body,
-            -1,
-            -1,
-            -1,
-            self.sim.bullet.JOINT_FIXED,
-            (0.0, 0.0, 0.0),
-            (0.0, 0.0, 0.0),
-            tuple(self.park_position),
+        self.constraint = self.sim.hold_in_world(
+            self.gripper.body, tuple(self.park_position), CONSTRAINT_FORCE
         )
-        self.sim.bullet.changeConstraint(self.constraint, maxForce=CONSTRAINT_FORCE)
 
     def _robot_bodies(self) -> tuple[int, ...]:
         return (self.gripper.body,)
 
     def _teleport(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> bool:
-        self.sim.bullet.resetBasePositionAndOrientation(
-            self.gripper.body, position.tolist(), orientation.tolist()
-        )
-        self.sim.bullet.resetBaseVelocity(self.gripper.body, (0, 0, 0), (0, 0, 0))
+        self.sim.set_body_pose(self.gripper.body, position.tolist(), orientation.tolist())
+        self.sim.set_body_velocity(self.gripper.body, (0, 0, 0), (0, 0, 0))
         self._command(position, orientation)
         return True
 
     def _command(self, position: NDArray[np.float64], orientation: NDArray[np.float64]) -> None:
-        self.sim.bullet.changeConstraint(
-            self.constraint,
-            jointChildPivot=position.tolist(),
-            jointChildFrameOrientation=orientation.tolist(),
-            maxForce=CONSTRAINT_FORCE,
-        )
+        self.sim.move_hold(self.constraint, position.tolist(), orientation.tolist(), CONSTRAINT_FORCE)
 
     def reset(self) -> None:
         """Open the fingers and teleport to the park pose (no physics step, so nothing is disturbed)."""
@@ -63,5 +48,5 @@ class FloatingGripper(GripperPrimitive):
         self.gripper.set_opening_angle(DRIVER_OPEN)
 
     def remove(self) -> None:
-        self.sim.bullet.removeConstraint(self.constraint)
+        self.sim.release(self.constraint)
         self.gripper.remove()

@@ -23,8 +23,8 @@ from vlgrasp_env.robots.robotiq import (
     HOLD_VELOCITY,
     Robotiq2F85,
 )
-from vlgrasp_env.sim.bullet import bullet_math
 from vlgrasp_env.sim.physics import TIME_STEP
+from vlgrasp_env.sim.transforms import rotation_matrix
 
 if TYPE_CHECKING:
     from vlgrasp_env.sim import Sim
@@ -92,7 +92,7 @@ def validate_grasp(position: ArrayLike, quaternion: ArrayLike, width: float) -> 
 
 def approach_axis(quaternion: NDArray[np.float64]) -> NDArray[np.float64]:
     """The grasp frame's z axis in the world (see :mod:`vlgrasp_env.grasping.base`)."""
-    m = np.array(bullet_math.getMatrixFromQuaternion(quaternion.tolist())).reshape(3, 3)
+    m = rotation_matrix(quaternion.tolist())
     return np.asarray(m[:, 2], dtype=np.float64)
 
 
@@ -124,13 +124,13 @@ class GripperPrimitive(ABC):
         """Every body id that belongs to the robot (excluded from collision checks)."""
 
     def _base_position(self) -> NDArray[np.float64]:
-        pos, _ = self.sim.bullet.getBasePositionAndOrientation(self.gripper.body)
+        pos, _ = self.sim.body_pose(self.gripper.body)
         return np.asarray(pos, dtype=np.float64)
 
     # -- shared sequence ------------------------------------------------------------------------------
     def _step(self) -> None:
         self.gripper.couple()
-        self.sim.bullet.stepSimulation()
+        self.sim.step()
 
     def _checked_parts(self) -> list[tuple[int, int | None]]:
         """(body, link) pairs that must not overlap the scene at the pre-grasp; None means every link."""
@@ -139,13 +139,11 @@ class GripperPrimitive(ABC):
     def _in_collision(self) -> bool:
         """Whether the robot overlaps anything else right now (checked before any physics step)."""
         own = set(self._robot_bodies())
-        for i in range(self.sim.bullet.getNumBodies()):
-            other = self.sim.bullet.getBodyUniqueId(i)
+        for other in self.sim.body_ids():
             if other in own:
                 continue
             for body, link in self._checked_parts():
-                kwargs = {} if link is None else {"linkIndexA": link}
-                if self.sim.bullet.getClosestPoints(body, other, 0.0, **kwargs):
+                if self.sim.overlaps(body, other, link):
                     return True
         return False
 
@@ -164,7 +162,7 @@ class GripperPrimitive(ABC):
         depth = g.pad_depth(g.angle_for_gap(width))
         grasp_base = pos - approach * depth
         pre_base = grasp_base - approach * PREGRASP_DISTANCE
-        start_z = {b: self.sim.bullet.getBasePositionAndOrientation(b)[0][2] for b in object_bodies}
+        start_z = {b: self.sim.body_pose(b)[0][2] for b in object_bodies}
 
         g.set_opening_angle(open_angle)
         if not self._teleport(pre_base, quat):
@@ -252,7 +250,7 @@ class GripperPrimitive(ABC):
             pads = touching.get(body, 0)
             if pads == 0:
                 continue
-            z = self.sim.bullet.getBasePositionAndOrientation(body)[0][2]
+            z = self.sim.body_pose(body)[0][2]
             rise = z - start_z[body]
             if rise < LIFTED_FRACTION * LIFT_HEIGHT:
                 continue

@@ -229,6 +229,46 @@ class Sim:
         """How many bodies the world holds (robots, table and plane included)."""
         return int(pb.getNumBodies(physicsClientId=self.client))
 
+    def body_ids(self) -> list[int]:
+        """Every body's id, in PyBullet's order."""
+        return [pb.getBodyUniqueId(i, physicsClientId=self.client) for i in range(self.body_count())]
+
+    def overlaps(self, body: int, other: int, link: int | None = None) -> bool:
+        """Whether ``body`` (only its ``link``, if given) and ``other`` touch or overlap now (no step)."""
+        kwargs = {} if link is None else {"linkIndexA": link}
+        return bool(pb.getClosestPoints(body, other, 0.0, physicsClientId=self.client, **kwargs))
+
+    def set_body_velocity(self, body: int, linear: Sequence[float], angular: Sequence[float]) -> None:
+        """Set a body's base velocity at once."""
+        pb.resetBaseVelocity(body, linear, angular, physicsClientId=self.client)
+
+    # -- constraints -----------------------------------------------------------------------------------
+    def hold_in_world(self, body: int, position: Sequence[float], max_force: float) -> int:
+        """A fixed constraint between ``body``'s base and the world at ``position``, at most ``max_force``
+        (N); returns its id for :meth:`move_hold` and :meth:`release`."""
+        constraint = pb.createConstraint(
+            body, -1, -1, -1, pb.JOINT_FIXED, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), tuple(position),
+            physicsClientId=self.client,
+        )  # fmt: skip
+        pb.changeConstraint(constraint, maxForce=max_force, physicsClientId=self.client)
+        return int(constraint)
+
+    def move_hold(
+        self, constraint: int, position: Sequence[float], quaternion: Sequence[float], max_force: float
+    ) -> None:
+        """Move a world constraint's target pose (the body follows it during the next physics steps)."""
+        pb.changeConstraint(
+            constraint,
+            jointChildPivot=position,
+            jointChildFrameOrientation=quaternion,
+            maxForce=max_force,
+            physicsClientId=self.client,
+        )
+
+    def release(self, constraint: int) -> None:
+        """Remove a constraint."""
+        pb.removeConstraint(constraint, physicsClientId=self.client)
+
     def ray_hits(
         self, starts: Sequence[Sequence[float]], ends: Sequence[Sequence[float]]
     ) -> list[tuple[int, tuple[float, float, float]]]:
