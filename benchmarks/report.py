@@ -607,7 +607,7 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ),
         ],
     ),
-    "Where the UR5e loses grasps: the same first attempts, one piece of the arm at a time": (
+    "Where the UR5e loses grasps: the same first attempts, one piece of the arm at a time (env version 3)": (
         "python -m benchmarks.arm_isolation --json; "
         "python -m benchmarks.arm_isolation --json --solver-iterations 150 --out arm_isolation_iters150 "
         f"--variants {' '.join(ARM_VARIANTS_AT_150)}; "
