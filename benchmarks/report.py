@@ -283,7 +283,7 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ("floating vs UR5e outcome agreement", "robot_agreement", "agreement", pct, ">= 90%"),
         ],
     ),
-    "Table I (the paper's rows that have a policy here; docs/table1.md has all of them)": (
+    "Table I (the paper's rows that have a policy here, played at env version 3; docs/table1.md has all of them)": (
         "python -m benchmarks.table1",
         [
             (
@@ -851,7 +851,7 @@ def _load(name: str) -> dict[str, Any] | None:
 
 
 #: The sections the README shows (the rest are in docs/benchmarks.md only).
-HEADLINE = ("Table I (the paper's rows that have a policy here; docs/table1.md has all of them)",)
+HEADLINE = ("Table I (the paper's rows that have a policy here, played at env version 3; docs/table1.md has all of them)",)
 
 
 def render(sections: Sequence[str] | None = None) -> str:
