@@ -256,6 +256,11 @@ def encoder_rows(source: str) -> list[Row]:
     ]
 
 
+#: The headline section's title (README.md shows it).
+TABLE1_TITLE = (
+    "Table I (the paper's rows that have a policy here, played at env version 3; "
+    "docs/table1.md has all of them)"
+)
 SECTIONS: dict[str, tuple[str, list[Row]]] = {
     "Environment speed": (
         "python -m benchmarks.env_speed --json",
@@ -283,7 +288,7 @@ SECTIONS: dict[str, tuple[str, list[Row]]] = {
             ("floating vs UR5e outcome agreement", "robot_agreement", "agreement", pct, ">= 90%"),
         ],
     ),
-    "Table I (the paper's rows that have a policy here, played at env version 3; docs/table1.md has all of them)": (
+    TABLE1_TITLE: (
         "python -m benchmarks.table1",
         [
             (
@@ -851,7 +856,7 @@ def _load(name: str) -> dict[str, Any] | None:
 
 
 #: The sections the README shows (the rest are in docs/benchmarks.md only).
-HEADLINE = ("Table I (the paper's rows that have a policy here, played at env version 3; docs/table1.md has all of them)",)
+HEADLINE = (TABLE1_TITLE,)
 
 
 def render(sections: Sequence[str] | None = None) -> str:
