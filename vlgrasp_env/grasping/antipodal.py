@@ -190,8 +190,7 @@ class AntipodalGraspProposer:
             check = np.flatnonzero(score > weak)
             angles = outline_angles(points, tree, segments, pos[check], rot[check], width[check])
             askew = (np.nan_to_num(angles, nan=0.0) > self.friction_angle).any(axis=1)
-            score = score.copy()
-            score[check[askew]] = weak
+            score[check[askew]] = weak  # score is this call's own array (indexed above)
         order = self._diverse_order(pos, rot, score, points, tree, segments)
         order = order[: self.max_grasps]
         quats = Rotation.from_matrix(rot[order]).as_quat()  # (x, y, z, w)
@@ -721,8 +720,8 @@ def outline_angles(
     flat = cKDTree(points[:, :2])
     radius = math.hypot(OUTLINE_REACH, max(OUTLINE_BAND, OUTLINE_OUTSIDE)) + 0.003
     rows = np.flatnonzero(vertical)
+    half = 0.5 * widths
     for side, sign in enumerate((-1.0, 1.0)):
-        half = 0.5 * widths
         ends = centres + sign * half[:, None] * x
         found = flat.query_ball_point(ends[rows, :2], radius)
         owner = np.repeat(rows, [len(f) for f in found])
